@@ -1,0 +1,47 @@
+//! Encoders: bytes out, no files (`[output.formats]`).
+
+use crate::board::Raster;
+use crate::vec::Vec3;
+
+/// Encode a raster as an 8-bit RGB PNG.
+pub fn png(r: &Raster) -> Vec<u8> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, r.width as u32, r.height as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut w = enc.write_header().expect("PNG header to memory");
+        w.write_image_data(&r.rgb).expect("PNG data to memory");
+    }
+    out
+}
+
+/// Encode points as an ASCII PLY point cloud.
+pub fn ply_points(points: &[Vec3]) -> String {
+    let mut s = format!(
+        "ply\nformat ascii 1.0\ncomment chalk particles, world frame, metres\nelement vertex {}\nproperty double x\nproperty double y\nproperty double z\nend_header\n",
+        points.len()
+    );
+    for p in points {
+        s.push_str(&format!("{:?} {:?} {:?}\n", p.x, p.y, p.z));
+    }
+    s
+}
+
+/// Encode a triangle mesh as Wavefront OBJ: `v` lines for `points` in order, then `f` lines
+/// (1-based, counter-clockwise seen from outside). `comment` lines go first, each prefixed `# `.
+pub fn obj(points: &[Vec3], faces: &[[u32; 3]], comment: &[String]) -> String {
+    let mut s = String::new();
+    for c in comment {
+        s.push_str("# ");
+        s.push_str(c);
+        s.push('\n');
+    }
+    for p in points {
+        s.push_str(&format!("v {:?} {:?} {:?}\n", p.x, p.y, p.z));
+    }
+    for f in faces {
+        s.push_str(&format!("f {} {} {}\n", f[0] + 1, f[1] + 1, f[2] + 1));
+    }
+    s
+}

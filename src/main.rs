@@ -1,0 +1,284 @@
+//! The `chalk` command line: the only place that touches files, the terminal and the clock.
+//!
+//! Exit codes (`[cli.exit]`): 0 success; 1 a negative verdict (compare and check commands);
+//! 2 bad input or usage; 3 the simulation produced a non-finite value and stopped.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use chalk::scene::{Reading, Scene};
+use chalk::{Simulation, export, trace};
+
+#[derive(Parser)]
+#[command(name = "chalk", version, about = "Reference implementation of a particle model of blackboard chalk")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ReadingArg {
+    Literal,
+    Physical,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene (or the built-in default scene) and write trace.jsonl, board.png, the mesh
+    /// and summary.json into DIR.
+    Run {
+        /// Scene file (TOML 1.0); the built-in default scene when omitted.
+        scene: Option<PathBuf>,
+        /// Output directory (created if missing).
+        #[arg(long, short = 'o', required_unless_present = "explain")]
+        out: Option<PathBuf>,
+        /// Print the plan (each stage, kept or left out, and why) and exit without running.
+        #[arg(long)]
+        explain: bool,
+        /// Override the scene's run.reading.
+        #[arg(long, value_enum)]
+        reading: Option<ReadingArg>,
+        /// Write into DIR even if it holds files chalk did not write (ours are still replaced
+        /// only by complete new files).
+        #[arg(long)]
+        force: bool,
+    },
+    /// Check a scene without running it.
+    Validate {
+        /// Scene file.
+        scene: PathBuf,
+    },
+    /// Print the JSON Schema of the scene file.
+    Schema,
+    /// Print the built-in default scene as TOML.
+    DefaultScene,
+}
+
+/// The files `chalk run` writes, and the marker that says a directory is ours.
+const OUTPUTS: &[&str] = &["trace.jsonl", "board.png", "chalk.ply", "chalk.obj", "summary.json"];
+const MARKER: &str = ".chalk-output";
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match cli.command {
+        Command::Run { scene, out, explain, reading, force } => cmd_run(scene.as_deref(), out.as_deref(), explain, reading, force),
+        Command::Validate { scene } => cmd_validate(&scene),
+        Command::Schema => {
+            println!("{}", serde_json::to_string_pretty(&Scene::json_schema()).expect("schema"));
+            ExitCode::SUCCESS
+        }
+        Command::DefaultScene => {
+            print!("{}", Scene::paper().to_toml());
+            ExitCode::SUCCESS
+        }
+    }
+}
+
+fn fail(msg: impl std::fmt::Display) -> ExitCode {
+    eprintln!("chalk: {msg}");
+    ExitCode::from(2)
+}
+
+fn load_scene(path: Option<&Path>) -> Result<Scene, ExitCode> {
+    let Some(path) = path else { return Ok(Scene::paper()) };
+    let text = match std::fs::read(path) {
+        Ok(b) => match String::from_utf8(b) {
+            Ok(t) => t,
+            Err(_) => return Err(fail(format!("{}: not UTF-8 text", path.display()))),
+        },
+        Err(e) => return Err(fail(format!("{}: cannot read: {e}", path.display()))),
+    };
+    Scene::from_toml_str(&text).map_err(|errs| {
+        for e in &errs.0 {
+            eprintln!("chalk: {}: {e}", path.display());
+        }
+        ExitCode::from(2)
+    })
+}
+
+fn cmd_validate(path: &Path) -> ExitCode {
+    let scene = match load_scene(Some(path)) {
+        Ok(s) => s,
+        Err(c) => return c,
+    };
+    for (k, w) in scene.warnings() {
+        eprintln!("chalk: warning: {k}: {w}");
+    }
+    let sim = Simulation::new(&scene);
+    println!(
+        "{}: valid; {} particles ({} on the surface), {} steps of {} s, {} reading",
+        path.display(),
+        sim.summary().particles,
+        sim.summary().surface_particles,
+        sim.total_steps(),
+        scene.run.timestep_s,
+        scene.run.reading.as_str()
+    );
+    ExitCode::SUCCESS
+}
+
+/// `[cli.outputs.safety]`: refuse a directory holding files chalk did not write, and refuse to
+/// write over the scene file itself.
+fn prepare_out_dir(dir: &Path, scene: Option<&Path>, force: bool) -> Result<(), String> {
+    if dir.exists() {
+        if !dir.is_dir() {
+            return Err(format!("--out {}: exists and is not a directory", dir.display()));
+        }
+        let ours = dir.join(MARKER).exists();
+        let entries: Vec<_> =
+            std::fs::read_dir(dir).map_err(|e| format!("--out {}: cannot list: {e}", dir.display()))?.filter_map(|e| e.ok()).collect();
+        if !entries.is_empty() && !ours && !force {
+            return Err(format!(
+                "--out {}: the directory is not empty and was not written by chalk; pick an empty or new directory, or pass --force",
+                dir.display()
+            ));
+        }
+    } else {
+        std::fs::create_dir_all(dir).map_err(|e| format!("--out {}: cannot create: {e}", dir.display()))?;
+    }
+    if let Some(scene) = scene
+        && let (Ok(s), Ok(d)) = (scene.canonicalize(), dir.canonicalize())
+    {
+        for name in OUTPUTS {
+            if s == d.join(name) {
+                return Err(format!("the scene file {} would be overwritten by an output; move it or pick another --out", scene.display()));
+            }
+        }
+    }
+    std::fs::write(dir.join(MARKER), "This directory holds outputs of `chalk run`; chalk may replace its own files here.\n")
+        .map_err(|e| format!("--out {}: cannot write: {e}", dir.display()))?;
+    Ok(())
+}
+
+/// Write `bytes` to `dir/name` through a temporary file and a rename, so a reader never sees a
+/// half-written file and a failed run leaves the previous file intact.
+fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), String> {
+    let tmp = dir.join(format!(".{name}.partial"));
+    std::fs::write(&tmp, bytes).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, dir.join(name)).map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+}
+
+fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading: Option<ReadingArg>, force: bool) -> ExitCode {
+    let mut scene = match load_scene(scene_path) {
+        Ok(s) => s,
+        Err(c) => return c,
+    };
+    if let Some(r) = reading {
+        scene.run.reading = match r {
+            ReadingArg::Literal => Reading::Literal,
+            ReadingArg::Physical => Reading::Physical,
+        };
+    }
+    for (k, w) in scene.warnings() {
+        eprintln!("chalk: warning: {k}: {w}");
+    }
+    let started = Instant::now();
+    let mut sim = Simulation::new(&scene);
+    if explain {
+        println!(
+            "plan for {} ({} steps, {} particles):",
+            scene_path.map_or("the built-in default scene".to_string(), |p| p.display().to_string()),
+            sim.total_steps(),
+            sim.summary().particles
+        );
+        for s in &sim.plan().stages {
+            println!("  {:<24} {:<9} {}", s.name, if s.kept { "kept" } else { "left out" }, s.why);
+        }
+        return ExitCode::SUCCESS;
+    }
+    let dir = out.expect("clap requires --out without --explain");
+    if let Err(e) = prepare_out_dir(dir, scene_path, force) {
+        return fail(e);
+    }
+    let plan = sim.plan().clone();
+
+    let mut trace_text = String::new();
+    if plan.keeps("trace.encode") {
+        trace_text.push_str(&trace::encode_header(&sim.header()));
+        trace_text.push('\n');
+    }
+    let bar = indicatif::ProgressBar::hidden();
+    bar.set_length(sim.total_steps());
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} steps ({eta} left)")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    let mut shown = false;
+    while let Some(rec) = sim.step() {
+        if plan.keeps("trace.encode") {
+            trace_text.push_str(&trace::encode_record(&rec));
+            trace_text.push('\n');
+        }
+        if !shown && std::io::stderr().is_terminal() && started.elapsed() > Duration::from_secs(1) {
+            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            shown = true;
+        }
+        bar.set_position(rec.step);
+    }
+    bar.finish_and_clear();
+    let lib_summary = sim.summary().clone();
+
+    let mut written = Vec::new();
+    let mut result: Result<(), String> = Ok(());
+    if plan.keeps("trace.encode") {
+        result = result.and_then(|_| write_atomic(dir, "trace.jsonl", trace_text.as_bytes()));
+        written.push("trace.jsonl");
+    }
+    let mut board_info = serde_json::Value::Null;
+    if plan.keeps("board.raster") {
+        let raster = sim.marks().raster(scene.chalk.particle_radius_m, sim.initial_uv());
+        board_info = serde_json::json!({
+            "width_px": raster.width, "height_px": raster.height, "m_per_px": raster.m_per_px,
+            "origin_uv_m": raster.origin_uv,
+            "note": "board coordinates (u, v) in the board's frame [board.frame]; lower-left corner at origin_uv_m, u to the right, v up"
+        });
+        result = result.and_then(|_| write_atomic(dir, "board.png", &export::png(&raster)));
+        written.push("board.png");
+    }
+    if plan.keeps("mesh") {
+        let pts = sim.stick().world_positions();
+        result = result.and_then(|_| write_atomic(dir, "chalk.ply", export::ply_points(&pts).as_bytes()));
+        written.push("chalk.ply");
+    }
+    let wall_s = started.elapsed().as_secs_f64();
+    let mut summary = serde_json::to_value(&lib_summary).expect("summary");
+    summary["wall_s"] = serde_json::json!(wall_s);
+    summary["board_png"] = board_info;
+    summary["scene_hash"] = serde_json::json!(scene.hash());
+    if plan.keeps("trace.encode") {
+        summary["trace_sha256"] = serde_json::json!(trace::hash(&trace_text));
+    }
+    summary["outputs"] = serde_json::json!(written);
+    let text = serde_json::to_string_pretty(&summary).expect("summary") + "\n";
+    result = result.and_then(|_| write_atomic(dir, "summary.json", text.as_bytes()));
+    if let Err(e) = result {
+        return fail(e);
+    }
+    let _ = writeln!(
+        std::io::stderr(),
+        "chalk: {} steps, {} marks, {} corrections, {:.1} particles crossing per step, {:.3} s -> {}",
+        lib_summary.steps,
+        lib_summary.marks,
+        lib_summary.corrections,
+        lib_summary.crossing_per_step_mean,
+        wall_s,
+        dir.display()
+    );
+    if !lib_summary.finite {
+        eprintln!("chalk: the run stopped at step {} on a non-finite value; outputs hold the steps up to it", lib_summary.steps);
+        return ExitCode::from(3);
+    }
+    ExitCode::SUCCESS
+}

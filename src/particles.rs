@@ -1,0 +1,150 @@
+//! The initial representation of the stick (paper section 2), in the stick's body frame:
+//! x and y across the stick, z along the axis d, the tip at `z = +L/2`, the held end at `-L/2`.
+//!
+//! Clauses: `[particles.frame]`, `[particles.tip-rings]`, `[particles.uniform]`,
+//! `[particles.inset]`, `[particles.surface]`, `[particles.order]`.
+
+use crate::rng::SplitMix64;
+use crate::scene::{Chalk, Reading, Representation};
+use crate::vec::Vec3;
+
+/// What a particle was generated as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParticleKind {
+    /// A point of the tip disc (paper Figure 4, "a dense plane of particles at the tip").
+    Tip,
+    /// A point of an evenly spaced ring (Figure 4, "circular edge particles").
+    Ring,
+    /// A random point of the uniform field (Figures 2 and 3).
+    Volume,
+}
+
+/// The generated field, in creation order (`[particles.order]`): ids are indices.
+#[derive(Debug, Clone)]
+pub struct ParticleField {
+    /// Body-frame positions, m.
+    pub body: Vec<Vec3>,
+    /// Whether the particle takes part in contact (`[particles.surface]`).
+    pub surface: Vec<bool>,
+    /// What each particle was generated as.
+    pub kind: Vec<ParticleKind>,
+}
+
+/// Tries allowed to the rejection sampler before it gives up on a draw; the chance of needing
+/// more than this is below 1e-600 (acceptance is at least pi/4 per try), so it never happens,
+/// but it makes termination a fact rather than a probability.
+pub const MAX_REJECTION_TRIES: u32 = 1000;
+
+/// `[particles.inset]` how far particle centres sit inside the stick's geometric surface:
+/// 0 in the literal reading (centres on the surface, Figure 3's `x^2 + y^2 = 1`), the particle
+/// radius in the physical reading (each sphere lies inside the stick and touches its surface).
+pub fn inset(chalk: &Chalk, reading: Reading) -> f64 {
+    match reading {
+        Reading::Literal => 0.0,
+        Reading::Physical => chalk.particle_radius_m,
+    }
+}
+
+/// Build the field for `chalk` in `reading`, drawing from `[rng.splitmix64]` seeded with `seed`.
+pub fn generate(chalk: &Chalk, reading: Reading, seed: u64) -> ParticleField {
+    let mut f = ParticleField { body: Vec::new(), surface: Vec::new(), kind: Vec::new() };
+    let inset = inset(chalk, reading);
+    let rd = chalk.radius_m - inset;
+    let z_tip = chalk.length_m / 2.0 - inset;
+    let z_back = -chalk.length_m / 2.0 + inset;
+    match chalk.representation {
+        Representation::TipRings => {
+            // [particles.tip-rings] the tip disc: the square grid of spacing s, points strictly
+            // inside the circle of radius R - inset, rows by y then x, both ascending.
+            let s = chalk.tip_spacing_m;
+            let m = (rd / s).floor() as i64;
+            for j in -m..=m {
+                for i in -m..=m {
+                    let x = i as f64 * s;
+                    let y = j as f64 * s;
+                    if x * x + y * y < rd * rd {
+                        f.push(Vec3::new(x, y, z_tip), true, ParticleKind::Tip);
+                    }
+                }
+            }
+            // The rings: ring k at z_tip - k * ring_spacing for k = 0..=K, K the largest with
+            // z still at or above z_back; point m of a ring at angle 2*pi*m/sides, cos and sin
+            // from libm (correctly rounded in practice, and the same on every platform).
+            let rs = chalk.ring_spacing_m;
+            let k_max = ((z_tip - z_back) / rs).floor() as i64;
+            for k in 0..=k_max {
+                let z = z_tip - k as f64 * rs;
+                for mm in 0..chalk.sides {
+                    let theta = std::f64::consts::TAU * mm as f64 / chalk.sides as f64;
+                    f.push(Vec3::new(rd * libm::cos(theta), rd * libm::sin(theta), z), true, ParticleKind::Ring);
+                }
+            }
+        }
+        Representation::Uniform => {
+            let mut rng = SplitMix64::new(seed);
+            for _ in 0..chalk.particles {
+                let (x, y) = match reading {
+                    // [particles.uniform] literal: Figure 3's "x, y = Rand[-r, r] where
+                    // x^2 + y^2 = 1" read as: draw x and y in [-R, R), then scale the pair onto
+                    // the circle of radius R. Every particle lies on the lateral surface.
+                    Reading::Literal => {
+                        let mut out = (rd, 0.0);
+                        for _ in 0..MAX_REJECTION_TRIES {
+                            let x = rng.uniform(-rd, rd);
+                            let y = rng.uniform(-rd, rd);
+                            let rho = (x * x + y * y).sqrt();
+                            if rho > 0.0 {
+                                out = (x * rd / rho, y * rd / rho);
+                                break;
+                            }
+                        }
+                        out
+                    }
+                    // physical: uniform in the disc of radius R - r by rejection from the square.
+                    Reading::Physical => {
+                        let mut out = (0.0, 0.0);
+                        for _ in 0..MAX_REJECTION_TRIES {
+                            let x = rng.uniform(-rd, rd);
+                            let y = rng.uniform(-rd, rd);
+                            if x * x + y * y <= rd * rd {
+                                out = (x, y);
+                                break;
+                            }
+                        }
+                        out
+                    }
+                };
+                let z = rng.uniform(z_back, z_tip);
+                let surface = match reading {
+                    Reading::Literal => true,
+                    // [particles.surface] stand-in until the hull selects surface particles:
+                    // those within one particle diameter of the inset surface.
+                    Reading::Physical => {
+                        let shell = 2.0 * chalk.particle_radius_m;
+                        (x * x + y * y).sqrt() >= rd - shell || z >= z_tip - shell || z <= z_back + shell
+                    }
+                };
+                f.push(Vec3::new(x, y, z), surface, ParticleKind::Volume);
+            }
+        }
+    }
+    f
+}
+
+impl ParticleField {
+    fn push(&mut self, p: Vec3, surface: bool, kind: ParticleKind) {
+        self.body.push(p);
+        self.surface.push(surface);
+        self.kind.push(kind);
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.body.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.body.is_empty()
+    }
+}

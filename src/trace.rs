@@ -1,0 +1,111 @@
+//! The per-step trace (`[trace.format]`): a header line and one JSON object per step, encoded to
+//! and decoded from strings. No wall-clock value goes in (`[trace.determinism]`).
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::step::StepRecord;
+
+/// Trace format version, bumped on any change of meaning.
+pub const TRACE_VERSION: u32 = 1;
+
+/// Units of the trace's quantities.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Units {
+    /// Length.
+    pub length: String,
+    /// Time.
+    pub time: String,
+    /// Force.
+    pub force: String,
+    /// Velocity.
+    pub velocity: String,
+    /// Mass.
+    pub mass: String,
+}
+
+/// The initial state (record 0).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Initial {
+    /// Always 0.
+    pub step: u64,
+    /// Always 0.
+    pub t: f64,
+    /// Centre, m.
+    pub center: [f64; 3],
+    /// Velocity, m/s.
+    pub velocity: [f64; 3],
+    /// Particles touching the board initially: the collision count of step 1.
+    pub contacts: usize,
+}
+
+/// The first line of a trace.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Header {
+    /// Always `"chalk-trace"`.
+    pub format: String,
+    /// [`TRACE_VERSION`].
+    pub version: u32,
+    /// Units.
+    pub units: Units,
+    /// SHA-256 of the canonical scene, `[trace.scene_hash]`.
+    pub scene_hash: String,
+    /// Generator seed.
+    pub seed: u64,
+    /// `literal` or `physical`.
+    pub reading: String,
+    /// Steps the run will take.
+    pub steps: u64,
+    /// Timestep, s.
+    pub timestep_s: f64,
+    /// The chalk's mass, kg (`[mass.chalk]`).
+    pub mass_kg: f64,
+    /// Number of particles.
+    pub particles: usize,
+    /// Number of surface particles (those that take part in contact).
+    pub surface_particles: usize,
+    /// The initial state.
+    pub initial: Initial,
+}
+
+/// Encode the header as one JSON line (no newline).
+pub fn encode_header(h: &Header) -> String {
+    serde_json::to_string(h).expect("header serialises")
+}
+
+/// Encode one record as one JSON line (no newline). Floats are written as the shortest decimal
+/// that reads back to the same binary64 (`[trace.floats]`).
+pub fn encode_record(r: &StepRecord) -> String {
+    serde_json::to_string(r).expect("record serialises")
+}
+
+/// SHA-256 of a trace's bytes, lowercase hex (`[trace.hash]`).
+pub fn hash(text: &str) -> String {
+    Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// A decoded trace: the header and the records as generic JSON values (so a trace from another
+/// implementation with extra fields still reads).
+#[derive(Debug, Clone)]
+pub struct Decoded {
+    /// The header.
+    pub header: Header,
+    /// The records, in order.
+    pub records: Vec<serde_json::Value>,
+}
+
+/// Decode a trace; the error names the line and what is wrong.
+pub fn decode(text: &str) -> Result<Decoded, String> {
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let (_, first) = lines.next().ok_or("empty trace: no header line")?;
+    let header: Header = serde_json::from_str(first).map_err(|e| format!("line 1: not a trace header: {e}"))?;
+    if header.format != "chalk-trace" {
+        return Err(format!("line 1: format is {:?}, expected \"chalk-trace\"", header.format));
+    }
+    let mut records = Vec::new();
+    for (i, l) in lines {
+        let v: serde_json::Value = serde_json::from_str(l).map_err(|e| format!("line {}: not JSON: {e}", i + 1))?;
+        records.push(v);
+    }
+    Ok(Decoded { header, records })
+}

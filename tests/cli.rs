@@ -1,0 +1,91 @@
+//! The command line: `[cli.exit]` `[cli.outputs.safety]` `[plan.outputs]` `[output.formats]`.
+
+use std::path::Path;
+use std::process::Command;
+
+fn chalk(args: &[&str], dir: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_chalk")).args(args).current_dir(dir).output().expect("runs")
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("chalk-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `[cli.exit]` `[output.formats]`: the default run writes the four files, and summary.json has
+/// the promised fields; running again into the same directory replaces them.
+#[test]
+fn default_run_writes_the_four_files() {
+    let d = tmp("default");
+    let o = chalk(&["run", "--out", "out"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["trace.jsonl", "board.png", "chalk.ply", "summary.json"] {
+        assert!(d.join("out").join(f).exists(), "{f}");
+    }
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap()).unwrap();
+    for k in ["steps", "marks", "receded", "corrections", "max_correction_iterations", "crossing_per_step_mean", "finite", "wall_s"] {
+        assert!(!s[k].is_null(), "summary has {k}");
+    }
+    assert_eq!(s["steps"], 50);
+    let again = chalk(&["run", "--out", "out"], &d);
+    assert!(again.status.success());
+}
+
+/// `[cli.exit]` `[scene.ranges]`: a broken scene exits 2 and names the key; a missing file too.
+#[test]
+fn bad_scene_exits_2_naming_the_key() {
+    let d = tmp("bad");
+    std::fs::write(d.join("bad.toml"), "[board]\nmu_kinetic = -0.5\n").unwrap();
+    for cmd in ["validate", "run"] {
+        let mut args = vec![cmd, "bad.toml"];
+        if cmd == "run" {
+            args.extend(["--out", "o"]);
+        }
+        let o = chalk(&args, &d);
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("board.mu_kinetic") && err.contains("line 2, column 14") && err.contains("[0, 100]"), "{err}");
+    }
+    assert!(!d.join("o").exists(), "nothing written for a bad scene");
+    let o = chalk(&["validate", "missing.toml"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    let o = chalk(&["run", "--frobnicate"], &d);
+    assert_eq!(o.status.code(), Some(2), "usage error");
+    std::fs::write(d.join("good.toml"), "[chalk]\nsides = 16\n").unwrap();
+    assert_eq!(chalk(&["validate", "good.toml"], &d).status.code(), Some(0));
+}
+
+/// `[cli.outputs.safety]`: a directory with someone else's files is refused; the scene file is
+/// never overwritten.
+#[test]
+fn refuses_to_overwrite_user_files() {
+    let d = tmp("safety");
+    std::fs::create_dir_all(d.join("mine")).unwrap();
+    std::fs::write(d.join("mine/notes.txt"), "keep me").unwrap();
+    let o = chalk(&["run", "--out", "mine"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--force"));
+    assert_eq!(std::fs::read_to_string(d.join("mine/notes.txt")).unwrap(), "keep me");
+    std::fs::create_dir_all(d.join("o2")).unwrap();
+    std::fs::write(d.join("o2/.chalk-output"), "").unwrap();
+    std::fs::write(d.join("o2/summary.json"), "[chalk]\n").unwrap();
+    let o = chalk(&["run", "o2/summary.json", "--out", "o2"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(d.join("o2/summary.json")).unwrap(), "[chalk]\n");
+}
+
+/// `[plan.outputs]` `[plan.stages]`: switched-off outputs are not written; --explain prints the plan.
+#[test]
+fn outputs_switched_off_are_not_written() {
+    let d = tmp("off");
+    std::fs::write(d.join("s.toml"), "[output]\nboard_png = false\nmesh = false\n[run]\nduration_s = 0.1\n").unwrap();
+    let o = chalk(&["run", "s.toml", "--out", "o"], &d);
+    assert!(o.status.success());
+    assert!(d.join("o/trace.jsonl").exists() && d.join("o/summary.json").exists());
+    assert!(!d.join("o/board.png").exists() && !d.join("o/chalk.ply").exists());
+    let e = chalk(&["run", "s.toml", "--explain"], &d);
+    let out = String::from_utf8_lossy(&e.stdout);
+    assert!(out.contains("board.raster") && out.contains("left out") && out.contains("output.board_png = false"), "{out}");
+}

@@ -1,0 +1,32 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use chalk::Scene;
+use chalk::step::Stick;
+
+/// Parse a scene or panic with the errors (test helper).
+pub fn scene(toml: &str) -> Scene {
+    Scene::from_toml_str(toml).unwrap_or_else(|e| panic!("test scene invalid:\n{e}\n---\n{toml}"))
+}
+
+/// The same scene in the other reading.
+pub fn with_reading(toml: &str, reading: &str) -> Scene {
+    let line = format!("reading = \"{reading}\"\n");
+    let text =
+        if toml.contains("[run]\n") { toml.replacen("[run]\n", &format!("[run]\n{line}"), 1) } else { format!("{toml}\n[run]\n{line}") };
+    scene(&text)
+}
+
+/// A stick built from a scene.
+pub fn stick(s: &Scene) -> Stick {
+    let field = chalk::particles::generate(&s.chalk, s.run.reading, s.run.seed);
+    Stick::new(s, &field)
+}
+
+/// Signed distances of all active particles from the board, computed from world positions
+/// (independently of the stick's cached heights).
+pub fn distances(s: &Scene, st: &Stick) -> Vec<f64> {
+    let n = nalgebra::Vector3::from(s.board.normal);
+    let b = nalgebra::Vector3::from(s.board.point_m);
+    st.world_positions().iter().zip(&st.active).filter(|(_, a)| **a).map(|(p, _)| (p - b).dot(&n)).collect()
+}

@@ -1,0 +1,68 @@
+//! Every clause in spec/model.md is cited by the code that implements it and by at least one
+//! test; every test named in spec/errata.md exists.
+
+use std::path::Path;
+
+fn read_dir_rs(dir: &Path, out: &mut Vec<(String, String)>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            read_dir_rs(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push((p.display().to_string(), std::fs::read_to_string(&p).unwrap()));
+        }
+    }
+}
+
+fn clauses() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let spec = std::fs::read_to_string(root.join("spec/model.md")).unwrap();
+    spec.lines().filter_map(|l| l.strip_prefix("### [")).map(|l| l.split(']').next().unwrap().to_string()).collect()
+}
+
+#[test]
+fn every_clause_is_cited_by_code_and_by_a_test() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let ids = clauses();
+    assert!(ids.len() > 40, "spec/model.md has its clauses: {}", ids.len());
+    let mut unique = ids.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), ids.len(), "clause IDs are unique");
+    let mut tests = Vec::new();
+    read_dir_rs(&root.join("tests"), &mut tests);
+    let mut src = Vec::new();
+    read_dir_rs(&root.join("src"), &mut src);
+    // tests inside src count as tests; the rest of src is code
+    let src_tests: String = src.iter().filter_map(|(_, t)| t.split_once("#[cfg(test)]").map(|(_, b)| b.to_string())).collect();
+    let src_code: String = src.iter().map(|(_, t)| t.split("#[cfg(test)]").next().unwrap().to_string()).collect();
+    let test_text: String =
+        tests.iter().filter(|(p, _)| !p.ends_with("spec_coverage.rs")).map(|(_, t)| t.clone()).collect::<String>() + &src_tests;
+    let mut missing = Vec::new();
+    for id in &ids {
+        let tag = format!("[{id}]");
+        if !test_text.contains(&tag) {
+            missing.push(format!("{tag} is cited by no test"));
+        }
+        if !src_code.contains(&tag) && !src_code.contains(&format!("`{tag}`")) {
+            missing.push(format!("{tag} is cited by no code in src/"));
+        }
+    }
+    assert!(missing.is_empty(), "{}", missing.join("\n"));
+}
+
+#[test]
+fn every_erratum_test_exists() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let errata = std::fs::read_to_string(root.join("spec/errata.md")).unwrap();
+    let mut tests = Vec::new();
+    read_dir_rs(&root.join("tests"), &mut tests);
+    let mut n = 0;
+    for cell in errata.split('`').filter(|c| c.contains("::")) {
+        let (file, name) = cell.split_once("::").unwrap();
+        let text = &tests.iter().find(|(p, _)| p.ends_with(&format!("{file}.rs"))).unwrap_or_else(|| panic!("tests/{file}.rs")).1;
+        assert!(text.contains(&format!("fn {name}(")), "errata cite {cell}, which does not exist");
+        n += 1;
+    }
+    assert!(n >= 16, "errata cite their tests: {n}");
+}

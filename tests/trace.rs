@@ -1,0 +1,122 @@
+//! The trace: `[trace.format]` `[trace.floats]` `[trace.determinism]` `[trace.hash]`
+//! `[plan.stages]` `[plan.outputs]` `[run.finite]` `[board.raster]` `[output.formats]`
+//! `[num.arith]` `[num.unit]` `[particles.surface]`.
+
+mod common;
+
+use chalk::{Scene, Simulation, export, trace};
+use common::{scene, with_reading};
+
+fn encoded(s: &Scene) -> String {
+    let mut sim = Simulation::new(s);
+    let mut out = trace::encode_header(&sim.header()) + "\n";
+    while let Some(r) = sim.step() {
+        out += &trace::encode_record(&r);
+        out.push('\n');
+    }
+    out
+}
+
+const WRITING: &str = "[chalk]\ncenter_m = [0.0, 0.0, 0.03724]\naxis = [0.5, 0.0, -0.8660254037844386]\n";
+
+/// `[trace.determinism]` `[trace.hash]` `[num.arith]`: the same scene twice gives the same bytes
+/// (and the same hash); a different seed on a random field gives different bytes.
+#[test]
+fn same_scene_gives_identical_bytes() {
+    for reading in ["literal", "physical"] {
+        let s = with_reading(WRITING, reading);
+        let a = encoded(&s);
+        assert_eq!(a, encoded(&s));
+        assert_eq!(trace::hash(&a), trace::hash(&encoded(&s)));
+    }
+    let u = scene("[chalk]\nrepresentation = \"uniform\"\nparticles = 500\n[run]\nseed = 3\nduration_s = 0.1\n");
+    let mut v = u.clone();
+    v.run.seed = 4;
+    assert_ne!(encoded(&u), encoded(&v));
+}
+
+/// `[trace.format]` `[trace.floats]`: the header comes first with the initial state; record k
+/// holds step k at t = k dt; every float reads back to the same bits.
+#[test]
+fn trace_layout_and_float_round_trip() {
+    let s = with_reading(WRITING, "physical");
+    let text = encoded(&s);
+    let d = trace::decode(&text).expect("decodes");
+    assert_eq!(d.header.version, trace::TRACE_VERSION);
+    assert_eq!(d.header.initial.center, s.chalk.center_m);
+    assert_eq!(d.records.len() as u64, s.steps());
+    let mut sim = Simulation::new(&s);
+    for (k, rec) in d.records.iter().enumerate() {
+        let ours = sim.step().unwrap();
+        assert_eq!(rec["step"].as_u64(), Some(k as u64 + 1));
+        assert_eq!(rec["t"].as_f64(), Some((k as f64 + 1.0) * 0.02));
+        for (key, want) in [
+            ("center", ours.center),
+            ("velocity", ours.velocity),
+            ("f_normal", ours.f_normal),
+            ("f_friction", ours.f_friction),
+            ("f_net", ours.f_net),
+        ] {
+            let arr: Vec<f64> = rec[key].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+            for c in 0..3 {
+                assert_eq!(arr[c].to_bits(), want[c].to_bits(), "{key} bits at step {}", k + 1);
+            }
+        }
+        for key in ["collisions", "corrections", "broken", "receded", "marks"] {
+            assert!(!rec[key].is_null(), "record has {key}");
+        }
+    }
+}
+
+/// `[plan.stages]` `[plan.outputs]`: switched-off outputs are left out of the plan, with a reason.
+#[test]
+fn plan_leaves_out_what_is_not_asked_for() {
+    let s = scene("[output]\nboard_png = false\nmesh = false\n");
+    let p = chalk::plan::plan(&s);
+    assert!(!p.keeps("board.raster") && !p.keeps("mesh") && p.keeps("trace.encode"));
+    assert!(p.stages.iter().find(|x| x.name == "mesh").unwrap().why.contains("output.mesh = false"));
+    let z = scene("[run]\nduration_s = 0.0\n");
+    assert!(!chalk::plan::plan(&z).keeps("step"));
+    // [particles.surface]: only the physical uniform field needs a surface selection
+    assert!(chalk::plan::plan(&scene("[chalk]\nrepresentation = \"uniform\"\n[run]\nreading = \"physical\"\n")).keeps("particles.surface"));
+    assert!(!chalk::plan::plan(&Scene::paper()).keeps("particles.surface"));
+}
+
+/// `[run.finite]`: an extreme but valid scene stays finite, and the flag is reported.
+#[test]
+fn extreme_scene_stays_finite() {
+    let s = scene(
+        "[chalk]\ndensity_kg_m3 = 0.001\nbond_force_n = 0.0\n[motion]\napplied_force = [[0.0, 1000000000.0, 0.0, -1000000000.0]]\n[run]\nduration_s = 0.2\n",
+    );
+    let mut sim = Simulation::new(&s);
+    sim.run_to_end();
+    assert!(sim.summary().finite);
+}
+
+/// `[board.raster]` `[output.formats]` `[num.unit]`: the raster shows chalk where marks are and
+/// the PNG decodes to the same pixels; the PLY header counts the points.
+#[test]
+fn raster_png_and_ply() {
+    let s = with_reading(WRITING, "physical");
+    let mut sim = Simulation::new(&s);
+    sim.run_to_end();
+    assert!(!sim.marks().marks.is_empty());
+    let r = sim.marks().raster(0.0002, sim.initial_uv());
+    assert_eq!(r.m_per_px, 0.0001);
+    let m = sim.marks().marks[0];
+    let px = ((m.u - r.origin_uv[0]) / r.m_per_px) as usize;
+    let py = r.height - 1 - ((m.v - r.origin_uv[1]) / r.m_per_px) as usize;
+    let i = (py * r.width + px) * 3;
+    assert!(r.rgb[i] > 150, "chalk-white pixel under a mark: {}", r.rgb[i]);
+    assert!(r.rgb[0] < 60, "board-green corner");
+    let bytes = export::png(&r);
+    let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = dec.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width as usize, info.height as usize), (r.width, r.height));
+    assert_eq!(&buf[..info.buffer_size()], &r.rgb[..]);
+    let ply = export::ply_points(&sim.stick().world_positions());
+    assert!(ply.contains(&format!("element vertex {}\n", sim.stick().len())));
+    assert_eq!(chalk::vec::unit_or_zero(&nalgebra::Vector3::new(3.0, 0.0, 4.0)), nalgebra::Vector3::new(0.6, 0.0, 0.8));
+}
