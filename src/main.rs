@@ -203,10 +203,26 @@ fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading
     }
     let plan = sim.plan().clone();
 
-    let mut trace_text = String::new();
+    // The trace streams to a temporary file, renamed into place once complete.
+    let trace_tmp = dir.join(".trace.jsonl.partial");
+    let mut trace_out = None;
+    let mut hasher = trace::Hasher::default();
     if plan.keeps("trace.encode") {
-        trace_text.push_str(&trace::encode_header(&sim.header()));
-        trace_text.push('\n');
+        match std::fs::File::create(&trace_tmp) {
+            Ok(f) => trace_out = Some(std::io::BufWriter::new(f)),
+            Err(e) => return fail(format!("cannot write {}: {e}", trace_tmp.display())),
+        }
+    }
+    let mut emit = |line: String, out: &mut Option<std::io::BufWriter<std::fs::File>>| -> Result<(), String> {
+        if let Some(w) = out {
+            hasher.update(&line);
+            hasher.update("\n");
+            writeln!(w, "{line}").map_err(|e| format!("cannot write {}: {e}", trace_tmp.display()))?;
+        }
+        Ok(())
+    };
+    if let Err(e) = emit(trace::encode_header(&sim.header()), &mut trace_out) {
+        return fail(e);
     }
     let bar = indicatif::ProgressBar::hidden();
     bar.set_length(sim.total_steps());
@@ -217,9 +233,10 @@ fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading
     );
     let mut shown = false;
     while let Some(rec) = sim.step() {
-        if plan.keeps("trace.encode") {
-            trace_text.push_str(&trace::encode_record(&rec));
-            trace_text.push('\n');
+        if trace_out.is_some()
+            && let Err(e) = emit(trace::encode_record(&rec), &mut trace_out)
+        {
+            return fail(e);
         }
         if !shown && std::io::stderr().is_terminal() && started.elapsed() > Duration::from_secs(1) {
             bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
@@ -232,8 +249,12 @@ fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading
 
     let mut written = Vec::new();
     let mut result: Result<(), String> = Ok(());
-    if plan.keeps("trace.encode") {
-        result = result.and_then(|_| write_atomic(dir, "trace.jsonl", trace_text.as_bytes()));
+    if let Some(w) = trace_out {
+        result = w
+            .into_inner()
+            .map_err(|e| format!("cannot write {}: {e}", trace_tmp.display()))
+            .and_then(|f| f.sync_all().map_err(|e| format!("cannot write {}: {e}", trace_tmp.display())))
+            .and_then(|_| std::fs::rename(&trace_tmp, dir.join("trace.jsonl")).map_err(|e| format!("cannot write trace.jsonl: {e}")));
         written.push("trace.jsonl");
     }
     let mut board_info = serde_json::Value::Null;
@@ -258,7 +279,7 @@ fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading
     summary["board_png"] = board_info;
     summary["scene_hash"] = serde_json::json!(scene.hash());
     if plan.keeps("trace.encode") {
-        summary["trace_sha256"] = serde_json::json!(trace::hash(&trace_text));
+        summary["trace_sha256"] = serde_json::json!(hasher.finish());
     }
     summary["outputs"] = serde_json::json!(written);
     let text = serde_json::to_string_pretty(&summary).expect("summary") + "\n";

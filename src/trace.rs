@@ -84,6 +84,22 @@ pub fn hash(text: &str) -> String {
     Sha256::digest(text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// `[trace.hash]` the same hash, fed line by line (for traces too long to hold in memory).
+#[derive(Debug, Clone, Default)]
+pub struct Hasher(Sha256);
+
+impl Hasher {
+    /// Feed bytes.
+    pub fn update(&mut self, text: &str) {
+        self.0.update(text.as_bytes());
+    }
+
+    /// The lowercase hex digest of everything fed.
+    pub fn finish(self) -> String {
+        self.0.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    }
+}
+
 /// A decoded trace: the header and the records as generic JSON values (so a trace from another
 /// implementation with extra fields still reads).
 #[derive(Debug, Clone)]

@@ -29,6 +29,10 @@ fn default_run_writes_the_four_files() {
         assert!(!s[k].is_null(), "summary has {k}");
     }
     assert_eq!(s["steps"], 50);
+    // [trace.hash] the summary's hash is the SHA-256 of the file's bytes
+    let bytes = std::fs::read(d.join("out/trace.jsonl")).unwrap();
+    assert_eq!(s["trace_sha256"].as_str().unwrap(), chalk::trace::hash(std::str::from_utf8(&bytes).unwrap()));
+    assert!(!d.join("out/.trace.jsonl.partial").exists());
     let again = chalk(&["run", "--out", "out"], &d);
     assert!(again.status.success());
 }
