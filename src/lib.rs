@@ -6,6 +6,7 @@
 
 pub mod board;
 pub mod export;
+pub mod geom;
 pub mod particles;
 pub mod plan;
 pub mod rng;
