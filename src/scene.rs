@@ -469,6 +469,30 @@ fn describe(v: &DeValue<'_>) -> String {
     }
 }
 
+/// Three finite numbers, each of magnitude at most `max_abs`; the error points at the bad one.
+fn triple(ctx: &mut Ctx<'_>, field: &Field, v: &Spanned<DeValue<'_>>, max_abs: f64) -> Option<[f64; 3]> {
+    let arr = match v.get_ref() {
+        DeValue::Array(a) if a.len() == 3 => a,
+        _ => {
+            let msg = format!("must be {}; got {}", range_text(&field.kind, field.unit), describe(v.get_ref()));
+            ctx.err(field.key, Some(v.span()), msg);
+            return None;
+        }
+    };
+    let mut out = [0.0; 3];
+    for (o, e) in out.iter_mut().zip(arr.iter()) {
+        match num_of(e.get_ref()) {
+            Some(x) if x.is_finite() && x.abs() <= max_abs => *o = x,
+            _ => {
+                let msg = format!("must be {}; component {} is out of range", range_text(&field.kind, field.unit), describe(e.get_ref()));
+                ctx.err(field.key, Some(e.span()), msg);
+                return None;
+            }
+        }
+    }
+    Some(out)
+}
+
 fn parse_field(ctx: &mut Ctx<'_>, field: &Field, v: &Spanned<DeValue<'_>>) -> Option<Val> {
     let span = Some(v.span());
     let bad = |ctx: &mut Ctx<'_>, extra: String| {
@@ -495,42 +519,9 @@ fn parse_field(ctx: &mut Ctx<'_>, field: &Field, v: &Spanned<DeValue<'_>>) -> Op
                 _ => bad(ctx, String::new()),
             }
         }
-        Kind::Vec3 { max_abs } => {
-            let arr = match v.get_ref() {
-                DeValue::Array(a) if a.len() == 3 => a,
-                _ => return bad(ctx, String::new()),
-            };
-            let mut out = [0.0; 3];
-            for (o, e) in out.iter_mut().zip(arr.iter()) {
-                match num_of(e.get_ref()) {
-                    Some(x) if x.is_finite() && x.abs() <= max_abs => *o = x,
-                    _ => {
-                        let msg =
-                            format!("must be {}; component {} is out of range", range_text(&field.kind, field.unit), describe(e.get_ref()));
-                        ctx.err(field.key, Some(e.span()), msg);
-                        return None;
-                    }
-                }
-            }
-            Some(Val::V(out))
-        }
+        Kind::Vec3 { max_abs } => triple(ctx, field, v, max_abs).map(Val::V),
         Kind::Direction => {
-            let arr = match v.get_ref() {
-                DeValue::Array(a) if a.len() == 3 => a,
-                _ => return bad(ctx, String::new()),
-            };
-            let mut out = [0.0; 3];
-            for (o, e) in out.iter_mut().zip(arr.iter()) {
-                match num_of(e.get_ref()) {
-                    Some(x) if x.is_finite() && x.abs() <= 1.0e6 => *o = x,
-                    _ => {
-                        let msg =
-                            format!("must be {}; component {} is out of range", range_text(&field.kind, field.unit), describe(e.get_ref()));
-                        ctx.err(field.key, Some(e.span()), msg);
-                        return None;
-                    }
-                }
-            }
+            let out = triple(ctx, field, v, 1.0e6)?;
             let n = norm(&Vec3::new(out[0], out[1], out[2]));
             // A direction must have a norm well away from underflow to normalise reliably.
             if n.is_nan() || n < 1.0e-150 {
