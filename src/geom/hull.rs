@@ -322,12 +322,11 @@ pub fn convex_hull<K: Kernel>(points: &[[f64; 3]]) -> Result<Hull, HullError> {
         }
         for j in 0..horizon.len() {
             let nf = first_new + j as u32;
-            let [u, v, _] = b.faces[nf as usize].v;
+            let [_, v, _] = b.faces[nf as usize].v;
             // edge (v, eye) borders the new face starting at v; edge (eye, u) the one ending at u
             let next = first_new + start[&v] as u32;
             b.faces[nf as usize].nb[1] = next;
             b.faces[next as usize].nb[2] = nf;
-            let _ = u;
         }
         // [hull.algorithm] reassignment: the visible faces' outside points go to the first new face that sees
         // them; the others are inside and are dropped
