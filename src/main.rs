@@ -10,6 +10,9 @@ use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+mod cli_hull;
+use cli_hull::{KernelArg, RepairArg, VerticesArg};
+
 use chalk::scene::{Reading, Scene};
 use chalk::{Simulation, export, trace};
 
@@ -56,6 +59,66 @@ enum Command {
     Schema,
     /// Print the built-in default scene as TOML.
     DefaultScene,
+    /// Convex hull of a point file (plain `x y z` lines or rbox format; `-` for stdin), written
+    /// as OBJ (stdout, or -o OUT). A one-line summary goes to stderr.
+    Hull {
+        /// Point file, or `-` for stdin.
+        input: PathBuf,
+        /// Orientation kernel.
+        #[arg(long, value_enum, default_value = "exact")]
+        kernel: KernelArg,
+        /// The paper's silhouette repairs (float kernel only).
+        #[arg(long, value_enum, default_value = "none")]
+        repair: RepairArg,
+        /// Output OBJ file (stdout when omitted).
+        #[arg(long, short = 'o')]
+        out: Option<PathBuf>,
+        /// Which points the OBJ lists as `v` lines.
+        #[arg(long, value_enum, default_value = "all")]
+        vertices: VerticesArg,
+        /// Also run the exact checker on the result (exit 1 if invalid).
+        #[arg(long)]
+        check: bool,
+    },
+    /// Check a mesh (OBJ or OFF, ours or another program's) as the convex hull of a point file.
+    /// Exit 0 valid, 1 invalid, 2 unreadable input.
+    CheckHull {
+        /// Point file (plain or rbox format).
+        points: PathBuf,
+        /// Mesh file: OBJ, OFF (standard or as `qconvex o` writes it), or Qhull's `i` facet
+        /// list (indices into POINTS).
+        mesh: PathBuf,
+        /// Reverse every face first (for meshes oriented clockwise seen from outside).
+        #[arg(long)]
+        flip: bool,
+    },
+    /// Print a generated point set in rbox format (the kinds of the hull-compare corpus).
+    Points {
+        /// Kind of point set (`chalk points --list` names them).
+        #[arg(required_unless_present = "list")]
+        kind: Option<String>,
+        /// Number of points (approximate for the chalk sticks and the lattice).
+        #[arg(default_value_t = 1000)]
+        n: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// List the kinds.
+        #[arg(long)]
+        list: bool,
+    },
+    /// Run the exact hull, the float hull and the float hull with the paper's repairs on a
+    /// generated corpus of hard point sets; print validity, repairs and time for each.
+    HullCompare {
+        /// Also write each point set (rbox format) and compare.json into DIR.
+        dir: Option<PathBuf>,
+        /// Size factor for the corpus (1: about 0.4 million points in all).
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// Add a point file of your own to the corpus (repeatable).
+        #[arg(long)]
+        add: Vec<PathBuf>,
+    },
 }
 
 /// The files `chalk run` writes, and the marker that says a directory is ours.
@@ -78,6 +141,12 @@ fn main() -> ExitCode {
             println!("{}", serde_json::to_string_pretty(&Scene::json_schema()).expect("schema"));
             ExitCode::SUCCESS
         }
+        Command::Hull { input, kernel, repair, out, vertices, check } => {
+            cli_hull::cmd_hull(&input, kernel, repair, out.as_deref(), vertices, check)
+        }
+        Command::CheckHull { points, mesh, flip } => cli_hull::cmd_check_hull(&points, &mesh, flip),
+        Command::Points { kind, n, seed, list } => cli_hull::cmd_points(kind.as_deref(), n, seed, list),
+        Command::HullCompare { dir, scale, add } => cli_hull::cmd_hull_compare(dir.as_deref(), scale, &add),
         Command::DefaultScene => {
             print!("{}", Scene::paper().to_toml());
             ExitCode::SUCCESS

@@ -18,6 +18,47 @@ pub trait Kernel {
     const NAME: &'static str;
     /// Orientation of `d` against the triangle `(a, b, c)`.
     fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation;
+
+    /// The same decision as [`Kernel::orient`], given the triangle's float normal
+    /// `n = (b - a) x (c - a)` and its error scale `e = |b - a| |c - a|`, both from
+    /// [`Plane::new`]; a kernel may use them to decide faster, never differently.
+    fn orient_plane(plane: &Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+        let _ = plane;
+        Self::orient(a, b, c, d)
+    }
+}
+
+/// A triangle's float normal and error bound (`[hull.kernel.exact]` filter).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plane {
+    /// `(b - a) x (c - a)` in binary64.
+    pub n: [f64; 3],
+    /// `FILTER * (|e1_y e2_z| + |e1_z e2_y|, ...)`: the permanent's weights per coordinate of
+    /// `d - a`; a float `n . (d - a)` larger in magnitude than `perm . |d - a|` has the exact sign.
+    pub perm: [f64; 3],
+}
+
+/// Safety factor of the float filter: the float value of `n . (d - a)` (all of `b - a`, `c - a`,
+/// `d - a` and `n` rounded in binary64) differs from the exact determinant by at most
+/// `gamma_8 P`, `gamma_8 = 8u / (1 - 8u)` (u = 2^-53, about 8.9e-16), with `P` the permanent
+/// `sum_i (|e1_j e2_k| + |e1_k e2_j|) |d_i|`; the factor 2e-15 covers that and the rounding of
+/// `P` itself with room to spare. Needs no overflow or underflow (`[hull.input.range]`).
+pub const FILTER: f64 = 2e-15;
+
+impl Plane {
+    /// The plane of `(a, b, c)`.
+    pub fn new(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> Plane {
+        let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let n = [e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]];
+        let p = |j: usize, k: usize| FILTER * ((e1[j] * e2[k]).abs() + (e1[k] * e2[j]).abs());
+        Plane { n, perm: [p(1, 2), p(2, 0), p(0, 1)] }
+    }
+
+    /// `n . (d - a)` in binary64.
+    pub fn height(&self, a: &[f64; 3], d: &[f64; 3]) -> f64 {
+        self.n[0] * (d[0] - a[0]) + self.n[1] * (d[1] - a[1]) + self.n[2] * (d[2] - a[2])
+    }
 }
 
 /// `[hull.kernel.exact]` Shewchuk's adaptive exact `orient3d` (the `robust` crate): the sign is
@@ -50,9 +91,24 @@ impl Kernel for Exact {
     fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
         sign(robust::orient3d(c3(a), c3(b), c3(c), c3(d)))
     }
+
+    /// A float filter in front of orient3d: `det[b - a, c - a, d - a] = n . (d - a)` exactly, and
+    /// the float value has the exact sign when it exceeds the error bound; otherwise orient3d.
+    fn orient_plane(plane: &Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+        let dd = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
+        let s = plane.n[0] * dd[0] + plane.n[1] * dd[1] + plane.n[2] * dd[2];
+        let m = plane.perm[0] * dd[0].abs() + plane.perm[1] * dd[1].abs() + plane.perm[2] * dd[2].abs();
+        if s > m {
+            Orientation::Above
+        } else if s < -m {
+            Orientation::Below
+        } else {
+            Self::orient(a, b, c, d)
+        }
+    }
 }
 
-/// The determinant in Shewchuk's `orient3dfast` order.
+/// The determinant in Shewchuk's `orient3dfast` order (used to rank candidate points only).
 pub fn orient3d_float(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> f64 {
     let (adx, ady, adz) = (a[0] - d[0], a[1] - d[1], a[2] - d[2]);
     let (bdx, bdy, bdz) = (b[0] - d[0], b[1] - d[1], b[2] - d[2]);
@@ -62,8 +118,23 @@ pub fn orient3d_float(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) ->
 
 impl Kernel for Float {
     const NAME: &'static str = "float";
+    /// The paper's test, "the triangle with its normal facing pn": the sign of
+    /// `((b - a) x (c - a)) . (d - a)` in binary64, evaluated in that order.
     fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
-        sign(orient3d_float(a, b, c, d))
+        float_sign(Plane::new(a, b, c).height(a, d))
+    }
+    fn orient_plane(plane: &Plane, a: &[f64; 3], _b: &[f64; 3], _c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+        float_sign(plane.height(a, d))
+    }
+}
+
+fn float_sign(s: f64) -> Orientation {
+    if s > 0.0 {
+        Orientation::Above
+    } else if s < 0.0 {
+        Orientation::Below
+    } else {
+        Orientation::On
     }
 }
 

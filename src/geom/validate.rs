@@ -1,48 +1,82 @@
 //! One exact checker for any triangle mesh against its input points (`[hull.validate]`): unit
-//! tests, property tests, fuzz targets and `chalk check-hull` all call [`validate`].
+//! tests, property tests, fuzz targets, debug builds of the hull and `chalk check-hull` all call
+//! [`validate`] (or [`validate_mesh`], which first maps a mesh's own vertex list onto the points).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use super::predicates::{Exact, Kernel, Orientation, collinear};
 
-/// One violated property, with its worst (or first) offender.
+/// One violated property, with its first or worst offender and how many offend.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Violation {
-    /// A face refers to a point index that does not exist, or repeats a vertex.
+    /// A mesh vertex is not one of the input points (exact coordinates).
+    VertexNotInput {
+        /// Mesh vertex index (0-based).
+        vertex: usize,
+        /// Its coordinates.
+        at: [f64; 3],
+        /// How many mesh vertices are not input points.
+        count: usize,
+    },
+    /// A face refers to a vertex that does not exist, or repeats a vertex.
     BadFace {
-        /// Face index.
+        /// Face index (0-based).
         face: usize,
+        /// How many faces are bad.
+        count: usize,
     },
     /// A face's three vertices are collinear (zero area).
     DegenerateFace {
         /// Face index.
         face: usize,
+        /// How many faces are degenerate.
+        count: usize,
     },
-    /// A directed edge appears in more than one face, or its reverse in none (not a closed,
-    /// consistently oriented 2-manifold).
+    /// A directed edge appears in more than one face, or its reverse (twin) in none: not a
+    /// closed, consistently oriented 2-manifold.
     OpenOrNonManifoldEdge {
-        /// The directed edge.
+        /// The directed edge (vertex indices).
         edge: (u32, u32),
         /// How many faces use it in this direction.
         uses: usize,
+        /// How many twins are used by how many faces.
+        twin_uses: usize,
+        /// How many directed edges offend.
+        count: usize,
     },
     /// V - E + F is not 2.
     Euler {
         /// V - E + F.
         characteristic: i64,
     },
-    /// An edge is reflex: the far vertex of one face lies strictly above the other.
+    /// An edge is reflex: the far vertex of one face lies strictly above the other. The worst
+    /// is the one whose far vertex is farthest above (float distance).
     Reflex {
         /// The edge.
         edge: (u32, u32),
+        /// Float distance of the far vertex above the other face's plane.
+        distance: f64,
+        /// How many edges are reflex.
+        count: usize,
     },
-    /// An input point lies strictly outside a face's plane.
+    /// The mesh is not convex and too large for the brute-force point test (more than
+    /// [`BRUTE_FORCE_PAIRS`] point-face pairs): whether points lie outside was not checked.
+    PointsNotChecked {
+        /// Input points.
+        points: usize,
+        /// Faces.
+        faces: usize,
+    },
+    /// An input point lies strictly above a face (outside the mesh). The worst is the one
+    /// farthest outside (float distance).
     PointOutside {
-        /// The point.
+        /// The point (0-based input index).
         point: usize,
-        /// A face it is outside of.
+        /// A face it is above.
         face: usize,
-        /// How many (point, face) pairs are outside in all.
+        /// Float distance above that face's plane.
+        distance: f64,
+        /// How many input points are outside.
         count: usize,
     },
 }
@@ -50,43 +84,160 @@ pub enum Violation {
 impl std::fmt::Display for Violation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Violation::BadFace { face } => write!(f, "face {face} refers to a missing point or repeats a vertex"),
-            Violation::DegenerateFace { face } => write!(f, "face {face} has collinear vertices (zero area)"),
-            Violation::OpenOrNonManifoldEdge { edge, uses } => {
-                write!(
-                    f,
-                    "edge {}->{} is used {uses} times in that direction and must be used once, with its twin once",
-                    edge.0 + 1,
-                    edge.1 + 1
-                )
+            Violation::VertexNotInput { vertex, at, count } => write!(
+                f,
+                "vertex not an input point: {count} mesh vertices; first: vertex {} at ({:e}, {:e}, {:e})",
+                vertex + 1,
+                at[0],
+                at[1],
+                at[2]
+            ),
+            Violation::BadFace { face, count } => {
+                write!(f, "bad face: {count} faces refer to a missing vertex or repeat one; first: face {}", face + 1)
             }
-            Violation::Euler { characteristic } => write!(f, "V - E + F = {characteristic}, not 2"),
-            Violation::Reflex { edge } => write!(f, "edge {}-{} is reflex (the mesh is not convex there)", edge.0 + 1, edge.1 + 1),
-            Violation::PointOutside { point, face, count } => {
-                write!(f, "input point {} lies outside face {face} ({count} point-face pairs outside in all)", point + 1)
+            Violation::DegenerateFace { face, count } => {
+                write!(f, "degenerate face: {count} faces have collinear vertices (zero area); first: face {}", face + 1)
             }
+            Violation::OpenOrNonManifoldEdge { edge, uses, twin_uses, count } => write!(
+                f,
+                "not a closed oriented 2-manifold: {count} directed edges are not used exactly once with their twin used exactly once; first: edge {}->{} used {uses} times, twin {twin_uses} times",
+                edge.0 + 1,
+                edge.1 + 1
+            ),
+            Violation::Euler { characteristic } => write!(f, "Euler: V - E + F = {characteristic}, not 2"),
+            Violation::Reflex { edge, distance, count } => write!(
+                f,
+                "reflex edge: {count} edges are not convex; worst: edge {}-{}, far vertex {distance:e} above the other face",
+                edge.0 + 1,
+                edge.1 + 1
+            ),
+            Violation::PointsNotChecked { points, faces } => write!(
+                f,
+                "points not checked: the mesh is not convex, and {points} points x {faces} faces is beyond the brute-force test's {BRUTE_FORCE_PAIRS} pairs"
+            ),
+            Violation::PointOutside { point, face, distance, count } => write!(
+                f,
+                "point outside: {count} input points lie outside the mesh; worst: point {} at {distance:e} above face {}",
+                point + 1,
+                face + 1
+            ),
         }
     }
+}
+
+impl Violation {
+    /// A stable short name for the property.
+    pub fn property(&self) -> &'static str {
+        match self {
+            Violation::VertexNotInput { .. } => "vertex-not-input",
+            Violation::BadFace { .. } => "bad-face",
+            Violation::DegenerateFace { .. } => "degenerate-face",
+            Violation::OpenOrNonManifoldEdge { .. } => "not-manifold",
+            Violation::Euler { .. } => "euler",
+            Violation::Reflex { .. } => "reflex-edge",
+            Violation::PointOutside { .. } => "point-outside",
+            Violation::PointsNotChecked { .. } => "points-not-checked",
+        }
+    }
+}
+
+/// Most point-face pairs the brute-force point test (used only on a non-convex mesh) visits.
+pub const BRUTE_FORCE_PAIRS: usize = 300_000_000;
+
+fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn norm(a: &[f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+/// Distance of `q` above the plane of `(a, b, c)` (for reporting the worst offender only): the
+/// determinant from orient3d over the normal's length, the normal formed from the two shorter
+/// edges (the vertex opposite the longest edge as origin), which keeps it accurate on slivers.
+fn distance(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], q: &[f64; 3]) -> f64 {
+    let c3 = |p: &[f64; 3]| robust::Coord3D { x: p[0], y: p[1], z: p[2] };
+    let det = -robust::orient3d(c3(a), c3(b), c3(c), c3(q));
+    let (ab, bc, ca) = (norm(&sub(b, a)), norm(&sub(c, b)), norm(&sub(a, c)));
+    let n = if ab >= bc && ab >= ca {
+        cross(&sub(a, c), &sub(b, c))
+    } else if bc >= ca {
+        cross(&sub(b, a), &sub(c, a))
+    } else {
+        cross(&sub(c, b), &sub(a, b))
+    };
+    let l = norm(&n);
+    if l > 0.0 { det / l } else { 0.0 }
 }
 
 /// Check `faces` (indices into `points`, counter-clockwise seen from outside) as the convex hull
 /// of `points`, with exact predicates. Returns every violated property (empty: valid).
 /// A valid result implies every extreme input point is a hull vertex (a non-vertex point on a
-/// closed convex mesh containing all points is a convex combination of vertices).
+/// closed convex mesh containing all points is a convex combination of vertices), and every hull
+/// vertex is an input point (faces index the points).
 pub fn validate(points: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<Violation> {
-    let mut out = Vec::new();
-    let n = points.len() as u32;
-    for (i, f) in faces.iter().enumerate() {
-        if f.iter().any(|&v| v >= n) || f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
-            out.push(Violation::BadFace { face: i });
-            return out;
+    validate_impl(points, points.len(), faces)
+}
+
+/// Check a mesh with its own vertex list (as read from an OBJ or OFF file) as the hull of
+/// `points`: each mesh vertex must be an input point with exactly the same coordinates; then as
+/// [`validate`].
+pub fn validate_mesh(points: &[[f64; 3]], vertices: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<Violation> {
+    if vertices.is_empty() {
+        return validate(points, faces);
+    }
+    let key = |q: &[f64; 3]| q.map(|c| (c + 0.0).to_bits());
+    let mut index: HashMap<[u64; 3], u32> = HashMap::with_capacity(points.len());
+    for (i, q) in points.iter().enumerate() {
+        index.entry(key(q)).or_insert(i as u32);
+    }
+    let mut all = points.to_vec();
+    let mut map = Vec::with_capacity(vertices.len());
+    let mut missing: Option<(usize, [f64; 3])> = None;
+    let mut count = 0;
+    for (i, v) in vertices.iter().enumerate() {
+        match index.get(&key(v)) {
+            Some(&j) => map.push(j),
+            None => {
+                count += 1;
+                missing.get_or_insert((i, *v));
+                map.push(all.len() as u32);
+                all.push(*v);
+            }
         }
     }
-    for (i, f) in faces.iter().enumerate() {
-        if collinear(&points[f[0] as usize], &points[f[1] as usize], &points[f[2] as usize]) {
-            out.push(Violation::DegenerateFace { face: i });
-            break;
-        }
+    let mapped: Vec<[u32; 3]> =
+        faces.iter().map(|f| f.map(|v| if (v as usize) < map.len() { map[v as usize] } else { u32::MAX })).collect();
+    let mut out = Vec::new();
+    if let Some((vertex, at)) = missing {
+        out.push(Violation::VertexNotInput { vertex, at, count });
+    }
+    out.extend(validate_impl(&all, points.len(), &mapped));
+    out
+}
+
+fn validate_impl(all: &[[f64; 3]], n_input: usize, faces: &[[u32; 3]]) -> Vec<Violation> {
+    let mut out = Vec::new();
+    let n = all.len() as u32;
+    let bad: Vec<usize> = faces
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.iter().any(|&v| v >= n) || f[0] == f[1] || f[1] == f[2] || f[0] == f[2])
+        .map(|(i, _)| i)
+        .collect();
+    if let Some(&face) = bad.first() {
+        out.push(Violation::BadFace { face, count: bad.len() });
+        return out;
+    }
+    let pt = |v: u32| &all[v as usize];
+    let degenerate: Vec<usize> =
+        faces.iter().enumerate().filter(|(_, f)| collinear(pt(f[0]), pt(f[1]), pt(f[2]))).map(|(i, _)| i).collect();
+    if let Some(&face) = degenerate.first() {
+        out.push(Violation::DegenerateFace { face, count: degenerate.len() });
     }
     // directed edges -> (face, far vertex)
     let mut edges: BTreeMap<(u32, u32), Vec<(usize, u32)>> = BTreeMap::new();
@@ -95,23 +246,31 @@ pub fn validate(points: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<Violation> {
             edges.entry((f[k], f[(k + 1) % 3])).or_default().push((i, f[(k + 2) % 3]));
         }
     }
-    let mut manifold = true;
+    let mut first_bad = None;
+    let mut bad_edges = 0;
     for (e, users) in &edges {
         let twin = edges.get(&(e.1, e.0)).map_or(0, |v| v.len());
         if users.len() != 1 || twin != 1 {
-            out.push(Violation::OpenOrNonManifoldEdge { edge: *e, uses: users.len() });
-            manifold = false;
-            break;
+            bad_edges += 1;
+            first_bad.get_or_insert((*e, users.len(), twin));
         }
+    }
+    // a twin that is used by no face is an offending directed edge too (counted from its side)
+    let manifold = first_bad.is_none();
+    if let Some((edge, uses, twin_uses)) = first_bad {
+        out.push(Violation::OpenOrNonManifoldEdge { edge, uses, twin_uses, count: bad_edges });
     }
     let mut verts: Vec<u32> = faces.iter().flatten().copied().collect();
     verts.sort_unstable();
     verts.dedup();
-    let chi = verts.len() as i64 - (edges.len() / 2) as i64 + faces.len() as i64;
+    let chi = verts.len() as i64 - edges.len().div_ceil(2) as i64 + faces.len() as i64;
     if faces.is_empty() || (manifold && chi != 2) {
         out.push(Violation::Euler { characteristic: chi });
     }
+    let mut convex = manifold && chi == 2 && degenerate.is_empty();
     if manifold {
+        let mut worst: Option<((u32, u32), f64)> = None;
+        let mut count = 0;
         for (e, users) in &edges {
             if e.0 > e.1 {
                 continue;
@@ -119,26 +278,276 @@ pub fn validate(points: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<Violation> {
             let (f, _) = users[0];
             let (_, far) = edges[&(e.1, e.0)][0];
             let t = faces[f];
-            let o = Exact::orient(&points[t[0] as usize], &points[t[1] as usize], &points[t[2] as usize], &points[far as usize]);
-            if o == Orientation::Above {
-                out.push(Violation::Reflex { edge: *e });
-                break;
-            }
-        }
-    }
-    let mut first = None;
-    let mut count = 0;
-    for (fi, t) in faces.iter().enumerate() {
-        let (a, b, c) = (&points[t[0] as usize], &points[t[1] as usize], &points[t[2] as usize]);
-        for (pi, q) in points.iter().enumerate() {
-            if Exact::orient(a, b, c, q) == Orientation::Above {
+            if Exact::orient(pt(t[0]), pt(t[1]), pt(t[2]), pt(far)) == Orientation::Above {
                 count += 1;
-                first.get_or_insert((pi, fi));
+                let d = distance(pt(t[0]), pt(t[1]), pt(t[2]), pt(far));
+                if worst.is_none_or(|(_, w)| d > w) {
+                    worst = Some((*e, d));
+                }
             }
         }
+        if let Some((edge, distance)) = worst {
+            out.push(Violation::Reflex { edge, distance, count });
+            convex = false;
+        }
     }
-    if let Some((point, face)) = first {
-        out.push(Violation::PointOutside { point, face, count });
+    let outside = if convex {
+        let nb = neighbours(faces, &edges);
+        Locator::new(all, faces, &nb).map_or_else(|| points_outside_brute(all, n_input, faces), |l| l.points_outside(n_input))
+    } else {
+        points_outside_brute(all, n_input, faces)
+    };
+    if let Some(v) = outside {
+        out.push(v);
     }
     out
+}
+
+fn neighbours(faces: &[[u32; 3]], edges: &BTreeMap<(u32, u32), Vec<(usize, u32)>>) -> Vec<[u32; 3]> {
+    faces.iter().map(|f| [0, 1, 2].map(|k| edges[&(f[(k + 1) % 3], f[k])][0].0 as u32)).collect()
+}
+
+/// Every (point, face) pair, with a float filter: exact orient only near a face's plane.
+fn points_outside_brute(all: &[[f64; 3]], n_input: usize, faces: &[[u32; 3]]) -> Option<Violation> {
+    if n_input.saturating_mul(faces.len()) > BRUTE_FORCE_PAIRS {
+        return Some(Violation::PointsNotChecked { points: n_input, faces: faces.len() });
+    }
+    let pt = |v: u32| &all[v as usize];
+    let mut worst: Option<(usize, usize, f64)> = None;
+    let mut count = 0;
+    let planes: Vec<([f64; 3], [f64; 3], f64)> = faces
+        .iter()
+        .map(|t| {
+            let (a, b, c) = (pt(t[0]), pt(t[1]), pt(t[2]));
+            let (e1, e2) = (sub(b, a), sub(c, a));
+            let n = cross(&e1, &e2);
+            (*a, n, 1e-12 * norm(&e1) * norm(&e2))
+        })
+        .collect();
+    for (pi, q) in all[..n_input].iter().enumerate() {
+        let mut here: Option<(usize, f64)> = None;
+        for (fi, (a, n, m)) in planes.iter().enumerate() {
+            let d = sub(q, a);
+            let s = dot(n, &d);
+            // float says clearly below: |error| < 22 u |e1| |e2| |d| < 1e-12 |e1| |e2| |d|, and
+            // |d| <= sqrt(3) max |d_i|
+            if s < -m * 1.7320508075688772 * d[0].abs().max(d[1].abs()).max(d[2].abs()) {
+                continue;
+            }
+            let t = faces[fi];
+            if Exact::orient(pt(t[0]), pt(t[1]), pt(t[2]), q) == Orientation::Above {
+                let dist = distance(pt(t[0]), pt(t[1]), pt(t[2]), q);
+                if here.is_none_or(|(_, w)| dist > w) {
+                    here = Some((fi, dist));
+                }
+            }
+        }
+        if let Some((fi, dist)) = here {
+            count += 1;
+            if worst.is_none_or(|(_, _, w)| dist > w) {
+                worst = Some((pi, fi, dist));
+            }
+        }
+    }
+    worst.map(|(point, face, distance)| Violation::PointOutside { point, face, distance, count })
+}
+
+/// Point location in a closed convex mesh: the cone from an interior point `o` through each face
+/// partitions space, a walk across faces finds the cone holding a point, and the point is
+/// outside exactly when it is above that cone's face. All decisions exact.
+struct Locator<'a> {
+    all: &'a [[f64; 3]],
+    faces: &'a [[u32; 3]],
+    nb: &'a [[u32; 3]],
+    o: [f64; 3],
+    /// Radius of a ball about `o` inside the mesh (sound float bound).
+    r_in: f64,
+    bins: Vec<u32>,
+}
+
+const BINS: usize = 24;
+
+impl<'a> Locator<'a> {
+    fn new(all: &'a [[f64; 3]], faces: &'a [[u32; 3]], nb: &'a [[u32; 3]]) -> Option<Self> {
+        let mut vs: Vec<u32> = faces.iter().flatten().copied().collect();
+        vs.sort_unstable();
+        vs.dedup();
+        let mut o = [0.0; 3];
+        for &v in &vs {
+            for k in 0..3 {
+                o[k] += all[v as usize][k];
+            }
+        }
+        o = o.map(|c| c / vs.len() as f64);
+        let pt = |v: u32| &all[v as usize];
+        let mut r_in = f64::INFINITY;
+        for t in faces {
+            let (a, b, c) = (pt(t[0]), pt(t[1]), pt(t[2]));
+            // o must be exactly strictly inside
+            if Exact::orient(a, b, c, &o) != Orientation::Below {
+                return None;
+            }
+            let (e1, e2) = (sub(b, a), sub(c, a));
+            let n = cross(&e1, &e2);
+            let l = norm(&n);
+            let d = sub(a, &o);
+            let dist = -distance(a, b, c, &o);
+            let err = 1e-12 * norm(&e1) * norm(&e2) * norm(&d) / l;
+            r_in = r_in.min(dist - err);
+        }
+        let r_in = if r_in.is_finite() { r_in.max(0.0) * (1.0 - 1e-12) } else { 0.0 };
+        let mut l = Locator { all, faces, nb, o, r_in, bins: vec![u32::MAX; 6 * BINS * BINS] };
+        for (fi, t) in faces.iter().enumerate() {
+            let mut c = [0.0; 3];
+            for &v in t {
+                for k in 0..3 {
+                    c[k] += all[v as usize][k] / 3.0;
+                }
+            }
+            let b = l.bin(&c);
+            l.bins[b] = fi as u32;
+        }
+        Some(l)
+    }
+
+    fn bin(&self, q: &[f64; 3]) -> usize {
+        let d = sub(q, &self.o);
+        let (ax, ay, az) = (d[0].abs(), d[1].abs(), d[2].abs());
+        let (face, u, v, m) = if ax >= ay && ax >= az {
+            (if d[0] > 0.0 { 0 } else { 1 }, d[1], d[2], ax)
+        } else if ay >= az {
+            (if d[1] > 0.0 { 2 } else { 3 }, d[0], d[2], ay)
+        } else {
+            (if d[2] > 0.0 { 4 } else { 5 }, d[0], d[1], az)
+        };
+        if m == 0.0 || !m.is_finite() {
+            return 0;
+        }
+        let cell = |x: f64| (((x / m + 1.0) * 0.5 * BINS as f64) as usize).min(BINS - 1);
+        face * BINS * BINS + cell(u) * BINS + cell(v)
+    }
+
+    /// The face whose cone holds `q`, or None if the walk did not end (then use brute force).
+    fn locate(&self, q: &[f64; 3], start: u32, salt: &mut u64) -> Option<u32> {
+        let pt = |v: u32| &self.all[v as usize];
+        let mut f = start;
+        let limit = 4 * self.faces.len() + 16;
+        for _ in 0..limit {
+            let t = self.faces[f as usize];
+            // stochastic walk: try the edges from a varying first one (terminates with
+            // probability 1 on any triangulation)
+            *salt = salt.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let r = (*salt >> 33) as usize % 3;
+            let mut moved = false;
+            for j in 0..3 {
+                let k = (r + j) % 3;
+                if Exact::orient(&self.o, pt(t[k]), pt(t[(k + 1) % 3]), q) == Orientation::Below {
+                    f = self.nb[f as usize][k];
+                    moved = true;
+                    break;
+                }
+            }
+            if !moved {
+                return Some(f);
+            }
+        }
+        None
+    }
+
+    #[cfg(test)]
+    fn points_outside_one(&self, q: &[f64; 3]) -> bool {
+        let pt = |v: u32| &self.all[v as usize];
+        let mut salt = 1;
+        let f = self.locate(q, self.bins[self.bin(q)].min(self.faces.len() as u32 - 1), &mut salt).expect("walk ends");
+        let t = self.faces[f as usize];
+        Exact::orient(pt(t[0]), pt(t[1]), pt(t[2]), q) == Orientation::Above
+    }
+
+    fn points_outside(&self, n_input: usize) -> Option<Violation> {
+        let pt = |v: u32| &self.all[v as usize];
+        let mut worst: Option<(usize, usize, f64)> = None;
+        let mut count = 0;
+        let mut last = 0u32;
+        let mut salt = 0x9E37_79B9_7F4A_7C15u64;
+        let r2 = self.r_in * self.r_in * (1.0 - 1e-12);
+        for (pi, q) in self.all[..n_input].iter().enumerate() {
+            let d = sub(q, &self.o);
+            if dot(&d, &d) < r2 {
+                continue;
+            }
+            let b = self.bins[self.bin(q)];
+            let start = if b == u32::MAX { last } else { b };
+            let hit = match self.locate(q, start, &mut salt) {
+                Some(f) => {
+                    last = f;
+                    let t = self.faces[f as usize];
+                    (Exact::orient(pt(t[0]), pt(t[1]), pt(t[2]), q) == Orientation::Above).then_some(f as usize)
+                }
+                None => self.faces.iter().position(|t| Exact::orient(pt(t[0]), pt(t[1]), pt(t[2]), q) == Orientation::Above),
+            };
+            if let Some(fi) = hit {
+                count += 1;
+                let t = self.faces[fi];
+                let dist = distance(pt(t[0]), pt(t[1]), pt(t[2]), q);
+                if worst.is_none_or(|(_, _, w)| dist > w) {
+                    worst = Some((pi, fi, dist));
+                }
+            }
+        }
+        worst.map(|(point, face, distance)| Violation::PointOutside { point, face, distance, count })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::hull::convex_hull;
+    use crate::rng::SplitMix64;
+
+    /// `[hull.validate]`: the walk-based point location agrees with the brute-force test on
+    /// every point of a cloud around a hull (inside, on vertices, just outside, far outside).
+    #[test]
+    fn locator_agrees_with_brute_force() {
+        let mut g = SplitMix64::new(3);
+        let mut pts: Vec<[f64; 3]> = Vec::new();
+        while pts.len() < 400 {
+            let p = [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)];
+            if dot(&p, &p) <= 1.0 {
+                pts.push(p);
+            }
+        }
+        let h = convex_hull::<Exact>(&pts).unwrap();
+        let mut probes = pts.clone();
+        for i in 0..3000 {
+            let s = [0.5, 0.99, 1.0, 1.001, 1.05, 3.0][i % 6];
+            let p = [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)];
+            probes.push(p.map(|c| c * s));
+        }
+        let edges = {
+            let mut e: BTreeMap<(u32, u32), Vec<(usize, u32)>> = BTreeMap::new();
+            for (i, f) in h.faces.iter().enumerate() {
+                for k in 0..3 {
+                    e.entry((f[k], f[(k + 1) % 3])).or_default().push((i, f[(k + 2) % 3]));
+                }
+            }
+            e
+        };
+        let nb = neighbours(&h.faces, &edges);
+        let loc = Locator::new(&probes, &h.faces, &nb).expect("interior point");
+        let mut outside = 0;
+        for (i, q) in probes.iter().enumerate() {
+            let brute = h
+                .faces
+                .iter()
+                .any(|t| Exact::orient(&probes[t[0] as usize], &probes[t[1] as usize], &probes[t[2] as usize], q) == Orientation::Above);
+            let one = loc.points_outside_one(q);
+            assert_eq!(brute, one, "probe {i} {q:?}");
+            outside += brute as usize;
+        }
+        assert!(outside > 500 && outside < 3000, "{outside}");
+        // and the whole-set answers agree
+        let a = loc.points_outside(probes.len());
+        let b = points_outside_brute(&probes, probes.len(), &h.faces);
+        assert_eq!(a.map(|v| v.to_string()), b.map(|v| v.to_string()));
+    }
 }

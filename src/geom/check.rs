@@ -1,0 +1,164 @@
+//! The hull's invariants as functions (`[hull.validate]`, `[hull.canonical]`, `[hull.degenerate]`):
+//! property tests, the fuzz targets in `fuzz/` and the replay of stored fuzz inputs in
+//! `tests/fuzz_replay.rs` all call these, so a failure found one way is checked every way.
+
+use std::collections::BTreeSet;
+
+use super::format;
+use super::hull::{HullError, HullOptions, Repair, convex_hull, convex_hull_with};
+use super::predicates::{Exact, Float, Kernel, Orientation, collinear};
+use super::validate::validate;
+
+/// Points from fuzzer bytes. The first byte picks a decoding, biased to degenerate input:
+/// 0: coordinates from single bytes as small integers (many coplanar and collinear points,
+/// duplicates); 1: raw f64 bits (anything, NaN included); 2: a few base points plus k-ulp
+/// perturbations; 3: small integers times 2^-40 offset by 2^20 (large offsets, tiny features).
+pub fn points_from_bytes(data: &[u8]) -> Vec<[f64; 3]> {
+    let Some((&mode, rest)) = data.split_first() else { return Vec::new() };
+    match mode % 4 {
+        0 => rest.chunks_exact(3).map(|c| [c[0] as i8 as f64, c[1] as i8 as f64, c[2] as i8 as f64]).collect(),
+        1 => {
+            rest.chunks_exact(24).map(|c| [0, 1, 2].map(|k| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().expect("8 bytes")))).collect()
+        }
+        2 => {
+            let base = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [0.5, 0.25, 0.125]];
+            rest.chunks_exact(4)
+                .map(|c| {
+                    let b = base[c[0] as usize % base.len()];
+                    [0, 1, 2].map(|k| ulps(b[k], c[k + 1] as i8 as i64 % 8))
+                })
+                .collect()
+        }
+        _ => rest.chunks_exact(3).map(|c| [0, 1, 2].map(|k| 1048576.0 + (c[k] as i8 as f64) * 2f64.powi(-40))).collect(),
+    }
+}
+
+/// `x` moved by `k` units in the last place.
+pub fn ulps(x: f64, k: i64) -> f64 {
+    let mut y = x;
+    for _ in 0..k.unsigned_abs() {
+        y = if k > 0 { y.next_up() } else { y.next_down() };
+    }
+    y
+}
+
+/// An independent account of why `points` have no hull, or None if they span 3-D. Brute force
+/// over the points with exact predicates (not the hull's code path).
+pub fn degeneracy(points: &[[f64; 3]]) -> Option<&'static str> {
+    let a = points.first()?;
+    let Some(b) = points.iter().find(|p| *p != a) else { return Some("coincident") };
+    let Some(c) = points.iter().find(|p| !collinear(a, b, p)) else { return Some("collinear") };
+    if points.iter().all(|d| Exact::orient(a, b, c, d) == Orientation::On) { Some("coplanar") } else { None }
+}
+
+/// Exact hull invariants: a valid hull by the checker, or a degenerate-input error that the
+/// independent [`degeneracy`] test agrees with. Input outside `[hull.input.range]` must be
+/// refused, never mis-hulled.
+pub fn check_exact(points: &[[f64; 3]]) -> Result<(), String> {
+    match convex_hull::<Exact>(points) {
+        Ok(h) => {
+            let v = validate(points, &h.faces);
+            if v.is_empty() { Ok(()) } else { Err(format!("exact hull invalid: {v:?}")) }
+        }
+        Err(HullError::NonFinite { index }) if points[index].iter().any(|c| !c.is_finite()) => Ok(()),
+        Err(HullError::OutOfRange { index, value }) if points[index].contains(&value) => Ok(()),
+        Err(HullError::TooFewPoints(n)) if n < 4 => Ok(()),
+        Err(e) => {
+            let expected = match e {
+                HullError::Coincident => "coincident",
+                HullError::Collinear => "collinear",
+                HullError::Coplanar => "coplanar",
+                _ => return Err(format!("unexpected error from the exact hull: {e}")),
+            };
+            match degeneracy(points) {
+                Some(d) if d == expected => Ok(()),
+                other => Err(format!("exact hull said {expected}; the independent test says {other:?}")),
+            }
+        }
+    }
+}
+
+/// Vertex coordinates of a face list (hashable bit patterns, -0 as +0).
+fn vertex_coords(points: &[[f64; 3]], faces: &[[u32; 3]]) -> BTreeSet<[u64; 3]> {
+    faces.iter().flatten().map(|&v| points[v as usize].map(|c| (c + 0.0).to_bits())).collect()
+}
+
+/// Face list as coordinate triples, each rotated to start at its smallest, sorted.
+fn face_coords(points: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<[[u64; 3]; 3]> {
+    let mut out: Vec<[[u64; 3]; 3]> = faces
+        .iter()
+        .map(|f| {
+            let t = f.map(|v| points[v as usize].map(|c| (c + 0.0).to_bits()));
+            let k = (0..3).min_by_key(|&i| t[i]).expect("3");
+            [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+/// Float hull against exact: the float hull (with and without the paper's repairs) either
+/// fails with a reported `Inconsistent` error, or the checker reports its defects, or it is
+/// valid and has exactly the exact hull's vertex set. Never a panic.
+pub fn check_float_vs_exact(points: &[[f64; 3]]) -> Result<(), String> {
+    let exact = convex_hull::<Exact>(points);
+    for repair in [Repair::None, Repair::Paper] {
+        let fl = convex_hull_with::<Float>(points, &HullOptions { repair, ..HullOptions::default() });
+        match (&exact, fl) {
+            (_, Err(HullError::Inconsistent { .. })) => {}
+            (Ok(e), Ok(f)) => {
+                if validate(points, &f.faces).is_empty() && vertex_coords(points, &e.faces) != vertex_coords(points, &f.faces) {
+                    return Err(format!("float hull ({repair:?}) is valid but its vertex set differs from the exact hull's"));
+                }
+            }
+            (Err(e), Err(f)) if std::mem::discriminant(e) == std::mem::discriminant(&f) => {}
+            (Err(e), Ok(_)) if !matches!(e, HullError::Coplanar | HullError::Collinear | HullError::Coincident) => {
+                return Err(format!("exact refused the input ({e}) but float built a hull"));
+            }
+            (Err(_), Ok(_)) => {} // the float kernel may see a spread where there is none
+            (Ok(_), Err(f)) => {
+                if !matches!(f, HullError::Coplanar | HullError::Collinear) {
+                    return Err(format!("float failed with an unexpected error: {f}"));
+                }
+            }
+            (Err(_), Err(_)) => {}
+        }
+    }
+    Ok(())
+}
+
+/// Insertion-order invariance: the exact canonical hull of `points` and of the same points in
+/// another order (a permutation drawn from `seed`) have the same faces, as coordinates.
+pub fn check_order_invariance(points: &[[f64; 3]], seed: u64) -> Result<(), String> {
+    let Ok(a) = convex_hull::<Exact>(points) else { return Ok(()) };
+    let mut perm: Vec<usize> = (0..points.len()).collect();
+    let mut g = crate::rng::SplitMix64::new(seed);
+    for i in (1..perm.len()).rev() {
+        let j = (g.next_u64() % (i as u64 + 1)) as usize;
+        perm.swap(i, j);
+    }
+    let shuffled: Vec<[f64; 3]> = perm.iter().map(|&i| points[i]).collect();
+    let b = convex_hull::<Exact>(&shuffled).map_err(|e| format!("the shuffled points gave no hull: {e}"))?;
+    if face_coords(points, &a.faces) == face_coords(&shuffled, &b.faces) {
+        Ok(())
+    } else {
+        Err(format!("canonical faces differ after shuffling: {} vs {} faces", a.faces.len(), b.faces.len()))
+    }
+}
+
+/// The point parser never panics; whatever it accepts, written back as shortest round-trip
+/// decimals, parses to the same values.
+pub fn check_parser(data: &[u8]) -> Result<(), String> {
+    let Ok(text) = std::str::from_utf8(data) else { return Ok(()) };
+    let _ = format::parse_mesh(text);
+    let Ok(pts) = format::parse_points(text) else { return Ok(()) };
+    let mut again = String::new();
+    for p in &pts {
+        again.push_str(&format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]));
+    }
+    match format::parse_points(&again) {
+        Ok(q) if q.iter().zip(&pts).all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)) && q.len() == pts.len() => Ok(()),
+        Ok(_) => Err("points written back parse to different values".into()),
+        Err(e) => Err(format!("points written back do not parse: {e}")),
+    }
+}
