@@ -10,7 +10,7 @@ use toml::de::{DeTable, DeValue};
 
 use crate::vec::{Vec3, norm};
 
-/// Which initial representation of paper section 2 to build (`[particles.representation]`).
+/// Which initial representation of paper section 2 to build (`[particles.tip-rings]`, `[particles.uniform]`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Representation {

@@ -1,8 +1,9 @@
 //! The hull (paper section 4): `[hull.algorithm]` `[hull.kernel]` `[hull.validate]`
-//! `[hull.degenerate]` `[hull.input.range]`. Work in progress toward issue 3: the exact hull is
-//! checked valid by the exact checker on degenerate-heavy sets; the checker flags broken meshes.
+//! `[hull.degenerate]` `[hull.input.range]` `[hull.prefilter]` `[hull.repair]`: the exact hull
+//! is valid on degenerate-heavy sets and on the whole comparison corpus; the paper's float hull
+//! and its repairs behave as errata E18 to E22 say; the checker flags broken meshes.
 
-use chalk::geom::hull::{HullError, convex_hull};
+use chalk::geom::hull::{HullError, HullOptions, Repair, convex_hull, convex_hull_with};
 use chalk::geom::predicates::{Exact, Float};
 use chalk::geom::validate::{Violation, validate};
 use chalk::rng::SplitMix64;
@@ -108,4 +109,69 @@ fn checker_flags_broken_meshes() {
     dent[7] = [0.4, 0.4, 0.4];
     let v = validate(&dent, &h.faces);
     assert!(v.iter().any(|x| matches!(x, Violation::Reflex { .. })), "{v:?}");
+}
+
+/// `[hull.algorithm]` `[hull.canonical]` E18: the paper picks "two random, unique points"; ours
+/// are fixed, so the same points give the same faces, bit for bit, every run.
+#[test]
+fn same_input_same_hull() {
+    let pts = chalk::corpus::pairs(300, 2e-13, 4);
+    let a = convex_hull::<Exact>(&pts).unwrap();
+    let b = convex_hull::<Exact>(&pts).unwrap();
+    assert_eq!(a.faces, b.faces);
+    assert!(validate(&pts, &a.faces).is_empty());
+}
+
+/// `[hull.kernel.exact]` `[hull.repair]` E22: the exact hull is valid on every set of the
+/// comparison corpus and never needs a repair (the coplanar set has no hull, by design).
+#[test]
+fn exact_hull_is_valid_on_the_corpus() {
+    for set in chalk::corpus::corpus(0.05) {
+        match convex_hull::<Exact>(&set.points) {
+            Ok(h) => {
+                let v = validate(&set.points, &h.faces);
+                assert!(v.is_empty(), "{}: {v:?}", set.name);
+                assert_eq!(h.repairs.checks_failed, 0, "{}", set.name);
+            }
+            Err(e) => assert!(set.name == "coplanar" && e == HullError::Coplanar, "{}: {e}", set.name),
+        }
+    }
+}
+
+/// `[hull.kernel.float]` `[hull.repair]` E20: on a tilted chalk stick the float kernel's
+/// silhouette is not one cycle although it has no more than n + 2 edges, so the paper's test
+/// alone would not catch it; our check does and reports it.
+#[test]
+fn paper_bound_misses_pinched_silhouettes() {
+    let pts = chalk::corpus::chalk_stick(12, false);
+    match convex_hull::<Float>(&pts) {
+        Err(HullError::Inconsistent { visible, silhouette, .. }) => {
+            assert!(silhouette <= visible + 2, "within the paper's bound: {silhouette} edges from {visible} faces")
+        }
+        other => panic!("the float kernel was expected to fail here: {other:?}"),
+    }
+    assert!(validate(&pts, &convex_hull::<Exact>(&pts).unwrap().faces).is_empty());
+}
+
+/// `[hull.repair]` E21 E22: with the paper's repairs the float hull completes, the repairs are
+/// counted, and the result is still not a valid hull: the repairs do not "guarantee a safe
+/// iteration".
+#[test]
+fn paper_repairs_fire_and_are_counted() {
+    let pts = chalk::corpus::chalk_stick(12, false);
+    let h = convex_hull_with::<Float>(&pts, &HullOptions { repair: Repair::Paper, ..HullOptions::default() }).unwrap();
+    assert!(h.repairs.checks_failed > 0 && h.repairs.clusters_dropped > 0 && h.repairs.holes_filled > 0, "{:?}", h.repairs);
+    assert_eq!(h.repairs.fired(), h.repairs.clusters_dropped + h.repairs.holes_filled);
+    assert!(!validate(&pts, &h.faces).is_empty(), "repaired float hull happens to be valid");
+}
+
+/// `[hull.prefilter]`: the prefilter drops most of a ball's points and changes nothing else.
+#[test]
+fn prefilter_changes_nothing_but_speed() {
+    let pts = chalk::corpus::ball(20000, 11);
+    let with = convex_hull::<Exact>(&pts).unwrap();
+    let without = convex_hull_with::<Exact>(&pts, &HullOptions { prefilter: false, ..HullOptions::default() }).unwrap();
+    assert!(with.prefiltered > 10000, "{}", with.prefiltered);
+    assert_eq!(without.prefiltered, 0);
+    assert_eq!(with.canonical_faces(), without.canonical_faces());
 }

@@ -66,3 +66,30 @@ fn every_erratum_test_exists() {
     }
     assert!(n >= 16, "errata cite their tests: {n}");
 }
+
+/// Every clause ID cited in src/ or tests/ (as `` `[a.b]` `` or `// [a.b]`) exists in spec/model.md.
+#[test]
+fn every_cited_clause_exists() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let ids = clauses();
+    let mut files = Vec::new();
+    read_dir_rs(&root.join("src"), &mut files);
+    read_dir_rs(&root.join("tests"), &mut files);
+    let mut unknown = Vec::new();
+    for (path, text) in files.iter().filter(|(p, _)| !p.ends_with("spec_coverage.rs")) {
+        for piece in text.split('[').skip(1) {
+            let Some((id, _)) = piece.split_once(']') else { continue };
+            let looks_like_clause = id.contains('.')
+                && id.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+                && id.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '.' || c == '-')
+                && !id.ends_with('.')
+                && id.split('.').all(|p| !p.is_empty() && p.chars().next().is_some_and(|c| c.is_ascii_lowercase()));
+            if looks_like_clause && !ids.iter().any(|c| c == id) {
+                unknown.push(format!("{path}: [{id}]"));
+            }
+        }
+    }
+    unknown.sort();
+    unknown.dedup();
+    assert!(unknown.is_empty(), "cited clauses missing from spec/model.md:\n{}", unknown.join("\n"));
+}

@@ -13,9 +13,9 @@ use super::predicates::{Exact, Kernel, Orientation, Plane, collinear};
 /// `[hull.input.range]` largest coordinate magnitude accepted: orient3d forms products of three
 /// coordinate differences, which must not overflow (2^1023); 2^300 leaves room.
 pub const MAX_COORD: f64 = 2.037035976334486e90; // 2^300
-/// `[hull.input.range]` smallest non-zero coordinate magnitude accepted: below it the products of
-/// differences can underflow and the exact predicate stops being exact.
-pub const MIN_COORD: f64 = 4.909093465297727e-91; // 2^-300
+/// `[hull.input.range]` smallest non-zero coordinate magnitude accepted: below it the error
+/// terms of products of differences can underflow and the exact predicate stops being exact.
+pub const MIN_COORD: f64 = 6.223015277861142e-61; // 2^-200
 
 /// Most points accepted: faces index points with `u32`, and `u32::MAX` marks "no face".
 pub const MAX_POINTS: usize = (u32::MAX - 1) as usize;
@@ -63,7 +63,7 @@ impl std::fmt::Display for HullError {
             HullError::TooFewPoints(n) => write!(f, "a hull needs at least 4 points; got {n}"),
             HullError::NonFinite { index } => write!(f, "point {index} has a NaN or infinite coordinate"),
             HullError::OutOfRange { index, value } => {
-                write!(f, "point {index} has coordinate {value:e}; allowed: 0 or magnitude in [2^-300, 2^300]")
+                write!(f, "point {index} has coordinate {value:e}; allowed: 0 or magnitude in [2^-200, 2^300] ([hull.input.range])")
             }
             HullError::TooManyPoints(n) => write!(f, "a hull takes at most {MAX_POINTS} points; got {n}"),
             HullError::Coincident => write!(f, "all points coincide"),

@@ -4,7 +4,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-use super::predicates::{Exact, Kernel, Orientation, collinear};
+use super::predicates::{Exact, Kernel, Orientation, Plane, collinear};
 
 /// One violated property, with its first or worst offender and how many offend.
 #[derive(Debug, Clone, PartialEq)]
@@ -315,30 +315,34 @@ fn points_outside_brute(all: &[[f64; 3]], n_input: usize, faces: &[[u32; 3]]) ->
     let pt = |v: u32| &all[v as usize];
     let mut worst: Option<(usize, usize, f64)> = None;
     let mut count = 0;
-    let planes: Vec<([f64; 3], [f64; 3], f64)> = faces
-        .iter()
-        .map(|t| {
-            let (a, b, c) = (pt(t[0]), pt(t[1]), pt(t[2]));
-            let (e1, e2) = (sub(b, a), sub(c, a));
-            let n = cross(&e1, &e2);
-            (*a, n, 1e-12 * norm(&e1) * norm(&e2))
-        })
-        .collect();
+    let planes: Vec<Plane> = faces.iter().map(|t| Plane::new(pt(t[0]), pt(t[1]), pt(t[2]))).collect();
+    let mut ambiguous: Vec<usize> = Vec::new();
     for (pi, q) in all[..n_input].iter().enumerate() {
+        // float-decided faces first; the near-zero cases are settled exactly only when no face
+        // is clearly below the point, and only until one is Above
         let mut here: Option<(usize, f64)> = None;
-        for (fi, (a, n, m)) in planes.iter().enumerate() {
-            let d = sub(q, a);
-            let s = dot(n, &d);
-            // float says clearly below: |error| < 22 u |e1| |e2| |d| < 1e-12 |e1| |e2| |d|, and
-            // |d| <= sqrt(3) max |d_i|
-            if s < -m * 1.7320508075688772 * d[0].abs().max(d[1].abs()).max(d[2].abs()) {
-                continue;
-            }
+        ambiguous.clear();
+        for (fi, plane) in planes.iter().enumerate() {
             let t = faces[fi];
-            if Exact::orient(pt(t[0]), pt(t[1]), pt(t[2]), q) == Orientation::Above {
-                let dist = distance(pt(t[0]), pt(t[1]), pt(t[2]), q);
+            let a = pt(t[0]);
+            let dd = sub(q, a);
+            let s = dot(&plane.n, &dd);
+            let m = plane.perm[0] * dd[0].abs() + plane.perm[1] * dd[1].abs() + plane.perm[2] * dd[2].abs();
+            if s > m {
+                let dist = distance(a, pt(t[1]), pt(t[2]), q);
                 if here.is_none_or(|(_, w)| dist > w) {
                     here = Some((fi, dist));
+                }
+            } else if s >= -m {
+                ambiguous.push(fi);
+            }
+        }
+        if here.is_none() {
+            for &fi in &ambiguous {
+                let t = faces[fi];
+                if Exact::orient(pt(t[0]), pt(t[1]), pt(t[2]), q) == Orientation::Above {
+                    here = Some((fi, distance(pt(t[0]), pt(t[1]), pt(t[2]), q)));
+                    break;
                 }
             }
         }

@@ -1,0 +1,169 @@
+//! The hull commands (`[cli.hull]`, `[hull.format]`, `[hull.validate]`): `chalk hull` from a file
+//! and from stdin, exit codes, and `chalk check-hull` flagging each kind of broken mesh.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn chalk(args: &[&str], dir: &Path, stdin: Option<&str>) -> (i32, String, String) {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_chalk"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("runs");
+    let mut si = c.stdin.take().unwrap();
+    si.write_all(stdin.unwrap_or("").as_bytes()).unwrap();
+    drop(si);
+    let o = c.wait_with_output().unwrap();
+    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("chalk-hullcli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A unit cube's 8 corners, its centre and a face centre, in rbox format.
+const CUBE: &str = "3 rbox c plus two\n10\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 0 1\n1 0 1\n0 1 1\n1 1 1\n0.5 0.5 0.5\n0.5 0.5 1\n";
+
+/// `[cli.hull]` `[hull.format]` `[hull.canonical]`: stdin in rbox format; the OBJ lists every
+/// input point and 12 triangles over the 8 corners; the summary line goes to stderr.
+#[test]
+fn hull_reads_stdin_and_writes_obj() {
+    let d = tmp("stdin");
+    let (code, out, err) = chalk(&["hull", "-"], &d, Some(CUBE));
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().filter(|l| l.starts_with("v ")).count(), 10);
+    let faces: Vec<&str> = out.lines().filter(|l| l.starts_with("f ")).collect();
+    assert_eq!(faces.len(), 12);
+    assert!(faces.iter().all(|f| f.split_whitespace().skip(1).all(|i| i.parse::<u32>().unwrap() <= 8)), "only corners: {faces:?}");
+    assert!(err.contains("8 vertices, 12 faces, exact kernel"), "{err}");
+    // the same as a file, -o, and checked by check-hull
+    std::fs::write(d.join("cube.txt"), CUBE).unwrap();
+    let (code, _, err) = chalk(&["hull", "cube.txt", "-o", "cube.obj", "--check"], &d, None);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, _) = chalk(&["check-hull", "cube.txt", "cube.obj"], &d, None);
+    assert_eq!(code, 0, "{out}");
+    assert!(out.contains("valid"));
+    // -o over the input is refused, and the input is intact
+    let (code, _, err) = chalk(&["hull", "cube.txt", "-o", "cube.txt"], &d, None);
+    assert_eq!(code, 2);
+    assert!(err.contains("input file"), "{err}");
+    assert_eq!(std::fs::read_to_string(d.join("cube.txt")).unwrap(), CUBE);
+}
+
+/// `[cli.hull]` `[hull.degenerate]` `[hull.input.range]`: bad and degenerate input exit 2 with
+/// the line or the reason.
+#[test]
+fn hull_rejects_bad_input() {
+    let d = tmp("bad");
+    for (input, needle) in [
+        ("0 0 0\n1 0 0\n0 1 nan\n0 0 1\n", "line 3"),
+        ("0 0 0\n1 0 0\n", "at least 4 points"),
+        ("0 0 0\n1 0 0\n0 1 0\n1 1 0\n2 3 0\n", "coplanar"),
+        ("0 0 0\n1 1 1\n2 2 2\n3 3 3\n", "collinear"),
+        ("3\n5\n0 0 0\n", "header says 5"),
+        ("0 0 0\n1 0 0\n0 1 0\n0 0 1e301\n", "2^300"),
+        ("0 0 0\n1 0 0\n0 1 0\n0 0 1e-250\n", "2^-200"),
+        ("x y z\n", "not a number"),
+    ] {
+        let (code, _, err) = chalk(&["hull", "-"], &d, Some(input));
+        assert_eq!(code, 2, "{input:?}: {err}");
+        assert!(err.contains(needle), "{input:?}: {err}");
+    }
+    let (code, _, err) = chalk(&["hull", "missing.txt"], &d, None);
+    assert_eq!(code, 2);
+    assert!(err.contains("missing.txt"), "{err}");
+    let (code, _, err) = chalk(&["hull", "-", "--repair", "paper"], &d, Some(CUBE));
+    assert_eq!(code, 2, "{err}");
+}
+
+/// `[hull.validate]` `[cli.hull]`: check-hull flags each defect of a broken mesh, with exit 1,
+/// and exit 2 for an unreadable mesh.
+#[test]
+fn check_hull_flags_each_defect() {
+    let d = tmp("broken");
+    std::fs::write(d.join("cube.txt"), CUBE).unwrap();
+    let (code, obj, _) = chalk(&["hull", "cube.txt", "--vertices", "all"], &d, None);
+    assert_eq!(code, 0);
+    let v: Vec<&str> = obj.lines().filter(|l| l.starts_with("v ")).collect();
+    let f: Vec<&str> = obj.lines().filter(|l| l.starts_with("f ")).collect();
+    let mesh = |v: &[&str], f: &[&str]| v.join("\n") + "\n" + &f.join("\n") + "\n";
+    let check = |name: &str, text: String| {
+        std::fs::write(d.join(name), text).unwrap();
+        chalk(&["check-hull", "cube.txt", name], &d, None)
+    };
+    // a missing face: open edges
+    let (code, out, _) = check("missing.obj", mesh(&v, &f[1..]));
+    assert_eq!(code, 1);
+    assert!(out.contains("INVALID not-manifold"), "{out}");
+    // a flipped face: inconsistent orientation
+    let mut flipped: Vec<String> = f.iter().map(|s| s.to_string()).collect();
+    let t: Vec<&str> = f[0].split_whitespace().collect();
+    flipped[0] = format!("f {} {} {}", t[1], t[3], t[2]);
+    let fl: Vec<&str> = flipped.iter().map(|s| s.as_str()).collect();
+    let (code, out, _) = check("flipped.obj", mesh(&v, &fl));
+    assert_eq!(code, 1);
+    assert!(out.contains("INVALID not-manifold"), "{out}");
+    // every face reversed: reflex everywhere, and the hint says so; --flip accepts it
+    let all_rev: Vec<String> = f
+        .iter()
+        .map(|s| {
+            let t: Vec<&str> = s.split_whitespace().collect();
+            format!("f {} {} {}", t[1], t[3], t[2])
+        })
+        .collect();
+    let rv: Vec<&str> = all_rev.iter().map(|s| s.as_str()).collect();
+    let (code, out, _) = check("inward.obj", mesh(&v, &rv));
+    assert_eq!(code, 1);
+    assert!(out.contains("INVALID reflex-edge") && out.contains("hint"), "{out}");
+    let (code, _, _) = chalk(&["check-hull", "cube.txt", "inward.obj", "--flip"], &d, None);
+    assert_eq!(code, 0);
+    // a vertex moved inward: reflex edge, the point it was is outside, and it is no input point
+    let mut dent: Vec<String> = v.iter().map(|s| s.to_string()).collect();
+    dent[7] = "v 0.75 0.75 0.75".into();
+    let dv: Vec<&str> = dent.iter().map(|s| s.as_str()).collect();
+    let (code, out, _) = check("dent.obj", mesh(&dv, &f));
+    assert_eq!(code, 1);
+    for p in ["INVALID vertex-not-input", "INVALID reflex-edge", "INVALID point-outside"] {
+        assert!(out.contains(p), "{p}: {out}");
+    }
+    // a degenerate face and a bad index
+    let (code, out, _) = check("tri.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n".into());
+    assert_eq!(code, 1);
+    assert!(out.contains("INVALID degenerate-face"), "{out}");
+    let (code, _, err) = check("bad.obj", "v 0 0 0\nf 1 2 3\n".into());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("line 2"), "{err}");
+    // Qhull's `i` output (indices into the points), clockwise as qconvex writes it
+    let qi = format!(
+        "{}\n{}",
+        f.len(),
+        rv.iter()
+            .map(|s| s[2..].split_whitespace().map(|i| (i.parse::<u32>().unwrap() - 1).to_string()).collect::<Vec<_>>().join(" "))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    let (code, _, _) = check("q.i", qi + "\n");
+    assert_eq!(code, 1);
+    let (code, out, _) = chalk(&["check-hull", "cube.txt", "q.i", "--flip"], &d, None);
+    assert_eq!(code, 0, "{out}");
+}
+
+/// `[hull.corpus]` `[cli.hull]`: points writes a generated set that hull reads back.
+#[test]
+fn points_feed_hull() {
+    let d = tmp("points");
+    let (code, out, err) = chalk(&["points", "pairs", "400"], &d, None);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = chalk(&["hull", "-", "--check", "-o", "p.obj"], &d, Some(&out));
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = chalk(&["points", "nosuch", "10"], &d, None);
+    assert_eq!(code, 2);
+    assert!(err.contains("allowed"), "{err}");
+}
