@@ -117,7 +117,7 @@ pub fn parse_mesh(text: &str) -> Result<Mesh, FormatError> {
     let toks: Vec<&str> = first.split_whitespace().collect();
     if toks.len() == 1
         && let Some(n) = int(toks[0])
-        && all.len() == n + 1
+        && n.checked_add(1) == Some(all.len())
         && all[1..].iter().all(|(_, l)| l.split_whitespace().all(|t| int(t).is_some()))
     {
         return parse_facet_indices(&all[1..]);
