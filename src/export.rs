@@ -27,21 +27,3 @@ pub fn ply_points(points: &[Vec3]) -> String {
     }
     s
 }
-
-/// Encode a triangle mesh as Wavefront OBJ: `v` lines for `points` in order, then `f` lines
-/// (1-based, counter-clockwise seen from outside). `comment` lines go first, each prefixed `# `.
-pub fn obj(points: &[Vec3], faces: &[[u32; 3]], comment: &[String]) -> String {
-    let mut s = String::new();
-    for c in comment {
-        s.push_str("# ");
-        s.push_str(c);
-        s.push('\n');
-    }
-    for p in points {
-        s.push_str(&format!("v {:?} {:?} {:?}\n", p.x, p.y, p.z));
-    }
-    for f in faces {
-        s.push_str(&format!("f {} {} {}\n", f[0] + 1, f[1] + 1, f[2] + 1));
-    }
-    s
-}

@@ -337,10 +337,27 @@ fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading
         result = result.and_then(|_| write_atomic(dir, "board.png", &export::png(&raster)));
         written.push("board.png");
     }
+    let mut mesh_info = serde_json::Value::Null;
     if plan.keeps("mesh") {
         let pts = sim.stick().world_positions();
         result = result.and_then(|_| write_atomic(dir, "chalk.ply", export::ply_points(&pts).as_bytes()));
         written.push("chalk.ply");
+        match sim.mesh() {
+            Ok(m) => {
+                let comments = vec![
+                    format!("the worn chalk stick: convex hull of its {} particles, world frame, metres ([output.mesh])", m.points.len()),
+                    format!("{} kernel, {} vertices, {} faces", m.kernel, m.hull.vertices().len(), m.hull.faces.len()),
+                ];
+                let obj = chalk::geom::format::write_obj(&m.points, &m.hull.faces, chalk::geom::format::ObjVertices::Hull, &comments);
+                result = result.and_then(|_| write_atomic(dir, "chalk.obj", obj.as_bytes()));
+                written.push("chalk.obj");
+                mesh_info = serde_json::json!({"kernel": m.kernel, "vertices": m.hull.vertices().len(), "faces": m.hull.faces.len()});
+            }
+            Err(e) => {
+                eprintln!("chalk: warning: no chalk.obj: the hull of the stick failed: {e}");
+                mesh_info = serde_json::json!({"error": e.to_string()});
+            }
+        }
     }
     let wall_s = started.elapsed().as_secs_f64();
     let mut summary = serde_json::to_value(&lib_summary).expect("summary");
@@ -350,6 +367,7 @@ fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading
     if plan.keeps("trace.encode") {
         summary["trace_sha256"] = serde_json::json!(hasher.finish());
     }
+    summary["mesh"] = mesh_info;
     summary["outputs"] = serde_json::json!(written);
     let text = serde_json::to_string_pretty(&summary).expect("summary") + "\n";
     result = result.and_then(|_| write_atomic(dir, "summary.json", text.as_bytes()));

@@ -63,7 +63,19 @@ pub fn plan(scene: &Scene) -> Plan {
             o.board_png,
             if o.board_png { "output.board_png = true" } else { "output.board_png = false: no image, so no raster" },
         ),
-        stage("mesh", o.mesh, if o.mesh { "output.mesh = true" } else { "output.mesh = false: no mesh" }),
+        stage(
+            "mesh",
+            o.mesh,
+            if o.mesh {
+                if o.mesh_exact {
+                    "output.mesh = true: convex hull, exact kernel"
+                } else {
+                    "output.mesh = true: convex hull, the paper's float kernel"
+                }
+            } else {
+                "output.mesh = false: no hull, no mesh"
+            },
+        ),
         stage("trace.encode", o.trace, if o.trace { "output.trace = true" } else { "output.trace = false: records are not encoded" }),
     ];
     Plan { stages }

@@ -117,6 +117,8 @@ pub struct Output {
     pub board_png: bool,
     /// Write the worn stick's mesh.
     pub mesh: bool,
+    /// Kernel of the mesh's hull: true for the exact kernel, false for the paper's float one.
+    pub mesh_exact: bool,
 }
 
 /// A validated scene: every value finite and in range.
@@ -349,6 +351,13 @@ pub const FIELDS: &[Field] = &[
     Field { key: "output.trace", kind: Kind::Bool, default: Some("true"), unit: "", doc: "write trace.jsonl" },
     Field { key: "output.board_png", kind: Kind::Bool, default: Some("true"), unit: "", doc: "write board.png" },
     Field { key: "output.mesh", kind: Kind::Bool, default: Some("true"), unit: "", doc: "write the worn stick's mesh" },
+    Field {
+        key: "output.mesh_kernel",
+        kind: Kind::Choice(&["exact", "float"]),
+        default: Some("\"exact\""),
+        unit: "",
+        doc: "orientation kernel of chalk.obj's convex hull ([hull.kernel]): exact, or the paper's float test",
+    },
 ];
 
 /// Sections of the scene file.
@@ -704,7 +713,12 @@ impl Scene {
                 reading: if s("run.reading") == "physical" { Reading::Physical } else { Reading::Literal },
                 max_corrections_per_step: i("run.max_corrections_per_step") as u32,
             },
-            output: Output { trace: b("output.trace"), board_png: b("output.board_png"), mesh: b("output.mesh") },
+            output: Output {
+                trace: b("output.trace"),
+                board_png: b("output.board_png"),
+                mesh: b("output.mesh"),
+                mesh_exact: s("output.mesh_kernel") == "exact",
+            },
         };
         let errors: Vec<SceneError> = scene
             .cross_check()
@@ -805,7 +819,7 @@ impl Scene {
         let keys: Vec<String> =
             self.motion.applied_force.iter().map(|k| format!("[{:?}, {:?}, {:?}, {:?}]", k[0], k[1], k[2], k[3])).collect();
         format!(
-            "[chalk]\nradius_m = {:?}\nlength_m = {:?}\ndensity_kg_m3 = {:?}\nparticle_radius_m = {:?}\nbond_force_n = {:?}\nrepresentation = \"{rep}\"\nsides = {}\ntip_spacing_m = {:?}\nring_spacing_m = {:?}\nparticles = {}\ncenter_m = {}\naxis = {}\nvelocity_m_s = {}\n\n[board]\npoint_m = {}\nnormal = {}\nmu_static = {:?}\nmu_kinetic = {:?}\n\n[motion]\ngravity_m_s2 = {}\napplied_force = [{}]\n\n[run]\ntimestep_s = {:?}\nduration_s = {:?}\nseed = {}\nreading = \"{}\"\nmax_corrections_per_step = {}\n\n[output]\ntrace = {}\nboard_png = {}\nmesh = {}\n",
+            "[chalk]\nradius_m = {:?}\nlength_m = {:?}\ndensity_kg_m3 = {:?}\nparticle_radius_m = {:?}\nbond_force_n = {:?}\nrepresentation = \"{rep}\"\nsides = {}\ntip_spacing_m = {:?}\nring_spacing_m = {:?}\nparticles = {}\ncenter_m = {}\naxis = {}\nvelocity_m_s = {}\n\n[board]\npoint_m = {}\nnormal = {}\nmu_static = {:?}\nmu_kinetic = {:?}\n\n[motion]\ngravity_m_s2 = {}\napplied_force = [{}]\n\n[run]\ntimestep_s = {:?}\nduration_s = {:?}\nseed = {}\nreading = \"{}\"\nmax_corrections_per_step = {}\n\n[output]\ntrace = {}\nboard_png = {}\nmesh = {}\nmesh_kernel = \"{}\"\n",
             c.radius_m,
             c.length_m,
             c.density_kg_m3,
@@ -832,6 +846,7 @@ impl Scene {
             self.output.trace,
             self.output.board_png,
             self.output.mesh,
+            if self.output.mesh_exact { "exact" } else { "float" },
         )
     }
 

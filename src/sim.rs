@@ -205,3 +205,30 @@ impl Simulation {
         [crate::vec::dot(&c, &u), crate::vec::dot(&c, &v)]
     }
 }
+
+/// The worn stick's mesh: the convex hull of the particles' current world positions
+/// (`[output.mesh]`), with the scene's kernel.
+#[derive(Debug, Clone)]
+pub struct StickMesh {
+    /// Particle world positions, m, in particle order.
+    pub points: Vec<[f64; 3]>,
+    /// The hull over them.
+    pub hull: crate::geom::hull::Hull,
+    /// Kernel name.
+    pub kernel: &'static str,
+}
+
+impl Simulation {
+    /// `[output.mesh]` the convex hull of the stick as it is now.
+    pub fn mesh(&self) -> Result<StickMesh, crate::geom::hull::HullError> {
+        use crate::geom::hull::convex_hull;
+        use crate::geom::predicates::{Exact, Float, Kernel};
+        let points: Vec<[f64; 3]> = self.stick().world_positions().iter().map(|p| [p.x, p.y, p.z]).collect();
+        let (hull, kernel) = if self.scene().output.mesh_exact {
+            (convex_hull::<Exact>(&points)?, Exact::NAME)
+        } else {
+            (convex_hull::<Float>(&points)?, Float::NAME)
+        };
+        Ok(StickMesh { points, hull, kernel })
+    }
+}

@@ -21,7 +21,7 @@ fn default_run_writes_the_four_files() {
     let d = tmp("default");
     let o = chalk(&["run", "--out", "out"], &d);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["trace.jsonl", "board.png", "chalk.ply", "summary.json"] {
+    for f in ["trace.jsonl", "board.png", "chalk.ply", "chalk.obj", "summary.json"] {
         assert!(d.join("out").join(f).exists(), "{f}");
     }
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap()).unwrap();
@@ -92,4 +92,32 @@ fn outputs_switched_off_are_not_written() {
     let e = chalk(&["run", "s.toml", "--explain"], &d);
     let out = String::from_utf8_lossy(&e.stdout);
     assert!(out.contains("board.raster") && out.contains("left out") && out.contains("output.board_png = false"), "{out}");
+}
+
+/// `[output.mesh]` `[output.formats]`: chalk.obj is the valid exact hull of the stick's particles
+/// (checked against the particles with the exact checker); with the float kernel the run
+/// writes a mesh or says why not, and still succeeds.
+#[test]
+fn mesh_is_the_valid_hull_of_the_stick() {
+    let d = tmp("mesh");
+    let o = chalk(&["run", "--out", "out"], &d);
+    assert!(o.status.success());
+    let text = std::fs::read_to_string(d.join("out/chalk.obj")).unwrap();
+    let mesh = chalk::geom::format::parse_mesh(&text).unwrap();
+    let mut sim = chalk::Simulation::new(&chalk::Scene::paper());
+    sim.run_to_end();
+    let pts: Vec<[f64; 3]> = sim.stick().world_positions().iter().map(|p| [p.x, p.y, p.z]).collect();
+    let v = chalk::geom::validate::validate_mesh(&pts, &mesh.vertices, &mesh.faces);
+    assert!(v.is_empty(), "{v:?}");
+    // 32 sides, two end rings: the corners of a prism
+    assert_eq!(mesh.vertices.len(), 64);
+    std::fs::write(d.join("float.toml"), "[output]\nmesh_kernel = \"float\"\n").unwrap();
+    let o = chalk(&["run", "float.toml", "--out", "fl"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("fl/summary.json")).unwrap()).unwrap();
+    assert!(s["mesh"]["kernel"] == "float" || s["mesh"]["error"].is_string(), "{}", s["mesh"]);
+    std::fs::write(d.join("bad.toml"), "[output]\nmesh_kernel = \"fast\"\n").unwrap();
+    let o = chalk(&["validate", "bad.toml"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("output.mesh_kernel"));
 }

@@ -661,8 +661,20 @@ fn build<'a, K: Kernel>(p: &'a [[f64; 3]], cand: &[u32], repair: Repair) -> Resu
     Ok(b)
 }
 
-/// The first candidate, in increasing `key` (ties by index), that passes `ok`.
+/// The first candidate, in increasing `key` (ties by index), that passes `ok`. One linear scan
+/// finds the smallest key; only if that candidate fails `ok` are the candidates sorted.
 fn first_by(cand: &[u32], key: impl Fn(u32) -> f64, ok: impl Fn(u32) -> bool) -> Option<u32> {
+    let mut best: Option<(f64, u32)> = None;
+    for &i in cand {
+        let k = key(i);
+        if best.is_none_or(|(bk, bi)| k.total_cmp(&bk).then(i.cmp(&bi)).is_lt()) {
+            best = Some((k, i));
+        }
+    }
+    let (_, b) = best?;
+    if ok(b) {
+        return Some(b);
+    }
     let mut order: Vec<(f64, u32)> = cand.iter().map(|&i| (key(i), i)).collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     order.into_iter().map(|(_, i)| i).find(|&i| ok(i))
