@@ -5,6 +5,7 @@
 //! clock live in the command-line layer (`src/main.rs`).
 
 pub mod board;
+pub mod compare;
 pub mod corpus;
 pub mod export;
 pub mod geom;

@@ -29,6 +29,21 @@ enum ReadingArg {
     Physical,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum ModeArg {
+    Trajectory,
+    Step,
+}
+
+impl ModeArg {
+    fn mode(self) -> chalk::compare::Mode {
+        match self {
+            ModeArg::Trajectory => chalk::compare::Mode::Trajectory,
+            ModeArg::Step => chalk::compare::Mode::Step,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene (or the built-in default scene) and write trace.jsonl, board.png, the mesh
@@ -49,6 +64,36 @@ enum Command {
         /// only by complete new files).
         #[arg(long)]
         force: bool,
+    },
+    /// Run a scene and print its trace (trace.jsonl's format) on stdout, nothing else written:
+    /// the shape `chalk conformance --impl` expects of an implementation.
+    Trace {
+        /// Scene file; the built-in default scene when omitted.
+        scene: Option<PathBuf>,
+        /// Override the scene's run.reading.
+        #[arg(long, value_enum)]
+        reading: Option<ReadingArg>,
+        /// Teacher forcing: compute each step from this reference trace's state before it
+        /// (a trace of the same scene) instead of from our own previous step.
+        #[arg(long)]
+        teacher: Option<PathBuf>,
+    },
+    /// Compare a trace against a reference trace with the tolerances of spec/trace.md.
+    /// Exit 0 within tolerance, 1 diverged, 2 unreadable input.
+    Compare {
+        /// The reference trace (ours).
+        reference: PathBuf,
+        /// The trace to check.
+        other: PathBuf,
+        /// trajectory: a whole run; step: OTHER is teacher-forced (each step from REFERENCE's state).
+        #[arg(long, value_enum, default_value = "trajectory")]
+        mode: ModeArg,
+        /// Override a float tolerance: QUANTITY=ATOL,RTOL (QUANTITY `all` for every one); repeatable.
+        #[arg(long)]
+        tol: Vec<String>,
+        /// Print the comparison as JSON instead of text.
+        #[arg(long)]
+        json: bool,
     },
     /// Check a scene without running it.
     Validate {
@@ -137,6 +182,8 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Run { scene, out, explain, reading, force } => cmd_run(scene.as_deref(), out.as_deref(), explain, reading, force),
         Command::Validate { scene } => cmd_validate(&scene),
+        Command::Trace { scene, reading, teacher } => cmd_trace(scene.as_deref(), reading, teacher.as_deref()),
+        Command::Compare { reference, other, mode, tol, json } => cmd_compare(&reference, &other, mode.mode(), &tol, json),
         Command::Schema => {
             println!("{}", serde_json::to_string_pretty(&Scene::json_schema()).expect("schema"));
             ExitCode::SUCCESS
@@ -184,7 +231,10 @@ fn cmd_validate(path: &Path) -> ExitCode {
     for (k, w) in scene.warnings() {
         eprintln!("chalk: warning: {k}: {w}");
     }
-    let sim = Simulation::new(&scene);
+    let sim = match Simulation::try_new(&scene) {
+        Ok(s) => s,
+        Err(e) => return fail(format!("{}: {e}", path.display())),
+    };
     println!(
         "{}: valid; {} particles ({} on the surface), {} steps of {} s, {} reading",
         path.display(),
@@ -243,17 +293,15 @@ fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading
         Ok(s) => s,
         Err(c) => return c,
     };
-    if let Some(r) = reading {
-        scene.run.reading = match r {
-            ReadingArg::Literal => Reading::Literal,
-            ReadingArg::Physical => Reading::Physical,
-        };
-    }
+    set_reading(&mut scene, reading);
     for (k, w) in scene.warnings() {
         eprintln!("chalk: warning: {k}: {w}");
     }
     let started = Instant::now();
-    let mut sim = Simulation::new(&scene);
+    let mut sim = match Simulation::try_new(&scene) {
+        Ok(s) => s,
+        Err(e) => return fail(e),
+    };
     if explain {
         println!(
             "plan for {} ({} steps, {} particles):",
@@ -389,4 +437,85 @@ fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading
         return ExitCode::from(3);
     }
     ExitCode::SUCCESS
+}
+
+fn set_reading(scene: &mut Scene, reading: Option<ReadingArg>) {
+    if let Some(r) = reading {
+        scene.run.reading = match r {
+            ReadingArg::Literal => Reading::Literal,
+            ReadingArg::Physical => Reading::Physical,
+        };
+    }
+}
+
+fn read_trace(path: &Path) -> Result<trace::Decoded, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    trace::decode(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn cmd_trace(scene_path: Option<&Path>, reading: Option<ReadingArg>, teacher: Option<&Path>) -> ExitCode {
+    let mut scene = match load_scene(scene_path) {
+        Ok(s) => s,
+        Err(c) => return c,
+    };
+    set_reading(&mut scene, reading);
+    let mut sim = match Simulation::try_new(&scene) {
+        Ok(s) => s,
+        Err(e) => return fail(e),
+    };
+    let stdout = std::io::stdout();
+    let mut w = std::io::BufWriter::new(stdout.lock());
+    let mut lines = vec![trace::encode_header(&sim.header())];
+    let mut finite = true;
+    match teacher {
+        Some(t) => {
+            let reference = match read_trace(t) {
+                Ok(r) => r,
+                Err(e) => return fail(e),
+            };
+            match chalk::sim::teacher_forced(&scene, &reference) {
+                Ok(recs) => lines.extend(recs.iter().map(trace::encode_record)),
+                Err(e) => return fail(format!("--teacher {}: {e}", t.display())),
+            }
+        }
+        None => {
+            while let Some(r) = sim.step() {
+                lines.push(trace::encode_record(&r));
+            }
+            finite = sim.summary().finite;
+        }
+    }
+    for l in lines {
+        if writeln!(w, "{l}").is_err() {
+            return ExitCode::from(2);
+        }
+    }
+    if w.flush().is_err() {
+        return ExitCode::from(2);
+    }
+    if !finite {
+        eprintln!("chalk: the run stopped at step {} on a non-finite value", sim.summary().steps);
+        return ExitCode::from(3);
+    }
+    ExitCode::SUCCESS
+}
+
+fn cmd_compare(reference: &Path, other: &Path, mode: chalk::compare::Mode, tol: &[String], json: bool) -> ExitCode {
+    let mut policy = chalk::compare::Policy::default();
+    for t in tol {
+        if let Err(e) = policy.set_from_str(t) {
+            return fail(e);
+        }
+    }
+    let (a, b) = match (read_trace(reference), read_trace(other)) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(e), _) | (_, Err(e)) => return fail(e),
+    };
+    let c = chalk::compare::compare(&a, &b, &policy, mode);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&c).expect("comparison is JSON"));
+    } else {
+        print!("{}", chalk::compare::render(&c));
+    }
+    if c.passed() { ExitCode::SUCCESS } else { ExitCode::from(1) }
 }

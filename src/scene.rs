@@ -121,6 +121,27 @@ pub struct Output {
     pub mesh_exact: bool,
 }
 
+/// `[scene.start]` the state a run resumes from: the state after `step` steps, as a trace
+/// records it. Absent in an ordinary scene; `chalk conformance --mode step` writes it to give an
+/// implementation the reference state before one step (teacher forcing).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Start {
+    /// Steps already taken.
+    pub step: u64,
+    /// Centre, m.
+    pub center_m: [f64; 3],
+    /// Velocity, m/s.
+    pub velocity_m_s: [f64; 3],
+    /// The collision count the next step uses (the last record's `contacts`).
+    pub contacts: u64,
+    /// Ids flagged with a broken bond in the last step (they recede in the next one).
+    pub flagged: Vec<u32>,
+    /// Every recession so far, in order: an id appears once per time it receded.
+    pub receded: Vec<u32>,
+    /// Steps to take from here; `None`: to the end of the run.
+    pub steps: Option<u64>,
+}
+
 /// A validated scene: every value finite and in range.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Scene {
@@ -134,6 +155,9 @@ pub struct Scene {
     pub run: Run,
     /// Outputs.
     pub output: Output,
+    /// Where the run resumes (`[scene.start]`); left out of the canonical scene when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start: Option<Start>,
 }
 
 /// The kind and allowed range of one field.
@@ -168,6 +192,8 @@ pub enum Kind {
     Bool,
     /// Keyframes `[t_s, fx_n, fy_n, fz_n]`: t in [0, 1e9] strictly increasing, |f| <= 1e9 N.
     Keyframes,
+    /// A list of particle ids: integers in `[0, 4294967295]`, at most 100000000 of them.
+    IdList,
 }
 
 /// One field of the scene file: the single source of parsing, validation, defaults and schema.
@@ -358,10 +384,59 @@ pub const FIELDS: &[Field] = &[
         unit: "",
         doc: "orientation kernel of chalk.obj's convex hull ([hull.kernel]): exact, or the paper's float test",
     },
+    Field {
+        key: "start.step",
+        kind: Kind::Int { min: 0, max: MAX_STEPS as i64 },
+        default: None,
+        unit: "",
+        doc: "[start] only (teacher forcing): steps already taken; required in [start]",
+    },
+    Field {
+        key: "start.center_m",
+        kind: Kind::Vec3 { max_abs: MAX_COORD_M },
+        default: None,
+        unit: "m",
+        doc: "[start] only: the centre after start.step steps; required in [start]",
+    },
+    Field {
+        key: "start.velocity_m_s",
+        kind: Kind::Vec3 { max_abs: 1.0e3 },
+        default: None,
+        unit: "m/s",
+        doc: "[start] only: the velocity after start.step steps; required in [start]",
+    },
+    Field {
+        key: "start.contacts",
+        kind: Kind::Int { min: 0, max: MAX_PARTICLES as i64 },
+        default: None,
+        unit: "",
+        doc: "[start] only: the collision count the next step uses; required in [start]",
+    },
+    Field {
+        key: "start.flagged",
+        kind: Kind::IdList,
+        default: Some("[]"),
+        unit: "",
+        doc: "[start] only: ids flagged with a broken bond in step start.step",
+    },
+    Field {
+        key: "start.receded",
+        kind: Kind::IdList,
+        default: Some("[]"),
+        unit: "",
+        doc: "[start] only: every recession in steps 1..=start.step, in order, an id once per recession",
+    },
+    Field {
+        key: "start.steps",
+        kind: Kind::Int { min: 1, max: MAX_STEPS as i64 },
+        default: None,
+        unit: "",
+        doc: "[start] only: steps to take from start.step; defaults to the rest of the run",
+    },
 ];
 
 /// Sections of the scene file.
-pub const SECTIONS: &[&str] = &["chalk", "board", "motion", "run", "output"];
+pub const SECTIONS: &[&str] = &["chalk", "board", "motion", "run", "output", "start"];
 
 /// One problem with a scene: the key, where it is, and what is allowed.
 #[derive(Debug, Clone, PartialEq)]
@@ -408,6 +483,7 @@ impl std::error::Error for SceneErrors {}
 enum Val {
     F(f64),
     I(i64),
+    L(Vec<u32>),
     V([f64; 3]),
     S(String),
     B(bool),
@@ -465,6 +541,7 @@ fn range_text(kind: &Kind, unit: &str) -> String {
         Kind::Choice(c) => format!("one of {}", c.iter().map(|s| format!("\"{s}\"")).collect::<Vec<_>>().join(", ")),
         Kind::Bool => "true or false".to_string(),
         Kind::Keyframes => "an array of 1 to 100000 arrays [t_s, fx_n, fy_n, fz_n]: finite, t in [0, 1e9] strictly increasing, each force component in [-1e9, 1e9] N".to_string(),
+        Kind::IdList => "an array of at most 100000000 particle ids, integers in [0, 4294967295]".to_string(),
     }
 }
 
@@ -586,6 +663,26 @@ fn parse_field(ctx: &mut Ctx<'_>, field: &Field, v: &Spanned<DeValue<'_>>) -> Op
             }
             Some(Val::K(out))
         }
+        Kind::IdList => {
+            let items = match v.get_ref() {
+                DeValue::Array(a) if a.len() <= 100_000_000 => a,
+                _ => return bad(ctx, String::new()),
+            };
+            let mut out = Vec::with_capacity(items.len());
+            for (k, e) in items.iter().enumerate() {
+                let id = match e.get_ref() {
+                    DeValue::Integer(i) => i64::from_str_radix(&i.as_str().replace('_', ""), i.radix()).ok().and_then(|x| u32::try_from(x).ok()),
+                    _ => None,
+                };
+                let Some(id) = id else {
+                    let msg = format!("item {k} ({}) is not an id: must be {}", describe(e.get_ref()), range_text(&field.kind, field.unit));
+                    ctx.err(field.key, Some(e.span()), msg);
+                    return None;
+                };
+                out.push(id);
+            }
+            Some(Val::L(out))
+        }
     }
 }
 
@@ -671,6 +768,36 @@ impl Scene {
             Val::B(x) => x,
             _ => true,
         };
+        let ids = |key: &str| match get(key) {
+            Val::L(x) => x,
+            _ => Vec::new(),
+        };
+        let given = |key: &str| vals[FIELDS.iter().position(|f| f.key == key).expect("known key")].is_some();
+        let start = if doc.get_ref().get("start").is_some() {
+            let mut missing = Vec::new();
+            for key in ["start.step", "start.center_m", "start.velocity_m_s", "start.contacts"] {
+                if !given(key) {
+                    missing.push(key);
+                }
+            }
+            if !missing.is_empty() {
+                for key in missing {
+                    ctx.err(key, None, "required when the scene has a [start] table (the state to resume from)".to_string());
+                }
+                return Err(SceneErrors(ctx.errors));
+            }
+            Some(Start {
+                step: i("start.step") as u64,
+                center_m: v3("start.center_m"),
+                velocity_m_s: v3("start.velocity_m_s"),
+                contacts: i("start.contacts") as u64,
+                flagged: ids("start.flagged"),
+                receded: ids("start.receded"),
+                steps: given("start.steps").then(|| i("start.steps") as u64),
+            })
+        } else {
+            None
+        };
         let tip_spacing = f("chalk.tip_spacing_m");
         let ring_idx = FIELDS.iter().position(|f| f.key == "chalk.ring_spacing_m").expect("field");
         let ring_spacing = match &vals[ring_idx] {
@@ -719,6 +846,7 @@ impl Scene {
                 mesh: b("output.mesh"),
                 mesh_exact: s("output.mesh_kernel") == "exact",
             },
+            start,
         };
         let errors: Vec<SceneError> = scene
             .cross_check()
@@ -794,6 +922,16 @@ impl Scene {
         if self.motion.applied_force.is_empty() {
             out.push(("motion.applied_force", "must have at least one keyframe".to_string()));
         }
+        if let Some(st) = &self.start {
+            let n = self.steps();
+            if st.step >= n {
+                out.push(("start.step", format!("must be less than the run's steps, {n} (run.duration_s / run.timestep_s); got {}", st.step)));
+            } else if let Some(k) = st.steps
+                && st.step + k > n
+            {
+                out.push(("start.steps", format!("start.step + start.steps must be at most the run's steps, {n}; got {} + {k}", st.step)));
+            }
+        }
         out
     }
 
@@ -847,7 +985,19 @@ impl Scene {
             self.output.board_png,
             self.output.mesh,
             if self.output.mesh_exact { "exact" } else { "float" },
-        )
+        ) + &self.start.as_ref().map_or_else(String::new, |st| {
+            let ids = |l: &[u32]| l.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(", ");
+            let steps = st.steps.map_or_else(String::new, |k| format!("steps = {k}\n"));
+            format!(
+                "\n[start]\nstep = {}\ncenter_m = {}\nvelocity_m_s = {}\ncontacts = {}\nflagged = [{}]\nreceded = [{}]\n{steps}",
+                st.step,
+                v3(&st.center_m),
+                v3(&st.velocity_m_s),
+                st.contacts,
+                ids(&st.flagged),
+                ids(&st.receded)
+            )
+        })
     }
 
     /// `[trace.scene_hash]`: SHA-256 of the canonical JSON of the validated scene (field order
@@ -902,6 +1052,7 @@ impl Scene {
                     Kind::Keyframes => {
                         json!({"type": "array", "minItems": 1, "maxItems": 100000, "items": {"type": "array", "minItems": 4, "maxItems": 4, "items": {"type": "number"}}})
                     }
+                    Kind::IdList => json!({"type": "array", "maxItems": 100000000u64, "items": {"type": "integer", "minimum": 0, "maximum": 4294967295u64}}),
                 };
                 let unit = if f.unit.is_empty() { String::new() } else { format!(" [{}]", f.unit) };
                 p["description"] = Value::String(format!("{}{unit}. Allowed: {}.", f.doc, range_text(&f.kind, f.unit)));

@@ -6,7 +6,7 @@ use serde::Serialize;
 use crate::board::Marks;
 use crate::particles::{ParticleField, generate};
 use crate::plan::{Plan, plan};
-use crate::scene::Scene;
+use crate::scene::{Scene, Start};
 use crate::step::{StepRecord, Stick};
 use crate::trace::{Header, Initial, TRACE_VERSION, Units};
 use crate::vec::Vec3;
@@ -54,22 +54,53 @@ pub struct Simulation {
     marks: Marks,
     initial: Initial,
     steps: u64,
+    stop: u64,
+    field_hash: String,
     summary: Summary,
     crossing_sum: f64,
 }
 
 impl Simulation {
-    /// Set up a run of a validated scene.
+    /// Set up a run of a validated scene without a `[start]` table (or with one known to fit
+    /// the scene's particle field).
+    ///
+    /// # Panics
+    /// If the scene's `[start]` names particles the field does not have; use
+    /// [`Simulation::try_new`] for scenes from outside.
     pub fn new(scene: &Scene) -> Simulation {
-        let plan = plan(scene);
+        Simulation::try_new(scene).expect("the scene's [start] fits its particle field")
+    }
+
+    /// Set up a run; the error names the `[start]` key that does not fit the field.
+    pub fn try_new(scene: &Scene) -> Result<Simulation, String> {
         let field = generate(&scene.chalk, scene.run.reading, scene.run.seed);
-        let stick = Stick::new(scene, &field);
+        Simulation::with_field(scene, field)
+    }
+
+    /// Set up a run on a field generated earlier for the same scene (teacher forcing reuses one).
+    pub fn with_field(scene: &Scene, field: ParticleField) -> Result<Simulation, String> {
+        if let Some(st) = &scene.start
+            && st.step >= scene.steps()
+        {
+            return Err(format!("start.step = {} must be less than the run's {} steps", st.step, scene.steps()));
+        }
+        let plan = plan(scene);
+        let mut stick = Stick::new(scene, &field);
+        if let Some(st) = &scene.start {
+            stick.set_state(st)?;
+        }
         let initial = Initial {
-            step: 0,
-            t: 0.0,
+            step: stick.steps_taken,
+            t: stick.steps_taken as f64 * scene.run.timestep_s,
             center: [stick.center.x, stick.center.y, stick.center.z],
             velocity: [stick.velocity.x, stick.velocity.y, stick.velocity.z],
             contacts: stick.prev_collisions,
+            flagged: stick.flagged.clone(),
+            receded: scene.start.as_ref().map(|s| s.receded.clone()).unwrap_or_default(),
+        };
+        let stop = match &scene.start {
+            Some(Start { step, steps: Some(k), .. }) => step + k,
+            _ => scene.steps(),
         };
         let surface = field.surface.iter().filter(|&&s| s).count();
         let summary = Summary {
@@ -88,17 +119,19 @@ impl Simulation {
             mass_kg: stick.mass,
             reading: scene.run.reading.as_str().to_string(),
         };
-        Simulation {
+        Ok(Simulation {
             scene: scene.clone(),
             plan,
             steps: scene.steps(),
+            stop,
+            field_hash: field_hash(&field),
             field,
             stick,
             marks: Marks::default(),
             initial,
             summary,
             crossing_sum: 0.0,
-        }
+        })
     }
 
     /// The plan of this run.
@@ -120,18 +153,25 @@ impl Simulation {
             mass_kg: self.stick.mass,
             particles: self.summary.particles,
             surface_particles: self.summary.surface_particles,
+            field_hash: self.field_hash.clone(),
             initial: self.initial.clone(),
         }
     }
 
-    /// Steps the run will take.
+    /// Steps the run has in all (`[run.steps]`), counted from step 0.
     pub fn total_steps(&self) -> u64 {
         self.steps
     }
 
+    /// The step after which this simulation stops: the run's last, or `start.step +
+    /// start.steps`.
+    pub fn stop_step(&self) -> u64 {
+        self.stop
+    }
+
     /// Whether the run is over (all steps taken, or stopped on a non-finite value).
     pub fn done(&self) -> bool {
-        self.stick.steps_taken >= self.steps || !self.summary.finite
+        self.stick.steps_taken >= self.stop || !self.summary.finite
     }
 
     /// Take one step; `None` when the run is over.
@@ -155,7 +195,7 @@ impl Simulation {
         s.correction_bound_hits += u64::from(rec.correction_bound_hit);
         s.crossing_per_step_max = s.crossing_per_step_max.max(rec.crossing);
         self.crossing_sum += rec.crossing as f64;
-        s.crossing_per_step_mean = self.crossing_sum / rec.step as f64;
+        s.crossing_per_step_mean = self.crossing_sum / (rec.step - self.initial.step) as f64;
         let forces_finite = rec.f_net.iter().chain(&rec.f_friction).chain(&rec.f_normal).all(|x| x.is_finite());
         if !self.stick.is_finite() || !forces_finite {
             s.finite = false;
@@ -206,6 +246,21 @@ impl Simulation {
     }
 }
 
+/// `[trace.field_hash]` SHA-256 over the field's particles in id order: for each, the
+/// little-endian bytes of its body-frame x, y, z (binary64) and one byte, 1 if it takes part in
+/// contact; lowercase hex.
+pub fn field_hash(field: &ParticleField) -> String {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    for (b, &s) in field.body.iter().zip(&field.surface) {
+        for x in [b.x, b.y, b.z] {
+            h.update(x.to_le_bytes());
+        }
+        h.update([u8::from(s)]);
+    }
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
 /// The worn stick's mesh: the convex hull of the particles' current world positions
 /// (`[output.mesh]`), with the scene's kernel.
 #[derive(Debug, Clone)]
@@ -231,4 +286,71 @@ impl Simulation {
         };
         Ok(StickMesh { points, hull, kernel })
     }
+}
+
+/// `[compare.modes]` the state before each of `reference`'s records, as `[start]` tables of
+/// one step: record k's start is the header's initial state advanced by records before k
+/// (centre, velocity and contacts of record k-1, its broken ids as the flags, every recession so
+/// far in order).
+pub fn reference_starts(reference: &crate::trace::Decoded) -> Result<Vec<Start>, String> {
+    use serde_json::Value;
+    let ini = &reference.header.initial;
+    let mut st = Start {
+        step: ini.step,
+        center_m: ini.center,
+        velocity_m_s: ini.velocity,
+        contacts: ini.contacts as u64,
+        flagged: ini.flagged.clone(),
+        receded: ini.receded.clone(),
+        steps: Some(1),
+    };
+    let v3 = |r: &Value, k: &str, line: usize| -> Result<[f64; 3], String> {
+        let a = r.get(k).and_then(Value::as_array).filter(|a| a.len() == 3);
+        let a = a.ok_or_else(|| format!("record {line}: {k} is not an array of 3 numbers"))?;
+        let mut out = [0.0; 3];
+        for (o, x) in out.iter_mut().zip(a) {
+            *o = x.as_f64().ok_or_else(|| format!("record {line}: {k} holds a non-number"))?;
+        }
+        Ok(out)
+    };
+    let ids = |r: &Value, k: &str, line: usize| -> Result<Vec<u32>, String> {
+        let a = r.get(k).and_then(Value::as_array).ok_or_else(|| format!("record {line}: {k} is not an array of ids"))?;
+        a.iter()
+            .map(|x| x.as_u64().and_then(|i| u32::try_from(i).ok()).ok_or_else(|| format!("record {line}: {k} holds a non-id")))
+            .collect()
+    };
+    let mut out = Vec::with_capacity(reference.records.len());
+    for (i, r) in reference.records.iter().enumerate() {
+        let line = i + 1;
+        let step = r.get("step").and_then(Value::as_u64).ok_or_else(|| format!("record {line}: no step"))?;
+        if step != st.step + 1 {
+            return Err(format!("record {line}: step {step} does not follow step {}", st.step));
+        }
+        out.push(st.clone());
+        st.step = step;
+        st.center_m = v3(r, "center", line)?;
+        st.velocity_m_s = v3(r, "velocity", line)?;
+        st.contacts = r.get("contacts").and_then(Value::as_u64).ok_or_else(|| format!("record {line}: no contacts"))?;
+        st.flagged = ids(r, "broken", line)?;
+        st.receded.extend(ids(r, "receded", line)?);
+    }
+    Ok(out)
+}
+
+/// `[compare.modes]` teacher forcing: each step of `scene` computed from `reference`'s state
+/// before it, so a difference in one step does not carry into the next.
+pub fn teacher_forced(scene: &Scene, reference: &crate::trace::Decoded) -> Result<Vec<StepRecord>, String> {
+    let field = generate(&scene.chalk, scene.run.reading, scene.run.seed);
+    let mut out = Vec::new();
+    for st in reference_starts(reference)? {
+        let mut s = scene.clone();
+        let step = st.step;
+        s.start = Some(st);
+        let mut sim = Simulation::with_field(&s, field.clone()).map_err(|e| format!("before step {}: {e}", step + 1))?;
+        match sim.step() {
+            Some(r) => out.push(r),
+            None => return Err(format!("step {} is past the end of the scene's run", step + 1)),
+        }
+    }
+    Ok(out)
 }

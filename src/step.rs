@@ -482,6 +482,48 @@ impl Stick {
         }
     }
 
+    /// `[scene.start]` put the stick in a recorded state: the recessions replayed in order
+    /// (each exactly as phase 2 does it, so the body frame is bit-identical to the run that
+    /// recorded them), then the centre, velocity, collision count and flags.
+    pub fn set_state(&mut self, st: &crate::scene::Start) -> Result<(), String> {
+        let n = self.body.len();
+        let check = |key: &str, list: &[u32]| -> Result<(), String> {
+            match list.iter().position(|&id| id as usize >= n) {
+                Some(k) => Err(format!("{key}[{k}] = {} is not a particle id: allowed 0..={} (the scene has {n} particles)", list[k], n.saturating_sub(1))),
+                None => Ok(()),
+            }
+        };
+        check("start.flagged", &st.flagged)?;
+        check("start.receded", &st.receded)?;
+        if st.contacts > n as u64 {
+            return Err(format!("start.contacts = {} is more than the scene's {n} particles", st.contacts));
+        }
+        for &id in &st.receded {
+            let i = id as usize;
+            if !self.active[i] {
+                return Err(format!("start.receded: particle {id} recedes after it was worn away or while it takes no part in contact ([step.recede.consumed], [particles.surface])"));
+            }
+            self.body[i].z -= 2.0 * self.r;
+            if self.body[i].z < self.z_back {
+                self.active[i] = false;
+            }
+        }
+        if let Some(&id) = st.flagged.iter().find(|&&id| !self.active[id as usize]) {
+            return Err(format!("start.flagged: particle {id} is worn away or takes no part in contact, so it cannot be flagged"));
+        }
+        for (i, b) in self.body.iter().enumerate() {
+            self.offset[i] = combine(&self.e1, &self.e2, &self.axis, b);
+            self.height[i] = dot(&self.offset[i], &self.normal);
+        }
+        self.sort_by_height();
+        self.center = Vec3::from(st.center_m);
+        self.velocity = Vec3::from(st.velocity_m_s);
+        self.prev_collisions = st.contacts as usize;
+        self.flagged = st.flagged.clone();
+        self.steps_taken = st.step;
+        Ok(())
+    }
+
     /// `[run.finite]` whether the state is finite.
     pub fn is_finite(&self) -> bool {
         is_finite(&self.center) && is_finite(&self.velocity)

@@ -24,19 +24,25 @@ pub struct Units {
     pub mass: String,
 }
 
-/// The initial state (record 0).
+/// The state the run starts from (record 0; the scene's `[start]` when it has one).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Initial {
-    /// Always 0.
+    /// Steps already taken: 0, or `start.step`.
     pub step: u64,
-    /// Always 0.
+    /// `step * timestep_s`.
     pub t: f64,
     /// Centre, m.
     pub center: [f64; 3],
     /// Velocity, m/s.
     pub velocity: [f64; 3],
-    /// Particles touching the board initially: the collision count of step 1.
+    /// Particles touching the board initially: the collision count of the first step.
     pub contacts: usize,
+    /// Ids flagged with a broken bond, receding in the first step (`start.flagged`).
+    #[serde(default)]
+    pub flagged: Vec<u32>,
+    /// Recessions before the first step, in order (`start.receded`).
+    #[serde(default)]
+    pub receded: Vec<u32>,
 }
 
 /// The first line of a trace.
@@ -64,6 +70,9 @@ pub struct Header {
     pub particles: usize,
     /// Number of surface particles (those that take part in contact).
     pub surface_particles: usize,
+    /// `[trace.field_hash]` SHA-256 of the generated particle field (`chalk field` prints it).
+    #[serde(default)]
+    pub field_hash: String,
     /// The initial state.
     pub initial: Initial,
 }

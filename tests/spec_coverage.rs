@@ -1,4 +1,4 @@
-//! Every clause in spec/model.md is cited by the code that implements it and by at least one
+//! Every clause in spec/*.md is cited by the code that implements it and by at least one
 //! test; every test named in spec/errata.md exists.
 
 use std::path::Path;
@@ -14,10 +14,21 @@ fn read_dir_rs(dir: &Path, out: &mut Vec<(String, String)>) {
     }
 }
 
+/// Every clause ID: the `### [id]` headings of every `spec/*.md`.
 fn clauses() -> Vec<String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let spec = std::fs::read_to_string(root.join("spec/model.md")).unwrap();
-    spec.lines().filter_map(|l| l.strip_prefix("### [")).map(|l| l.split(']').next().unwrap().to_string()).collect()
+    let mut files: Vec<_> = std::fs::read_dir(root.join("spec"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "md"))
+        .collect();
+    files.sort();
+    let mut out = Vec::new();
+    for f in files {
+        let spec = std::fs::read_to_string(f).unwrap();
+        out.extend(spec.lines().filter_map(|l| l.strip_prefix("### [")).map(|l| l.split(']').next().unwrap().to_string()));
+    }
+    out
 }
 
 #[test]

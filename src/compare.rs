@@ -1,0 +1,531 @@
+//! Comparing two traces (`[compare.tolerance]`, `[compare.modes]`): the oracle's verdict on
+//! another implementation's trace. Values in, a [`Comparison`] out; no I/O.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::trace::Decoded;
+
+/// `|a - b| <= atol + rtol * max(|a|, |b|)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tolerance {
+    /// Absolute tolerance, in the quantity's unit.
+    pub atol: f64,
+    /// Relative tolerance.
+    pub rtol: f64,
+}
+
+impl Tolerance {
+    /// Whether `a` and `b` agree. Both NaN, or equal infinities, agree; NaN against a number does not.
+    pub fn accepts(&self, a: f64, b: f64) -> bool {
+        if a == b || (a.is_nan() && b.is_nan()) {
+            return true;
+        }
+        (a - b).abs() <= self.atol + self.rtol * a.abs().max(b.abs())
+    }
+}
+
+/// The float quantities of a trace and their default tolerances (`[compare.tolerance]`).
+pub const FLOAT_QUANTITIES: &[(&str, &str, Tolerance)] = &[
+    ("t", "s", Tolerance { atol: 1e-12, rtol: 1e-12 }),
+    ("center", "m", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("velocity", "m/s", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("f_applied", "N", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("f_gravity", "N", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("f_normal", "N", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("f_friction", "N", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("f_net", "N", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("marks", "m", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("mass_kg", "kg", Tolerance { atol: 0.0, rtol: 1e-12 }),
+    ("timestep_s", "s", Tolerance { atol: 0.0, rtol: 0.0 }),
+];
+
+/// The exact quantities of a record: counts, flags and id lists (`[compare.tolerance]`).
+pub const EXACT_QUANTITIES: &[&str] =
+    &["step", "collisions", "crossing", "corrections", "passes", "correction_bound_hit", "broken", "receded", "contacts"];
+
+/// `[compare.clauses]` the clauses whose rule produces each quantity: a divergence in the
+/// quantity is charged to them in a conformance report.
+pub const QUANTITY_CLAUSES: &[(&str, &[&str])] = &[
+    ("records", &["run.loop", "run.steps"]),
+    ("step", &["run.loop"]),
+    ("t", &["run.steps"]),
+    ("center", &["step.integrate", "step.pushout"]),
+    ("velocity", &["step.integrate", "step.pushout.velocity", "step.stick"]),
+    ("f_applied", &["motion.applied"]),
+    ("f_gravity", &["mass.chalk"]),
+    ("f_normal", &["step.normal"]),
+    (
+        "f_friction",
+        &["step.perp", "step.rest", "step.friction.static", "step.friction.breakaway", "step.friction.kinetic", "step.share", "step.resist"],
+    ),
+    ("f_net", &["step.net"]),
+    ("collisions", &["step.collisions.initial", "contact.touching"]),
+    ("crossing", &["contact.through"]),
+    ("corrections", &["step.pushout", "step.correction.bound"]),
+    ("passes", &["step.loop", "step.recount"]),
+    ("correction_bound_hit", &["step.correction.bound"]),
+    ("broken", &["step.bond", "step.evaluate"]),
+    ("receded", &["step.recede", "step.recede.consumed", "run.end.flush"]),
+    ("marks", &["board.mark"]),
+    ("contacts", &["contact.touching", "step.recount"]),
+    ("particles", &["particles.uniform", "particles.frame"]),
+    ("surface_particles", &["particles.surface"]),
+    ("field_hash", &["particles.frame", "particles.uniform", "particles.order", "particles.inset", "rng.unit"]),
+    ("mass_kg", &["mass.chalk"]),
+    ("steps", &["run.steps"]),
+    ("timestep_s", &["run.steps"]),
+    ("reading", &["trace.format"]),
+    ("initial", &["step.collisions.initial", "place.transform"]),
+    ("format", &["trace.format"]),
+];
+
+/// The clauses charged for a divergence in `quantity`.
+pub fn clauses_of(quantity: &str) -> &'static [&'static str] {
+    QUANTITY_CLAUSES.iter().find(|(q, _)| *q == quantity).map_or(&[], |(_, c)| c)
+}
+
+/// Per-quantity tolerances: the defaults of [`FLOAT_QUANTITIES`], with overrides.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Policy {
+    /// Quantity name to tolerance.
+    pub float: BTreeMap<String, Tolerance>,
+}
+
+impl Default for Policy {
+    fn default() -> Policy {
+        Policy { float: FLOAT_QUANTITIES.iter().map(|(q, _, t)| (q.to_string(), *t)).collect() }
+    }
+}
+
+impl Policy {
+    /// Set the tolerance of one float quantity, or of all of them (`all`).
+    pub fn set(&mut self, quantity: &str, tol: Tolerance) -> Result<(), String> {
+        if !(tol.atol >= 0.0 && tol.rtol >= 0.0 && tol.atol.is_finite() && tol.rtol.is_finite()) {
+            return Err(format!("tolerance for {quantity}: atol and rtol must be finite and >= 0; got {}, {}", tol.atol, tol.rtol));
+        }
+        if quantity == "all" {
+            for t in self.float.values_mut() {
+                *t = tol;
+            }
+            return Ok(());
+        }
+        match self.float.get_mut(quantity) {
+            Some(t) => {
+                *t = tol;
+                Ok(())
+            }
+            None => Err(format!(
+                "no float quantity {quantity:?}; allowed: all, {}",
+                FLOAT_QUANTITIES.iter().map(|q| q.0).collect::<Vec<_>>().join(", ")
+            )),
+        }
+    }
+
+    /// Parse `QUANTITY=ATOL,RTOL`.
+    pub fn set_from_str(&mut self, spec: &str) -> Result<(), String> {
+        let bad = || format!("--tol {spec:?}: expected QUANTITY=ATOL,RTOL, e.g. center=1e-12,1e-9");
+        let (q, v) = spec.split_once('=').ok_or_else(bad)?;
+        let (a, r) = v.split_once(',').ok_or_else(bad)?;
+        let atol: f64 = a.trim().parse().map_err(|_| bad())?;
+        let rtol: f64 = r.trim().parse().map_err(|_| bad())?;
+        self.set(q.trim(), Tolerance { atol, rtol })
+    }
+
+    fn tol(&self, quantity: &str) -> Tolerance {
+        self.float.get(quantity).copied().unwrap_or(Tolerance { atol: 0.0, rtol: 0.0 })
+    }
+}
+
+/// How the other trace was made (`[compare.modes]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// A whole run from the same scene: after the first divergence, later ones may be its echo.
+    Trajectory,
+    /// Teacher-forced: each of the other's records was computed from the reference's state
+    /// before that step, so every step is judged on its own.
+    Step,
+}
+
+/// One value that differs beyond tolerance.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Divergence {
+    /// Step (0: the header and initial state).
+    pub step: u64,
+    /// Quantity.
+    pub field: String,
+    /// Which part: a component (`x`), an index (`[3]`), a mark (`mark 2 (id 17) y`).
+    pub entity: String,
+    /// The reference's value, as text.
+    pub reference: String,
+    /// The other's value, as text.
+    pub other: String,
+    /// `|a - b|`, floats only.
+    pub abs_err: Option<f64>,
+    /// Units in the last place between them, floats only.
+    pub ulps: Option<u64>,
+    /// The tolerance applied, floats only.
+    pub tolerance: Option<Tolerance>,
+}
+
+/// Error statistics of one quantity over the whole comparison.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Stats {
+    /// Values compared.
+    pub compared: u64,
+    /// Values beyond tolerance (or unequal, for exact quantities).
+    pub diverged: u64,
+    /// Largest `|a - b|` (floats).
+    pub max_abs_err: f64,
+    /// Largest ulps distance (floats).
+    pub max_ulps: u64,
+    /// Where the largest error is: `step N entity`.
+    pub max_at: String,
+}
+
+/// The verdict of [`compare`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    /// Mode.
+    pub mode: Mode,
+    /// Records compared.
+    pub steps_compared: u64,
+    /// The first divergence (None: within tolerance everywhere).
+    pub first: Option<Divergence>,
+    /// Steps with at least one divergence.
+    pub divergent_steps: u64,
+    /// Divergences kept for the report: the first of each divergent step, at most [`KEEP`].
+    pub divergences: Vec<Divergence>,
+    /// Per quantity.
+    pub stats: BTreeMap<String, Stats>,
+    /// Things worth knowing that are not divergences (a different scene hash, say).
+    pub notes: Vec<String>,
+    /// The tolerances used.
+    pub policy: Policy,
+    /// The quantities that diverged at each divergent step.
+    #[serde(skip)]
+    pub at_step: BTreeMap<u64, Vec<String>>,
+}
+
+/// How many per-step divergences a [`Comparison`] keeps.
+pub const KEEP: usize = 100;
+
+impl Comparison {
+    /// Whether the other trace is within tolerance.
+    pub fn passed(&self) -> bool {
+        self.first.is_none()
+    }
+
+    /// Quantities that diverged somewhere.
+    pub fn diverged_quantities(&self) -> Vec<&str> {
+        self.stats.iter().filter(|(_, s)| s.diverged > 0).map(|(q, _)| q.as_str()).collect()
+    }
+
+    /// Quantities that diverged at the first divergent step (trajectory mode charges only these).
+    pub fn first_step_quantities(&self) -> Vec<String> {
+        match &self.first {
+            None => Vec::new(),
+            Some(f) => {
+                let mut q: Vec<String> = self.all_at(f.step);
+                q.dedup();
+                q
+            }
+        }
+    }
+
+    fn all_at(&self, step: u64) -> Vec<String> {
+        let mut out: Vec<String> = self.at_step.get(&step).cloned().unwrap_or_default();
+        out.sort();
+        out
+    }
+}
+
+/// Units in the last place between two doubles (0 when equal; `u64::MAX` across NaN).
+pub fn ulps(a: f64, b: f64) -> u64 {
+    if a.is_nan() || b.is_nan() {
+        return if a.is_nan() && b.is_nan() { 0 } else { u64::MAX };
+    }
+    let key = |x: f64| {
+        let i = x.to_bits() as i64;
+        if i < 0 { i64::MIN - i } else { i }
+    };
+    key(a).abs_diff(key(b))
+}
+
+fn num(v: &Value) -> Option<f64> {
+    v.as_f64()
+}
+
+fn text(v: Option<&Value>) -> String {
+    match v {
+        None => "(missing)".to_string(),
+        Some(v) => v.to_string(),
+    }
+}
+
+struct Acc<'p> {
+    policy: &'p Policy,
+    stats: BTreeMap<String, Stats>,
+    step_divs: Vec<Divergence>,
+    at_step: BTreeMap<u64, Vec<String>>,
+}
+
+impl Acc<'_> {
+    fn stat(&mut self, q: &str) -> &mut Stats {
+        self.stats
+            .entry(q.to_string())
+            .or_insert(Stats { compared: 0, diverged: 0, max_abs_err: 0.0, max_ulps: 0, max_at: String::new() })
+    }
+
+    fn diverge(&mut self, d: Divergence) {
+        let q = d.field.clone();
+        self.stat(&q).diverged += 1;
+        let list = self.at_step.entry(d.step).or_default();
+        if !list.contains(&q) {
+            list.push(q);
+        }
+        self.step_divs.push(d);
+    }
+
+    fn float(&mut self, step: u64, q: &str, entity: String, a: Option<&Value>, b: Option<&Value>) {
+        let tol = self.policy.tol(q);
+        let (Some(x), Some(y)) = (a.and_then(num), b.and_then(num)) else {
+            self.stat(q).compared += 1;
+            if text(a) != text(b) {
+                self.diverge(Divergence {
+                    step,
+                    field: q.into(),
+                    entity,
+                    reference: text(a),
+                    other: text(b),
+                    abs_err: None,
+                    ulps: None,
+                    tolerance: Some(tol),
+                });
+            }
+            return;
+        };
+        let err = (x - y).abs();
+        let u = ulps(x, y);
+        let s = self.stat(q);
+        s.compared += 1;
+        if err > s.max_abs_err || (err.is_nan() && !s.max_abs_err.is_nan()) {
+            s.max_abs_err = err;
+            s.max_at = format!("step {step} {entity}");
+        }
+        s.max_ulps = s.max_ulps.max(u);
+        if !tol.accepts(x, y) {
+            self.diverge(Divergence {
+                step,
+                field: q.into(),
+                entity,
+                reference: format!("{x:?}"),
+                other: format!("{y:?}"),
+                abs_err: Some(err),
+                ulps: Some(u),
+                tolerance: Some(tol),
+            });
+        }
+    }
+
+    fn vec3(&mut self, step: u64, q: &str, prefix: &str, a: Option<&Value>, b: Option<&Value>) {
+        let la = a.and_then(Value::as_array);
+        let lb = b.and_then(Value::as_array);
+        match (la, lb) {
+            (Some(x), Some(y)) if x.len() == 3 && y.len() == 3 => {
+                for (k, c) in ["x", "y", "z"].iter().enumerate() {
+                    self.float(step, q, format!("{prefix}{c}"), x.get(k), y.get(k));
+                }
+            }
+            _ => self.exact(step, q, prefix.trim_end().to_string(), a, b),
+        }
+    }
+
+    fn exact(&mut self, step: u64, q: &str, entity: String, a: Option<&Value>, b: Option<&Value>) {
+        self.stat(q).compared += 1;
+        if a != b {
+            self.diverge(Divergence {
+                step,
+                field: q.into(),
+                entity,
+                reference: text(a),
+                other: text(b),
+                abs_err: None,
+                ulps: None,
+                tolerance: None,
+            });
+        }
+    }
+
+    fn id_list(&mut self, step: u64, q: &str, a: Option<&Value>, b: Option<&Value>) {
+        let (Some(x), Some(y)) = (a.and_then(Value::as_array), b.and_then(Value::as_array)) else {
+            return self.exact(step, q, "list".into(), a, b);
+        };
+        self.stat(q).compared += 1;
+        if x == y {
+            return;
+        }
+        let k = x.iter().zip(y).position(|(p, r)| p != r).unwrap_or(x.len().min(y.len()));
+        let entity = if x.len() != y.len() {
+            format!("[{k}] (reference has {} ids, other {})", x.len(), y.len())
+        } else {
+            format!("[{k}]")
+        };
+        self.diverge(Divergence {
+            step,
+            field: q.into(),
+            entity,
+            reference: text(x.get(k)),
+            other: text(y.get(k)),
+            abs_err: None,
+            ulps: None,
+            tolerance: None,
+        });
+    }
+}
+
+/// `[compare.modes]` compare `other` against `reference`: the header, the initial state, then
+/// each record by step number. Counts, flags and ids must be equal; floats within `policy`.
+pub fn compare(reference: &Decoded, other: &Decoded, policy: &Policy, mode: Mode) -> Comparison {
+    let mut acc = Acc { policy, stats: BTreeMap::new(), step_divs: Vec::new(), at_step: BTreeMap::new() };
+    let mut notes = Vec::new();
+    let (h, o) = (&reference.header, &other.header);
+    let hv = serde_json::to_value(h).expect("header is JSON");
+    let ov = serde_json::to_value(o).expect("header is JSON");
+    for q in ["format", "version", "reading", "steps", "particles", "surface_particles"] {
+        acc.exact(0, if q == "version" { "format" } else { q }, q.to_string(), hv.get(q), ov.get(q));
+    }
+    acc.float(0, "timestep_s", "value".into(), hv.get("timestep_s"), ov.get("timestep_s"));
+    acc.float(0, "mass_kg", "value".into(), hv.get("mass_kg"), ov.get("mass_kg"));
+    if !h.field_hash.is_empty() && !o.field_hash.is_empty() {
+        acc.exact(0, "field_hash", "value".into(), hv.get("field_hash"), ov.get("field_hash"));
+    } else {
+        notes.push("a trace has no field_hash: the particle fields were not compared directly".to_string());
+    }
+    if h.scene_hash != o.scene_hash {
+        notes.push(format!(
+            "scene hashes differ ({} vs {}): the traces may come from different scenes (or the other implementation hashes differently)",
+            short(&h.scene_hash),
+            short(&o.scene_hash)
+        ));
+    }
+    if h.seed != o.seed {
+        notes.push(format!("seeds differ: {} vs {}", h.seed, o.seed));
+    }
+    let (hi, oi) = (hv.get("initial"), ov.get("initial"));
+    let g = |v: Option<&Value>, k: &str| v.and_then(|x| x.get(k)).cloned();
+    acc.vec3(0, "center", "initial ", g(hi, "center").as_ref(), g(oi, "center").as_ref());
+    acc.vec3(0, "velocity", "initial ", g(hi, "velocity").as_ref(), g(oi, "velocity").as_ref());
+    acc.exact(0, "initial", "contacts".into(), g(hi, "contacts").as_ref(), g(oi, "contacts").as_ref());
+    acc.exact(0, "initial", "step".into(), g(hi, "step").as_ref(), g(oi, "step").as_ref());
+
+    let by_step = |d: &Decoded| -> BTreeMap<u64, usize> {
+        d.records.iter().enumerate().filter_map(|(i, r)| r.get("step").and_then(Value::as_u64).map(|s| (s, i))).collect()
+    };
+    let (rs, os) = (by_step(reference), by_step(other));
+    let mut steps_compared = 0;
+    for (&step, &ri) in &rs {
+        let Some(&oi) = os.get(&step) else {
+            acc.exact(step, "records", "record".into(), Some(&Value::String(format!("step {step}"))), None);
+            continue;
+        };
+        steps_compared += 1;
+        let (a, b) = (&reference.records[ri], &other.records[oi]);
+        acc.float(step, "t", "value".into(), a.get("t"), b.get("t"));
+        for q in ["center", "velocity", "f_applied", "f_gravity", "f_normal", "f_friction", "f_net"] {
+            acc.vec3(step, q, "", a.get(q), b.get(q));
+        }
+        for q in ["collisions", "crossing", "corrections", "passes", "correction_bound_hit", "contacts"] {
+            acc.exact(step, q, "value".into(), a.get(q), b.get(q));
+        }
+        acc.id_list(step, "broken", a.get("broken"), b.get("broken"));
+        acc.id_list(step, "receded", a.get("receded"), b.get("receded"));
+        let (ma, mb) = (a.get("marks").and_then(Value::as_array), b.get("marks").and_then(Value::as_array));
+        match (ma, mb) {
+            (Some(x), Some(y)) if x.len() == y.len() => {
+                let ids = a.get("receded").and_then(Value::as_array);
+                for (k, (p, r)) in x.iter().zip(y).enumerate() {
+                    let id = ids.and_then(|l| l.get(k)).map_or_else(String::new, |v| format!(" (id {v})"));
+                    acc.vec3(step, "marks", &format!("mark {k}{id} "), Some(p), Some(r));
+                }
+            }
+            _ => {
+                let n = |m: Option<&Vec<Value>>| m.map(|l| Value::from(l.len()));
+                acc.exact(step, "marks", "count".into(), n(ma).as_ref(), n(mb).as_ref());
+            }
+        }
+    }
+    if let Some((&extra, _)) = os.iter().find(|(s, _)| !rs.contains_key(s)) {
+        acc.exact(extra, "records", "record".into(), None, Some(&Value::String(format!("step {extra}"))));
+    }
+    let mut divergences: Vec<Divergence> = Vec::new();
+    let mut divs = std::mem::take(&mut acc.step_divs);
+    divs.sort_by_key(|d| d.step);
+    let first = divs.first().cloned();
+    let mut last_step = None;
+    let mut divergent_steps = 0;
+    for d in divs {
+        if last_step != Some(d.step) {
+            divergent_steps += 1;
+            last_step = Some(d.step);
+            if divergences.len() < KEEP {
+                divergences.push(d);
+            }
+        }
+    }
+    if mode == Mode::Trajectory && divergent_steps > 1 {
+        notes.push("trajectory mode: divergences after the first may be its consequences; --mode step judges each step alone".into());
+    }
+    Comparison {
+        mode,
+        steps_compared,
+        first,
+        divergent_steps,
+        divergences,
+        stats: acc.stats,
+        notes,
+        policy: policy.clone(),
+        at_step: acc.at_step,
+    }
+}
+
+fn short(h: &str) -> &str {
+    &h[..h.len().min(12)]
+}
+
+/// A human-readable account of a comparison (what `chalk compare` prints).
+pub fn render(c: &Comparison) -> String {
+    let mut out = String::new();
+    let mode = match c.mode {
+        Mode::Trajectory => "trajectory",
+        Mode::Step => "step (teacher-forced)",
+    };
+    out += &format!("mode: {mode}; {} records compared\n", c.steps_compared);
+    for n in &c.notes {
+        out += &format!("note: {n}\n");
+    }
+    match &c.first {
+        None => out += "within tolerance\n",
+        Some(d) => {
+            out += &format!("first divergence: step {}, {} {}: reference {}, other {}", d.step, d.field, d.entity, d.reference, d.other);
+            if let (Some(e), Some(u), Some(t)) = (d.abs_err, d.ulps, d.tolerance) {
+                out += &format!(" (|diff| {e:e}, {u} ulps; allowed {:e} + {:e} * max)", t.atol, t.rtol);
+            }
+            out += &format!("\ndivergent steps: {}\n", c.divergent_steps);
+            if c.mode == Mode::Step {
+                for d in c.divergences.iter().skip(1).take(9) {
+                    out += &format!("  step {}: {} {}: reference {}, other {}\n", d.step, d.field, d.entity, d.reference, d.other);
+                }
+            }
+        }
+    }
+    out += "quantity              compared  diverged  max |diff|    max ulps  where\n";
+    for (q, s) in &c.stats {
+        let ulps = if s.max_ulps == u64::MAX { "NaN".to_string() } else { s.max_ulps.to_string() };
+        out += &format!("{q:<20} {:>9} {:>9}  {:<12.3e} {:>9}  {}\n", s.compared, s.diverged, s.max_abs_err, ulps, s.max_at);
+    }
+    out
+}
