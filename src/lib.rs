@@ -6,6 +6,7 @@
 
 pub mod board;
 pub mod compare;
+pub mod conformance;
 pub mod corpus;
 pub mod export;
 pub mod geom;
