@@ -36,8 +36,17 @@ fn main() {
         }
         writeln!(src, "];").unwrap();
     }
+    let mut clauses = Vec::new();
+    for (_, p) in files(&root.join("spec"), "md") {
+        println!("cargo:rerun-if-changed={p}");
+        let text = std::fs::read_to_string(&p).expect("spec file");
+        clauses.extend(text.lines().filter_map(|l| l.strip_prefix("### [")).filter_map(|l| l.split(']').next()).map(str::to_string));
+    }
+    writeln!(src, "/// Every clause ID of `spec/*.md`, in file and then heading order.\npub const SPEC_CLAUSES: &[&str] = &{clauses:?};")
+        .unwrap();
     let spec = std::fs::read_to_string(root.join("spec/trace.md")).unwrap_or_default();
-    let version = spec.lines().find_map(|l| l.strip_prefix("Spec version: ")).and_then(|l| l.split_whitespace().next()).unwrap_or("unknown");
+    let version =
+        spec.lines().find_map(|l| l.strip_prefix("Spec version: ")).and_then(|l| l.split_whitespace().next()).unwrap_or("unknown");
     writeln!(src, "/// The spec version (`spec/trace.md`).\npub const SPEC_VERSION: &str = {version:?};").unwrap();
     let rev = std::process::Command::new("git")
         .args(["rev-parse", "--short=12", "HEAD"])

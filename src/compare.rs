@@ -59,7 +59,15 @@ pub const QUANTITY_CLAUSES: &[(&str, &[&str])] = &[
     ("f_normal", &["step.normal"]),
     (
         "f_friction",
-        &["step.perp", "step.rest", "step.friction.static", "step.friction.breakaway", "step.friction.kinetic", "step.share", "step.resist"],
+        &[
+            "step.perp",
+            "step.rest",
+            "step.friction.static",
+            "step.friction.breakaway",
+            "step.friction.kinetic",
+            "step.share",
+            "step.resist",
+        ],
     ),
     ("f_net", &["step.net"]),
     ("collisions", &["step.collisions.initial", "contact.touching"]),
@@ -275,9 +283,7 @@ struct Acc<'p> {
 
 impl Acc<'_> {
     fn stat(&mut self, q: &str) -> &mut Stats {
-        self.stats
-            .entry(q.to_string())
-            .or_insert(Stats { compared: 0, diverged: 0, max_abs_err: 0.0, max_ulps: 0, max_at: String::new() })
+        self.stats.entry(q.to_string()).or_insert(Stats { compared: 0, diverged: 0, max_abs_err: 0.0, max_ulps: 0, max_at: String::new() })
     }
 
     fn diverge(&mut self, d: Divergence) {
@@ -369,11 +375,8 @@ impl Acc<'_> {
             return;
         }
         let k = x.iter().zip(y).position(|(p, r)| p != r).unwrap_or(x.len().min(y.len()));
-        let entity = if x.len() != y.len() {
-            format!("[{k}] (reference has {} ids, other {})", x.len(), y.len())
-        } else {
-            format!("[{k}]")
-        };
+        let entity =
+            if x.len() != y.len() { format!("[{k}] (reference has {} ids, other {})", x.len(), y.len()) } else { format!("[{k}]") };
         self.diverge(Divergence {
             step,
             field: q.into(),

@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+mod cli_conformance;
 mod cli_hull;
 use cli_hull::{KernelArg, RepairArg, VerticesArg};
 
@@ -94,6 +95,30 @@ enum Command {
         /// Print the comparison as JSON instead of text.
         #[arg(long)]
         json: bool,
+    },
+    /// Run every conformance scene against this crate (or, with --impl, a black-box
+    /// implementation) and write report.json, report.md and report.html into DIR.
+    /// Exit 0 only if nothing failed.
+    Conformance {
+        /// The implementation under test: a command (split on whitespace, no shell) that is run
+        /// with a scene file's path as its last argument and prints a trace on stdout.
+        #[arg(long = "impl")]
+        implementation: Option<String>,
+        /// Report directory (created if missing).
+        #[arg(long, short = 'o')]
+        out: PathBuf,
+        /// trajectory: whole runs; step: teacher-forced, one run of the implementation per step.
+        #[arg(long, value_enum, default_value = "trajectory")]
+        mode: ModeArg,
+        /// Seconds allowed to each run of the implementation.
+        #[arg(long, default_value_t = 60.0)]
+        timeout: f64,
+        /// Override a float tolerance: QUANTITY=ATOL,RTOL; repeatable.
+        #[arg(long)]
+        tol: Vec<String>,
+        /// Only this scene (repeatable).
+        #[arg(long)]
+        scene: Vec<String>,
     },
     /// Check a scene without running it.
     Validate {
@@ -182,6 +207,9 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Run { scene, out, explain, reading, force } => cmd_run(scene.as_deref(), out.as_deref(), explain, reading, force),
         Command::Validate { scene } => cmd_validate(&scene),
+        Command::Conformance { implementation, out, mode, timeout, tol, scene } => {
+            cli_conformance::cmd_conformance(implementation.as_deref(), &out, mode.mode(), timeout, &tol, &scene)
+        }
         Command::Trace { scene, reading, teacher } => cmd_trace(scene.as_deref(), reading, teacher.as_deref()),
         Command::Compare { reference, other, mode, tol, json } => cmd_compare(&reference, &other, mode.mode(), &tol, json),
         Command::Schema => {

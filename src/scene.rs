@@ -671,7 +671,9 @@ fn parse_field(ctx: &mut Ctx<'_>, field: &Field, v: &Spanned<DeValue<'_>>) -> Op
             let mut out = Vec::with_capacity(items.len());
             for (k, e) in items.iter().enumerate() {
                 let id = match e.get_ref() {
-                    DeValue::Integer(i) => i64::from_str_radix(&i.as_str().replace('_', ""), i.radix()).ok().and_then(|x| u32::try_from(x).ok()),
+                    DeValue::Integer(i) => {
+                        i64::from_str_radix(&i.as_str().replace('_', ""), i.radix()).ok().and_then(|x| u32::try_from(x).ok())
+                    }
                     _ => None,
                 };
                 let Some(id) = id else {
@@ -925,7 +927,10 @@ impl Scene {
         if let Some(st) = &self.start {
             let n = self.steps();
             if st.step >= n {
-                out.push(("start.step", format!("must be less than the run's steps, {n} (run.duration_s / run.timestep_s); got {}", st.step)));
+                out.push((
+                    "start.step",
+                    format!("must be less than the run's steps, {n} (run.duration_s / run.timestep_s); got {}", st.step),
+                ));
             } else if let Some(k) = st.steps
                 && st.step + k > n
             {
@@ -1052,7 +1057,9 @@ impl Scene {
                     Kind::Keyframes => {
                         json!({"type": "array", "minItems": 1, "maxItems": 100000, "items": {"type": "array", "minItems": 4, "maxItems": 4, "items": {"type": "number"}}})
                     }
-                    Kind::IdList => json!({"type": "array", "maxItems": 100000000u64, "items": {"type": "integer", "minimum": 0, "maximum": 4294967295u64}}),
+                    Kind::IdList => {
+                        json!({"type": "array", "maxItems": 100000000u64, "items": {"type": "integer", "minimum": 0, "maximum": 4294967295u64}})
+                    }
                 };
                 let unit = if f.unit.is_empty() { String::new() } else { format!(" [{}]", f.unit) };
                 p["description"] = Value::String(format!("{}{unit}. Allowed: {}.", f.doc, range_text(&f.kind, f.unit)));

@@ -87,7 +87,7 @@ pub struct Forces {
 pub struct Evaluation {
     /// Sum of the per-particle resistances, N.
     pub resist: f64,
-    /// Ids flagged with a broken bond this step.
+    /// Ids flagged with a broken bond this step, in visiting order (`[trace.ids]`).
     pub broken: Vec<u32>,
     /// Push-out corrections this step.
     pub corrections: u32,
@@ -489,7 +489,11 @@ impl Stick {
         let n = self.body.len();
         let check = |key: &str, list: &[u32]| -> Result<(), String> {
             match list.iter().position(|&id| id as usize >= n) {
-                Some(k) => Err(format!("{key}[{k}] = {} is not a particle id: allowed 0..={} (the scene has {n} particles)", list[k], n.saturating_sub(1))),
+                Some(k) => Err(format!(
+                    "{key}[{k}] = {} is not a particle id: allowed 0..={} (the scene has {n} particles)",
+                    list[k],
+                    n.saturating_sub(1)
+                )),
                 None => Ok(()),
             }
         };
@@ -501,7 +505,9 @@ impl Stick {
         for &id in &st.receded {
             let i = id as usize;
             if !self.active[i] {
-                return Err(format!("start.receded: particle {id} recedes after it was worn away or while it takes no part in contact ([step.recede.consumed], [particles.surface])"));
+                return Err(format!(
+                    "start.receded: particle {id} recedes after it was worn away or while it takes no part in contact ([step.recede.consumed], [particles.surface])"
+                ));
             }
             self.body[i].z -= 2.0 * self.r;
             if self.body[i].z < self.z_back {

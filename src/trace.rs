@@ -1,4 +1,4 @@
-//! The per-step trace (`[trace.format]`): a header line and one JSON object per step, encoded to
+//! The per-step trace (`[trace.format]`, `[trace.schema]`; `spec/trace.schema.json`): a header line and one JSON object per step, encoded to
 //! and decoded from strings. No wall-clock value goes in (`[trace.determinism]`).
 
 use serde::{Deserialize, Serialize};

@@ -104,3 +104,19 @@ fn every_cited_clause_exists() {
     unknown.dedup();
     assert!(unknown.is_empty(), "cited clauses missing from spec/model.md:\n{}", unknown.join("\n"));
 }
+
+/// `[conformance.scenes]`: every clause of spec/ is exercised by at least one conformance scene
+/// (its `# clauses:` line), and every clause a scene names exists.
+#[test]
+fn every_clause_is_exercised_by_a_scene() {
+    let ids = clauses();
+    let cases = chalk::conformance::cases().expect("scenes parse");
+    let listed: Vec<&String> = cases.iter().flat_map(|c| &c.clauses).collect();
+    let missing: Vec<&String> = ids.iter().filter(|id| !listed.contains(id)).collect();
+    assert!(missing.is_empty(), "clauses no conformance scene exercises: {missing:?}");
+    let unknown: Vec<String> =
+        cases.iter().flat_map(|c| c.clauses.iter().filter(|id| !ids.contains(id)).map(move |id| format!("{}: {id}", c.name))).collect();
+    assert!(unknown.is_empty(), "scenes name clauses spec/ does not have: {unknown:?}");
+    // the embedded list the reports roll up over is the same list
+    assert_eq!(chalk::conformance::SPEC_CLAUSES.iter().map(|s| s.to_string()).collect::<Vec<_>>(), ids);
+}

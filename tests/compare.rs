@@ -1,0 +1,211 @@
+//! `chalk compare` and its library: `[compare.tolerance]` `[compare.modes]` `[compare.clauses]`
+//! `[scene.start]` `[trace.field_hash]` `[trace.ids]`.
+
+use std::process::Command;
+
+use chalk::compare::{self, Mode, Policy, Tolerance};
+use chalk::conformance;
+use chalk::trace::{self, Decoded};
+use serde_json::Value;
+
+/// A golden trace with some of everything: forces, bonds, recessions, marks, corrections.
+fn reference() -> String {
+    let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
+    conformance::trace_text(&conformance::scene_for(&case, chalk::scene::Reading::Physical).unwrap()).unwrap()
+}
+
+fn decode(t: &str) -> Decoded {
+    trace::decode(t).unwrap()
+}
+
+/// The text with record `step`'s `field` (component `k` of a 3-array, or the value) replaced.
+fn perturbed(text: &str, step: u64, field: &str, k: Option<usize>, f: impl Fn(f64) -> f64) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut r: Value = serde_json::from_str(&lines[step as usize]).unwrap();
+    assert_eq!(r["step"].as_u64(), Some(step));
+    let slot = match k {
+        Some(k) => &mut r[field][k],
+        None => &mut r[field],
+    };
+    *slot = Value::from(f(slot.as_f64().unwrap()));
+    lines[step as usize] = serde_json::to_string(&r).unwrap();
+    lines.join("\n") + "\n"
+}
+
+/// `[compare.tolerance]`: for every float quantity, a change just inside `atol + rtol * max` is
+/// accepted and one just outside is named by step, field and component. The expected verdicts
+/// come from the tolerance formula, not from running compare.
+#[test]
+fn perturbations_inside_and_outside_tolerance_are_told_apart() {
+    let text = reference();
+    let r = decode(&text);
+    let policy = Policy::default();
+    let step = 7;
+    for (field, k) in [("center", 0), ("velocity", 0), ("f_applied", 0), ("f_gravity", 2), ("f_normal", 2), ("f_friction", 0), ("f_net", 2)]
+    {
+        let a = r.records[step as usize - 1][field][k].as_f64().unwrap();
+        let t = policy.float[field];
+        let allowed = t.atol + t.rtol * a.abs();
+        // inside: 0.9 of the allowance; outside: 1.1 of it (to first order in rtol)
+        let inside = perturbed(&text, step, field, Some(k), |x| x + 0.9 * allowed);
+        let c = compare::compare(&r, &decode(&inside), &policy, Mode::Trajectory);
+        assert!(c.passed(), "{field}: a change of 0.9 x tolerance must pass: {:?}", c.first);
+        assert!(c.stats[field].max_abs_err > 0.0, "{field}: the change was seen");
+        let outside = perturbed(&text, step, field, Some(k), |x| x + 1.1 * allowed);
+        let c = compare::compare(&r, &decode(&outside), &policy, Mode::Trajectory);
+        let d = c.first.expect("1.1 x tolerance must diverge");
+        assert_eq!((d.step, d.field.as_str(), d.entity.as_str()), (step, field, ["x", "y", "z"][k]), "{field}");
+        assert_eq!(c.divergent_steps, 1);
+        assert!(d.ulps.unwrap() > 0);
+    }
+}
+
+/// `[compare.tolerance]` `[trace.ids]`: counts and id lists are exact; a mark is named by its
+/// index and id.
+#[test]
+fn counts_ids_and_marks_are_named() {
+    let text = reference();
+    let r = decode(&text);
+    let step = r.records.iter().position(|x| !x["receded"].as_array().unwrap().is_empty()).unwrap() as u64 + 1;
+    let c = compare::compare(&r, &decode(&perturbed(&text, step, "contacts", None, |x| x + 1.0)), &Policy::default(), Mode::Trajectory);
+    let d = c.first.unwrap();
+    assert_eq!((d.step, d.field.as_str()), (step, "contacts"));
+    // swap the first receded id for another: the list differs at index 0
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut rec: Value = serde_json::from_str(&lines[step as usize]).unwrap();
+    let id = rec["receded"][0].as_u64().unwrap();
+    rec["receded"][0] = Value::from(id + 1);
+    lines[step as usize] = serde_json::to_string(&rec).unwrap();
+    let c = compare::compare(&r, &decode(&(lines.join("\n") + "\n")), &Policy::default(), Mode::Trajectory);
+    let d = c.first.unwrap();
+    assert_eq!((d.step, d.field.as_str(), d.entity.as_str()), (step, "receded", "[0]"));
+    assert_eq!(d.reference, id.to_string());
+    // a mark's y beyond tolerance
+    let mut rec: Value = serde_json::from_str(text.lines().nth(step as usize).unwrap()).unwrap();
+    rec["marks"][0][1] = Value::from(rec["marks"][0][1].as_f64().unwrap() + 1e-6);
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    lines[step as usize] = serde_json::to_string(&rec).unwrap();
+    let c = compare::compare(&r, &decode(&(lines.join("\n") + "\n")), &Policy::default(), Mode::Trajectory);
+    let d = c.first.unwrap();
+    assert_eq!((d.field.as_str(), d.entity.as_str()), ("marks", format!("mark 0 (id {id}) y").as_str()));
+    assert_eq!(compare::clauses_of("marks"), &["board.mark"]);
+}
+
+/// `[compare.tolerance]` the formula, NaN and ulps.
+#[test]
+fn tolerance_formula_and_ulps() {
+    let t = Tolerance { atol: 1e-12, rtol: 1e-9 };
+    assert!(t.accepts(1.0, 1.0 + 0.9e-9));
+    assert!(!t.accepts(1.0, 1.0 + 1.1e-9 + 1e-12));
+    assert!(t.accepts(0.0, 0.9e-12));
+    assert!(!t.accepts(0.0, 1.1e-12));
+    assert!(t.accepts(f64::NAN, f64::NAN));
+    assert!(!t.accepts(f64::NAN, 0.0));
+    assert_eq!(compare::ulps(1.0, 1.0f64.next_up()), 1);
+    assert_eq!(compare::ulps(-0.0, 0.0), 0);
+    assert_eq!(compare::ulps(-f64::from_bits(1), f64::from_bits(1)), 2);
+    let mut p = Policy::default();
+    assert!(p.set_from_str("center=1e-6,0").is_ok());
+    assert_eq!(p.float["center"], Tolerance { atol: 1e-6, rtol: 0.0 });
+    assert!(p.set_from_str("centre=1,1").unwrap_err().contains("allowed: all, t, center"));
+    assert!(p.set_from_str("center=-1,0").is_err());
+}
+
+/// `[compare.modes]` `[scene.start]`: teacher forcing our own trace gives it back byte for byte
+/// (so resuming from a recorded state loses nothing); in step mode every divergent step is
+/// listed, in trajectory mode the first is the finding.
+#[test]
+fn teacher_forcing_reproduces_our_trace_and_step_mode_lists_every_step() {
+    let text = reference();
+    let r = decode(&text);
+    let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
+    let scene = conformance::scene_for(&case, chalk::scene::Reading::Physical).unwrap();
+    assert_eq!(conformance::forced_text(&scene, &r).unwrap(), text);
+    let bad = perturbed(&perturbed(&text, 3, "f_net", Some(0), |x| x * 1.01), 9, "velocity", Some(2), |x| x + 1.0);
+    let c = compare::compare(&r, &decode(&bad), &Policy::default(), Mode::Step);
+    assert_eq!(c.divergent_steps, 2);
+    assert_eq!(c.divergences.iter().map(|d| (d.step, d.field.as_str())).collect::<Vec<_>>(), vec![(3, "f_net"), (9, "velocity")]);
+    let mut q = c.diverged_quantities();
+    q.sort();
+    assert_eq!(q, vec!["f_net", "velocity"]);
+}
+
+/// `[scene.start]`: a run resumed from the state a trace records after step k gives exactly the
+/// rest of the uninterrupted run; a start that does not fit the field is an error naming the key.
+#[test]
+fn a_resumed_run_continues_the_original_exactly() {
+    let text = reference();
+    let r = decode(&text);
+    let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
+    let scene = conformance::scene_for(&case, chalk::scene::Reading::Physical).unwrap();
+    let starts = chalk::sim::reference_starts(&r).unwrap();
+    let k = starts.iter().position(|s| !s.receded.is_empty() && !s.flagged.is_empty()).expect("a state with flags and recessions");
+    let mut st = starts[k].clone();
+    st.steps = None;
+    let mut s = scene.clone();
+    s.start = Some(st.clone());
+    let toml = s.to_toml();
+    let back = chalk::Scene::from_toml_str(&toml).expect("a [start] scene round-trips through TOML");
+    assert_eq!(back, s);
+    let resumed = conformance::trace_text(&back).unwrap();
+    let tail: Vec<&str> = text.lines().skip(1 + k).collect();
+    assert_eq!(resumed.lines().skip(1).collect::<Vec<_>>(), tail);
+    // bad starts
+    let mut bad = s.clone();
+    bad.start.as_mut().unwrap().flagged = vec![100_000];
+    let e = chalk::Simulation::try_new(&bad).err().unwrap();
+    assert!(e.contains("start.flagged[0] = 100000") && e.contains("allowed 0..="), "{e}");
+    let e = chalk::Scene::from_toml_str("[start]\nstep = 1\n").unwrap_err().to_string();
+    assert!(e.contains("start.center_m") && e.contains("required"), "{e}");
+    let e = chalk::Scene::from_toml_str("[start]\nstep = 50\ncenter_m = [0.0, 0.0, 1.0]\nvelocity_m_s = [0.0, 0.0, 0.0]\ncontacts = 0\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("start.step") && e.contains("less than the run's steps, 50"), "{e}");
+}
+
+/// `[trace.field_hash]`: the header's field hash follows the particles, and differs with them.
+#[test]
+fn field_hash_tracks_the_field() {
+    let a = chalk::Scene::from_toml_str("[chalk]\nrepresentation = \"uniform\"\nparticles = 50\n").unwrap();
+    let mut b = a.clone();
+    b.run.seed = 2;
+    let h = |s: &chalk::Scene| chalk::Simulation::new(s).header().field_hash;
+    assert_eq!(h(&a).len(), 64);
+    assert_eq!(h(&a), h(&a.clone()));
+    assert_ne!(h(&a), h(&b));
+    // independent recomputation from the field
+    let sim = chalk::Simulation::new(&a);
+    assert_eq!(chalk::sim::field_hash(sim.field()), h(&a));
+}
+
+fn chalk_cmd() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_chalk"))
+}
+
+/// `[compare.modes]` the command: exit 0 within tolerance, 1 diverged (naming step and field),
+/// 2 unreadable.
+#[test]
+fn compare_command_exit_codes() {
+    let dir = std::env::temp_dir().join(format!("chalk-compare-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = reference();
+    std::fs::write(dir.join("a.jsonl"), &text).unwrap();
+    std::fs::write(dir.join("b.jsonl"), perturbed(&text, 12, "f_friction", Some(0), |x| x * 1.001 + 1e-9)).unwrap();
+    std::fs::write(dir.join("junk.jsonl"), "not a trace\n").unwrap();
+    let run = |args: &[&str]| chalk_cmd().args(args).current_dir(&dir).output().unwrap();
+    let o = run(&["compare", "a.jsonl", "a.jsonl"]);
+    assert_eq!(o.status.code(), Some(0));
+    let o = run(&["compare", "a.jsonl", "b.jsonl"]);
+    assert_eq!(o.status.code(), Some(1));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("first divergence: step 12, f_friction x"), "{out}");
+    let o = run(&["compare", "a.jsonl", "b.jsonl", "--tol", "f_friction=1,0"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    let o = run(&["compare", "a.jsonl", "junk.jsonl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("junk.jsonl: line 1"));
+    let o = run(&["compare", "a.jsonl", "b.jsonl", "--json"]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["first"]["step"], 12);
+    let _ = std::fs::remove_dir_all(&dir);
+}

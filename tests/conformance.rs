@@ -1,0 +1,136 @@
+//! `chalk conformance`: `[conformance.report]` `[conformance.impl]` `[conformance.scenes]`
+//! `[compare.clauses]`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("chalk-conf-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn conformance(out: &Path, extra: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_chalk")).arg("conformance").arg("--out").arg(out).args(extra).output().unwrap()
+}
+
+fn report(out: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap()
+}
+
+fn clause_status(rep: &Value, id: &str) -> String {
+    rep["clauses"].as_array().unwrap().iter().find(|c| c["clause"] == id).unwrap()["status"].as_str().unwrap().to_string()
+}
+
+#[cfg(unix)]
+fn script(dir: &Path, name: &str, body: &str) -> String {
+    use std::os::unix::fs::PermissionsExt;
+    let p = dir.join(name);
+    std::fs::write(&p, format!("#!/bin/sh\n{body}\n")).unwrap();
+    std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    p.display().to_string()
+}
+
+/// `[conformance.report]`: this crate against its own goldens: every row passes, every clause is
+/// exercised, the three reports are written and the last line is the count.
+#[test]
+fn self_conformance_passes_and_reports() {
+    let out = tmp("self");
+    let o = conformance(&out, &[]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    let rep = report(&out);
+    let rows = rep["rows"].as_array().unwrap().len();
+    assert!(rows >= 30, "{rows} rows");
+    assert_eq!(stdout.lines().last().unwrap(), format!("{rows} passed, 0 failed"));
+    for c in rep["clauses"].as_array().unwrap() {
+        assert_eq!(c["status"], "PASS", "clause {} is not established by the scenes", c["clause"]);
+    }
+    for k in ["implementation", "chalk_version", "git_revision", "spec_version", "golden_manifest_sha256", "mode"] {
+        assert!(rep[k].is_string(), "{k}");
+    }
+    assert_eq!(rep["golden_manifest_sha256"].as_str().unwrap().len(), 64);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("| resting | physical | Trace | PASS |") && md.trim_end().ends_with("passed, 0 failed"));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<td>worn-away</td>"));
+    // teacher-forced against itself too
+    let o = conformance(&out, &["--mode", "step", "--scene", "bonds-breaking", "--scene", "pushout"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    assert_eq!(report(&out)["rows"].as_array().unwrap().len(), 4);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `[conformance.impl]`: a wrapper around `chalk trace` passes every scene it can be given;
+/// one that corrupts one quantity fails exactly the clauses that produce it; one that accepts
+/// everything fails the reject scenes; one that hangs times out.
+#[cfg(unix)]
+#[test]
+fn black_box_implementations_are_judged_by_clause() {
+    let dir = tmp("impl");
+    let exe = env!("CARGO_BIN_EXE_chalk");
+    let honest = format!("{exe} trace");
+    let out = dir.join("honest");
+    let o = conformance(&out, &["--impl", &honest]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    let rep = report(&out);
+    let skipped: Vec<&str> =
+        rep["rows"].as_array().unwrap().iter().filter(|r| r["status"] == "SKIP").map(|r| r["scene"].as_str().unwrap()).collect();
+    assert!(skipped.iter().all(|s| *s == "hull" || *s == "run-outputs"), "{skipped:?}");
+
+    // corrections doubled in every record that has any
+    let corrupt =
+        script(&dir, "corrupt.sh", &format!("{exe} trace \"$@\" | sed 's/\"corrections\":\\([1-9][0-9]*\\)/\"corrections\":9\\1/'"));
+    let out = dir.join("corrupt");
+    let o = conformance(&out, &["--impl", &corrupt]);
+    assert_eq!(o.status.code(), Some(1));
+    let rep = report(&out);
+    assert_eq!(clause_status(&rep, "step.pushout"), "FAIL");
+    assert_eq!(clause_status(&rep, "step.correction.bound"), "FAIL");
+    for fine in ["step.normal", "step.bond", "board.mark", "step.friction.kinetic", "scene.ranges"] {
+        assert_ne!(clause_status(&rep, fine), "FAIL", "{fine} is not what was corrupted");
+    }
+    let row = rep["rows"].as_array().unwrap().iter().find(|r| r["scene"] == "pushout" && r["status"] == "FAIL").unwrap();
+    assert_eq!(row["first_divergence"]["field"], "corrections");
+
+    // step mode, one run per step, on one scene
+    let out = dir.join("step");
+    let o = conformance(&out, &["--impl", &honest, "--mode", "step", "--scene", "resume"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+
+    // accepts everything: prints the default scene's trace whatever it is given
+    let lax = script(&dir, "lax.sh", &format!("{exe} trace"));
+    let out = dir.join("lax");
+    let o = conformance(&out, &["--impl", &lax, "--scene", "reject-range", "--scene", "reject-contradiction"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(clause_status(&report(&out), "scene.ranges"), "FAIL");
+
+    // hangs
+    let slow = script(&dir, "slow.sh", "sleep 5");
+    let out = dir.join("slow");
+    let o = conformance(&out, &["--impl", &slow, "--scene", "resting", "--timeout", "0.5"]);
+    assert_eq!(o.status.code(), Some(1));
+    let rep = report(&out);
+    assert!(rep["rows"].as_array().unwrap().iter().all(|r| r["status"] == "TIMEOUT"));
+
+    // bad arguments
+    let o = conformance(&dir.join("x"), &["--scene", "no-such-scene"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no such scene"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `[conformance.report]`: a report directory holding someone else's report.json is not
+/// overwritten.
+#[test]
+fn foreign_report_files_are_not_overwritten() {
+    let out = tmp("foreign");
+    std::fs::write(out.join("report.json"), "{\"mine\": true}\n").unwrap();
+    let o = conformance(&out, &["--scene", "resting"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(out.join("report.json")).unwrap(), "{\"mine\": true}\n");
+    let _ = std::fs::remove_dir_all(&out);
+}
