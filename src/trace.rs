@@ -119,9 +119,12 @@ pub struct Decoded {
     pub records: Vec<serde_json::Value>,
 }
 
-/// Decode a trace; the error names the line and what is wrong.
+/// Decode a trace; the error names the line and what is wrong. An insta snapshot of a trace
+/// (a file of `golden/`: a `---` header, then the trace) reads as the trace it holds.
 pub fn decode(text: &str) -> Result<Decoded, String> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let skip =
+        if text.starts_with("---\n") { text.lines().enumerate().skip(1).find(|(_, l)| *l == "---").map_or(0, |(i, _)| i + 1) } else { 0 };
+    let mut lines = text.lines().enumerate().skip(skip).filter(|(_, l)| !l.trim().is_empty());
     let (_, first) = lines.next().ok_or("empty trace: no header line")?;
     let header: Header = serde_json::from_str(first).map_err(|e| format!("line 1: not a trace header: {e}"))?;
     if header.format != "chalk-trace" {

@@ -209,3 +209,22 @@ fn compare_command_exit_codes() {
     assert_eq!(v["first"]["step"], 12);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `[conformance.golden]` a golden snapshot file reads as the trace it holds, so `chalk compare`
+/// takes `golden/*.snap` directly; line numbers in errors stay the file's.
+#[test]
+fn golden_snapshot_files_compare_as_traces() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/golden/pushout-physical.snap");
+    let snap = std::fs::read_to_string(path).unwrap();
+    let d = trace::decode(&snap).expect("a snapshot decodes");
+    let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "pushout").unwrap();
+    let ours = conformance::trace_text(&conformance::scene_for(&case, chalk::scene::Reading::Physical).unwrap()).unwrap();
+    assert!(compare::compare(&decode(&ours), &d, &Policy::default(), Mode::Trajectory).passed());
+    assert_eq!(d.records.len(), decode(&ours).records.len());
+    let o = chalk_cmd().args(["compare", path, path]).output().unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let broken = snap.replacen("{\"step\":3,", "{\"step\":3,,", 1);
+    let e = trace::decode(&broken).unwrap_err();
+    let line = snap.lines().position(|l| l.starts_with("{\"step\":3,")).unwrap() + 1;
+    assert!(e.starts_with(&format!("line {line}:")), "{e}");
+}
