@@ -240,82 +240,66 @@ fn self_exe(case: &Case, reading: Reading) -> Result<PathBuf, Row> {
     std::env::current_exe().map_err(|e| Row::plain(case, reading, Status::Error, format!("cannot find the chalk binary: {e}")))
 }
 
+/// A failed step of a check as its ERROR row, so the checks can use `?`.
+fn or_error<T>(case: &Case, reading: Reading, r: Result<T, String>) -> Result<T, Row> {
+    r.map_err(|e| Row::plain(case, reading, Status::Error, e))
+}
+
+fn flat(r: Result<Row, Row>) -> Row {
+    r.unwrap_or_else(|row| row)
+}
+
 fn check_hull(ctx: &mut Ctx, case: &Case, reading: Reading) -> Row {
+    flat(hull_row(ctx, case, reading))
+}
+
+fn hull_row(ctx: &mut Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
     if ctx.cmd.is_some() {
-        return Row::plain(case, reading, Status::Skip, "the trace carries no mesh: the hull is checked for this crate only");
+        return Ok(Row::plain(case, reading, Status::Skip, "the trace carries no mesh: the hull is checked for this crate only"));
     }
-    let golden = match golden_or_error(case, reading) {
-        Ok(g) => g,
-        Err(r) => return r,
-    };
-    let scene = match conformance::scene_for(case, reading) {
-        Ok(s) => s,
-        Err(e) => return Row::plain(case, reading, Status::Error, e),
-    };
-    let got = match conformance::hull_text(&scene) {
-        Ok(t) => t,
-        Err(e) => return Row::plain(case, reading, Status::Error, e),
-    };
+    let golden = golden_or_error(case, reading)?;
+    let scene = or_error(case, reading, conformance::scene_for(case, reading))?;
+    let got = or_error(case, reading, conformance::hull_text(&scene))?;
     let row = equal_row(case, reading, golden, &got, "hulls");
     if row.status != Status::Pass {
-        return row;
+        return Ok(row);
     }
     // [cli.hull] the same stick through `chalk hull --check`
-    let mut sim = match chalk::Simulation::try_new(&scene) {
-        Ok(s) => s,
-        Err(e) => return Row::plain(case, reading, Status::Error, e),
-    };
+    let mut sim = or_error(case, reading, chalk::Simulation::try_new(&scene))?;
     sim.run_to_end();
     let pts: String = sim.stick().world_positions().iter().map(|p| format!("{:?} {:?} {:?}\n", p.x, p.y, p.z)).collect();
-    let exe = match self_exe(case, reading) {
-        Ok(e) => e,
-        Err(r) => return r,
-    };
-    let path = match ctx.scene_file(&pts) {
-        Ok(p) => p,
-        Err(e) => return Row::plain(case, reading, Status::Error, e),
-    };
+    let exe = self_exe(case, reading)?;
+    let path = or_error(case, reading, ctx.scene_file(&pts))?;
     let o = Command::new(exe).args(["hull", "--check", "--vertices", "hull", "-o"]).arg(ctx.work.join("stick.obj")).arg(&path).output();
-    match o {
+    Ok(match o {
         Ok(o) if o.status.success() => Row::plain(case, reading, Status::Pass, "hulls as golden; chalk hull --check valid"),
         Ok(o) => Row::plain(case, reading, Status::Fail, format!("chalk hull --check: {}", tail(&String::from_utf8_lossy(&o.stderr)))),
         Err(e) => Row::plain(case, reading, Status::Error, format!("chalk hull: {e}")),
-    }
+    })
 }
 
 fn check_run(ctx: &mut Ctx, case: &Case, reading: Reading) -> Row {
+    flat(run_row(ctx, case, reading))
+}
+
+fn run_row(ctx: &mut Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
     if ctx.cmd.is_some() {
-        return Row::plain(case, reading, Status::Skip, "chalk run's files are checked for this crate only");
+        return Ok(Row::plain(case, reading, Status::Skip, "chalk run's files are checked for this crate only"));
     }
-    let golden = match golden_or_error(case, reading) {
-        Ok(g) => g,
-        Err(r) => return r,
-    };
-    let scene = match conformance::scene_for(case, reading) {
-        Ok(s) => s,
-        Err(e) => return Row::plain(case, reading, Status::Error, e),
-    };
-    let exe = match self_exe(case, reading) {
-        Ok(e) => e,
-        Err(r) => return r,
-    };
-    let path = match ctx.scene_file(&scene.to_toml()) {
-        Ok(p) => p,
-        Err(e) => return Row::plain(case, reading, Status::Error, e),
-    };
+    let golden = golden_or_error(case, reading)?;
+    let scene = or_error(case, reading, conformance::scene_for(case, reading))?;
+    let exe = self_exe(case, reading)?;
+    let path = or_error(case, reading, ctx.scene_file(&scene.to_toml()))?;
     let out = ctx.work.join(format!("run-{}", ctx.serial));
     let st = Command::new(&exe).arg("run").arg(&path).arg("--out").arg(&out).stderr(Stdio::null()).status();
     if !st.is_ok_and(|s| s.success()) {
-        return Row::plain(case, reading, Status::Fail, "chalk run did not exit 0");
+        return Ok(Row::plain(case, reading, Status::Fail, "chalk run did not exit 0"));
     }
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap_or_default();
-    let got = match conformance::run_text(&summary) {
-        Ok(t) => t,
-        Err(e) => return Row::plain(case, reading, Status::Fail, e),
-    };
+    let got = conformance::run_text(&summary).map_err(|e| Row::plain(case, reading, Status::Fail, e))?;
     let row = equal_row(case, reading, golden, &got, "summary.json");
     if row.status != Status::Pass {
-        return row;
+        return Ok(row);
     }
     // [plan.outputs] an output switched off is not written; [output.formats] the rest are
     let mut problems = Vec::new();
@@ -358,11 +342,11 @@ fn check_run(ctx: &mut Ctx, case: &Case, reading: Reading) -> Row {
     {
         problems.push("chalk run touched a foreign directory".into());
     }
-    if problems.is_empty() {
+    Ok(if problems.is_empty() {
         Row::plain(case, reading, Status::Pass, "summary.json as golden; formats, switched-off output and directory safety hold")
     } else {
         Row::plain(case, reading, Status::Fail, problems.join("; "))
-    }
+    })
 }
 
 /// Write `text` to `dir/name`; refuses to replace a file that is not one of our reports.
