@@ -15,7 +15,11 @@ fn chalk(args: &[&str], dir: &Path, stdin: Option<&str>) -> (i32, String, String
         .spawn()
         .expect("runs");
     let mut si = c.stdin.take().unwrap();
-    si.write_all(stdin.unwrap_or("").as_bytes()).unwrap();
+    // chalk may stop reading early (bad input on line 1): a broken pipe then is expected, and
+    // the exit code and stderr below are what is checked
+    if let Err(e) = si.write_all(stdin.unwrap_or("").as_bytes()) {
+        assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "writing chalk's stdin: {e}");
+    }
     drop(si);
     let o = c.wait_with_output().unwrap();
     (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
