@@ -147,7 +147,7 @@ fn check_trace(ctx: &mut Ctx, case: &Case, reading: Reading) -> Row {
         Ok(s) => s,
         Err(e) => return Row::plain(case, reading, Status::Error, e),
     };
-    if case.expect == Expect::Warn && scene.warnings().is_empty() {
+    if case.expect == Expect::Warn && chalk::Simulation::try_new(&scene).map(|s| s.warnings().is_empty()).unwrap_or(true) {
         return Row::plain(case, reading, Status::Fail, "the scene should be warned about ([scene.warnings]) but is not");
     }
     let decoded = match chalk::trace::decode(&reference) {
@@ -350,14 +350,20 @@ fn run_row(ctx: &mut Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
 }
 
 /// Write `text` to `dir/name`; refuses to replace a file that is not one of our reports.
-fn write_report(dir: &Path, name: &str, text: &str) -> Result<(), String> {
+fn check_report(dir: &Path, name: &str) -> Result<(), String> {
     let p = dir.join(name);
-    if let Ok(old) = std::fs::read_to_string(&p)
-        && !old.contains("golden_manifest_sha256")
-        && !old.contains("golden manifest sha256")
-    {
-        return Err(format!("{}: exists and is not a chalk conformance report; pick another --out", p.display()));
+    match std::fs::read_to_string(&p) {
+        Ok(old) if !old.contains("golden_manifest_sha256") && !old.contains("golden manifest sha256") => {
+            Err(format!("{}: exists and is not a chalk conformance report; pick another --out", p.display()))
+        }
+        Err(_) if p.exists() => Err(format!("{}: exists and is not a chalk conformance report; pick another --out", p.display())),
+        _ => Ok(()),
     }
+}
+
+fn write_report(dir: &Path, name: &str, text: &str) -> Result<(), String> {
+    check_report(dir, name)?;
+    let p = dir.join(name);
     let tmp = dir.join(format!(".{name}.partial"));
     std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
     std::fs::rename(&tmp, &p).map_err(|e| format!("cannot write {}: {e}", p.display()))
@@ -394,6 +400,11 @@ pub fn cmd_conformance(imp: Option<&str>, out: &Path, mode: Mode, timeout_s: f64
     }
     if let Err(e) = std::fs::create_dir_all(out) {
         return fail(format!("--out {}: cannot create: {e}", out.display()));
+    }
+    for n in ["report.json", "report.md", "report.html"] {
+        if let Err(e) = check_report(out, n) {
+            return fail(e);
+        }
     }
     let work = std::env::temp_dir().join(format!("chalk-conformance-{}", std::process::id()));
     if let Err(e) = std::fs::create_dir_all(&work) {

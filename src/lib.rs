@@ -16,6 +16,7 @@ pub mod rng;
 pub mod scene;
 pub mod sim;
 pub mod step;
+pub mod study;
 pub mod trace;
 pub mod vec;
 

@@ -12,6 +12,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 mod cli_conformance;
 mod cli_hull;
+mod cli_study;
 use cli_hull::{KernelArg, RepairArg, VerticesArg};
 
 use chalk::scene::{Reading, Scene};
@@ -28,6 +29,41 @@ struct Cli {
 enum ReadingArg {
     Literal,
     Physical,
+}
+
+#[derive(Subcommand)]
+enum StudyCommand {
+    /// Work-precision study: the scene at a ladder of timesteps and of particle resolutions,
+    /// errors against the finest rung, fitted orders; convergence.{csv,json,md,svg} in DIR.
+    Convergence {
+        /// Scene file; the built-in default scene when omitted.
+        scene: Option<PathBuf>,
+        /// Report directory (created if missing).
+        #[arg(long, short = 'o')]
+        out: PathBuf,
+        /// Override the scene's run.reading.
+        #[arg(long, value_enum)]
+        reading: Option<ReadingArg>,
+        /// Rungs of the timestep ladder dt0 / 2^k, the finest the reference.
+        #[arg(long, default_value_t = 8)]
+        dt_rungs: u32,
+        /// Rungs of the resolution ladder (spacings / 2^k), the finest the reference.
+        #[arg(long, default_value_t = 5)]
+        resolution_rungs: u32,
+        /// Runs per rung; the median wall time is reported.
+        #[arg(long, default_value_t = 5)]
+        repeats: u32,
+    },
+    /// Stability matrix: at least 200 stiff and extreme cases from named grids, each in both
+    /// readings, classified; stability.{csv,json,md} in DIR.
+    Stability {
+        /// Report directory (created if missing).
+        #[arg(long, short = 'o')]
+        out: PathBuf,
+        /// Only this grid (repeatable).
+        #[arg(long)]
+        grid: Vec<String>,
+    },
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -120,6 +156,11 @@ enum Command {
         #[arg(long)]
         scene: Vec<String>,
     },
+    /// Studies of the numerics: error against run time, and stability on stiff and extreme cases.
+    Study {
+        #[command(subcommand)]
+        which: StudyCommand,
+    },
     /// Check a scene without running it.
     Validate {
         /// Scene file.
@@ -210,6 +251,17 @@ fn main() -> ExitCode {
         Command::Conformance { implementation, out, mode, timeout, tol, scene } => {
             cli_conformance::cmd_conformance(implementation.as_deref(), &out, mode.mode(), timeout, &tol, &scene)
         }
+        Command::Study { which } => match which {
+            StudyCommand::Convergence { scene, out, reading, dt_rungs, resolution_rungs, repeats } => {
+                let mut s = match load_scene(scene.as_deref()) {
+                    Ok(s) => s,
+                    Err(c) => return c,
+                };
+                set_reading(&mut s, reading);
+                cli_study::cmd_convergence(scene.as_deref(), s, &out, dt_rungs, resolution_rungs, repeats)
+            }
+            StudyCommand::Stability { out, grid } => cli_study::cmd_stability(&out, &grid),
+        },
         Command::Trace { scene, reading, teacher } => cmd_trace(scene.as_deref(), reading, teacher.as_deref()),
         Command::Compare { reference, other, mode, tol, json } => cmd_compare(&reference, &other, mode.mode(), &tol, json),
         Command::Schema => {
@@ -256,13 +308,13 @@ fn cmd_validate(path: &Path) -> ExitCode {
         Ok(s) => s,
         Err(c) => return c,
     };
-    for (k, w) in scene.warnings() {
-        eprintln!("chalk: warning: {k}: {w}");
-    }
     let sim = match Simulation::try_new(&scene) {
         Ok(s) => s,
         Err(e) => return fail(format!("{}: {e}", path.display())),
     };
+    for (k, w) in sim.warnings() {
+        eprintln!("chalk: warning: {k}: {w}");
+    }
     println!(
         "{}: valid; {} particles ({} on the surface), {} steps of {} s, {} reading",
         path.display(),
@@ -322,14 +374,14 @@ fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading
         Err(c) => return c,
     };
     set_reading(&mut scene, reading);
-    for (k, w) in scene.warnings() {
-        eprintln!("chalk: warning: {k}: {w}");
-    }
     let started = Instant::now();
     let mut sim = match Simulation::try_new(&scene) {
         Ok(s) => s,
         Err(e) => return fail(e),
     };
+    for (k, w) in sim.warnings() {
+        eprintln!("chalk: warning: {k}: {w}");
+    }
     if explain {
         println!(
             "plan for {} ({} steps, {} particles):",

@@ -86,6 +86,7 @@ impl Simulation {
         }
         let plan = plan(scene);
         let mut stick = Stick::new(scene, &field);
+        reachable(scene, stick.mass)?;
         if let Some(st) = &scene.start {
             stick.set_state(st)?;
         }
@@ -132,6 +133,13 @@ impl Simulation {
             summary,
             crossing_sum: 0.0,
         })
+    }
+
+    /// `[scene.warnings]` `[num.stability]` the scene's warnings and the timestep limit's.
+    pub fn warnings(&self) -> Vec<(&'static str, String)> {
+        let mut w = self.scene.warnings();
+        w.extend(stability_warning(&self.scene, self.stick.mass));
+        w
     }
 
     /// The plan of this run.
@@ -244,6 +252,54 @@ impl Simulation {
         let c = Vec3::from(self.initial.center) - o;
         [crate::vec::dot(&c, &u), crate::vec::dot(&c, &v)]
     }
+}
+
+/// `[num.stability]` the largest distance, m, a run may be able to cover and still be kept finite.
+pub const MAX_REACH_M: f64 = 1e150;
+
+/// `[num.stability]` refuse a scene whose forces could carry the stick beyond [`MAX_REACH_M`]
+/// within the run (a mass so small, or a force or a duration so large, that the trajectory
+/// would overflow binary64): `(|v0| + (max |F_applied| / m + |g|) T) T`, with the literal
+/// reading's own forces allowed four times that.
+pub fn reachable(scene: &Scene, mass: f64) -> Result<(), String> {
+    use crate::vec::norm;
+    let t = scene.steps() as f64 * scene.run.timestep_s;
+    let f = scene.motion.applied_force.iter().map(|k| norm(&Vec3::new(k[1], k[2], k[3]))).fold(0.0, f64::max);
+    let v0 = norm(&Vec3::from(scene.chalk.velocity_m_s));
+    let g = norm(&Vec3::from(scene.motion.gravity_m_s2));
+    let reach = 4.0 * (v0 + (f / mass + g) * t) * t;
+    if mass.is_finite() && mass > 0.0 && reach.is_finite() && reach <= MAX_REACH_M {
+        return Ok(());
+    }
+    Err(format!(
+        "chalk.density_kg_m3: the chalk's mass is {mass:e} kg ([mass.chalk]), so the hand's {f:e} N and gravity could carry it about {reach:e} m within the run's {t} s; at most {MAX_REACH_M:e} m stays finite: raise chalk.density_kg_m3 or chalk.particle_radius_m, or lower motion.applied_force or run.duration_s"
+    ))
+}
+
+/// `[num.stability]` the timestep limit: the distance one step can carry the stick from rest
+/// or from its initial speed under the largest acceleration the hand and gravity give,
+/// `|v0| dt + a dt^2 / 2` with `a = max |F_applied| / m + |g|`, should stay below a particle
+/// diameter `2r`, or a single step can carry particles through the board and past the
+/// push-out's reach. Returns the warning and the largest timestep within the limit.
+pub fn stability_warning(scene: &Scene, mass: f64) -> Option<(&'static str, String)> {
+    use crate::vec::norm;
+    let dt = scene.run.timestep_s;
+    let f = scene.motion.applied_force.iter().map(|k| norm(&Vec3::new(k[1], k[2], k[3]))).fold(0.0, f64::max);
+    let v0 = norm(&Vec3::from(scene.chalk.velocity_m_s));
+    let a = f / mass + norm(&Vec3::from(scene.motion.gravity_m_s2));
+    let travel = v0 * dt + 0.5 * a * dt * dt;
+    let d = 2.0 * scene.chalk.particle_radius_m;
+    if travel.is_nan() || travel <= d {
+        return None;
+    }
+    // largest dt with v0 dt + a dt^2 / 2 = d
+    let limit = if a > 0.0 { (-v0 + (v0 * v0 + 2.0 * a * d).sqrt()) / a } else { d / v0 };
+    Some((
+        "run.timestep_s",
+        format!(
+            "one step can carry the stick {travel:.3e} m (|v0| dt + a dt^2 / 2, a = {a:.3e} m/s^2 from the hand and gravity on {mass:.3e} kg), more than a particle diameter {d:e} m: contact is resolved more coarsely than the particles ([num.stability]); run.timestep_s <= {limit:.3e} s keeps within it"
+        ),
+    ))
 }
 
 /// `[trace.field_hash]` SHA-256 over the field's particles in id order: for each, the

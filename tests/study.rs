@@ -1,0 +1,186 @@
+//! `chalk study`: `[study.convergence]` `[study.stability]` `[num.stability]`.
+
+use std::process::Command;
+
+use chalk::Scene;
+use chalk::study::{self, Class, Metrics};
+
+fn scene(toml: &str) -> Scene {
+    Scene::from_toml_str(toml).unwrap()
+}
+
+/// `[study.convergence]` the fit recovers an order built into the data, exactly, and says
+/// nothing with fewer than two usable points.
+#[test]
+fn order_fit_recovers_a_known_order() {
+    let h = [0.1, 0.05, 0.025, 0.0125];
+    let e: Vec<f64> = h.iter().map(|h: &f64| 3.0 * h.powf(1.5)).collect();
+    let f = study::fit_order(&h, &e).unwrap();
+    assert!((f.order - 1.5).abs() < 1e-12, "{f:?}");
+    assert!((f.intercept - 3f64.ln()).abs() < 1e-12);
+    assert!(f.residual < 1e-12);
+    // one outlier: the order moves, and the residual says so
+    let mut e2 = e.clone();
+    e2[1] *= 10.0;
+    let g = study::fit_order(&h, &e2).unwrap();
+    assert!(g.residual > 0.5, "{g:?}");
+    // zero and non-finite errors are left out
+    assert!(study::fit_order(&h, &[0.0, 0.0, 0.0, 1.0]).is_none());
+    assert!(study::fit_order(&[0.1, 0.1], &[1.0, 2.0]).is_none());
+    assert_eq!(study::fit_order(&h, &[f64::NAN, e[1], e[2], e[3]]).unwrap().points, 3);
+}
+
+fn metrics() -> Metrics {
+    study::run_metrics(&scene("[chalk]\nradius_m = 0.005\nlength_m = 0.04\nparticle_radius_m = 0.0005\nsides = 12\ntip_spacing_m = 0.002\nring_spacing_m = 0.005\ncenter_m = [0.0, 0.0, 0.0205]\n[run]\nreading = \"physical\"\nduration_s = 0.2\n")).unwrap()
+}
+
+/// `[study.stability]` the classes follow their stated criteria, in order.
+#[test]
+fn classification_follows_the_stated_criteria() {
+    let base = Metrics { finite: true, ke_growth: 0.5, final_height_m: 0.01, bound_hits: 0, ..metrics() };
+    assert_eq!(study::classify(&base, 0.04).0, Class::Stable);
+    let c = |f: &dyn Fn(&mut Metrics)| {
+        let mut m = base.clone();
+        f(&mut m);
+        study::classify(&m, 0.04).0
+    };
+    assert_eq!(c(&|m| m.finite = false), Class::Unstable);
+    assert_eq!(c(&|m| m.ke_growth = 10.5), Class::Unstable);
+    assert_eq!(c(&|m| m.ke_growth = f64::NAN), Class::Unstable);
+    assert_eq!(c(&|m| m.ke_growth = 1.5), Class::BoundedButWrong);
+    assert_eq!(c(&|m| m.ke_growth = 1.005), Class::Stable);
+    assert_eq!(c(&|m| m.final_height_m = -0.05), Class::BoundedButWrong);
+    assert_eq!(c(&|m| m.final_height_m = -0.03), Class::Stable);
+    assert_eq!(c(&|m| m.bound_hits = 1), Class::BoundedButWrong);
+}
+
+/// `[study.stability]` the matrix: at least 200 named cases, unique names, both readings, every
+/// one a valid scene.
+#[test]
+fn the_matrix_has_its_cases() {
+    let cases = study::stability_cases();
+    assert!(cases.len() >= 200, "{}", cases.len());
+    let mut names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), cases.len(), "case names are unique");
+    for c in &cases {
+        c.scene.check().unwrap_or_else(|e| panic!("{}: {e}", c.name));
+    }
+    let literal = cases.iter().filter(|c| c.scene.run.reading == chalk::scene::Reading::Literal).count();
+    assert_eq!(literal * 2, cases.len());
+}
+
+/// `[study.convergence]` the measured quantities: the marked length is the polyline through each
+/// step's mark centroid, recomputed here from the trace; errors are 0 against oneself.
+#[test]
+fn metrics_match_the_trace() {
+    let case = chalk::conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
+    let s = chalk::conformance::scene_for(&case, chalk::scene::Reading::Physical).unwrap();
+    let m = study::run_metrics(&s).unwrap();
+    let mut sim = chalk::Simulation::new(&s);
+    let (mut len, mut last, mut marks, mut receded) = (0.0, None::<[f64; 3]>, 0, 0);
+    while let Some(r) = sim.step() {
+        receded += r.receded.len();
+        if r.marks.is_empty() {
+            continue;
+        }
+        marks += r.marks.len();
+        let n = r.marks.len() as f64;
+        let c = [0, 1, 2].map(|k| r.marks.iter().map(|p| p[k]).sum::<f64>() / n);
+        if let Some(p) = last {
+            len += ((c[0] - p[0]).powi(2) + (c[1] - p[1]).powi(2) + (c[2] - p[2]).powi(2)).sqrt();
+        }
+        last = Some(c);
+    }
+    assert!(marks > 5 && m.marks as usize == marks && m.receded as usize == receded);
+    approx::assert_relative_eq!(m.marked_length_m, len, max_relative = 1e-12);
+    assert!(study::rel_errors(&m, &m).iter().all(|(_, e)| *e == Some(0.0)));
+}
+
+/// `[num.stability]` the warning: outside the limit it names the largest timestep within it,
+/// and a scene at that timestep is not warned about.
+#[test]
+fn timestep_limit_warning() {
+    let s = scene("[run]\nreading = \"physical\"\n");
+    let sim = chalk::Simulation::new(&s);
+    let (key, msg) = chalk::sim::stability_warning(&s, sim.header().mass_kg).expect("the paper's 0.02 s is outside the limit");
+    assert_eq!(key, "run.timestep_s");
+    let limit: f64 = msg.rsplit("run.timestep_s <= ").next().unwrap().split(' ').next().unwrap().parse().unwrap();
+    // at the limit the travel is the particle diameter: a = F/m + g, d = a dt^2 / 2
+    let a = (0.5f64.hypot(1.0)) / sim.header().mass_kg + 9.81;
+    approx::assert_relative_eq!(a * limit * limit / 2.0, 2.0 * s.chalk.particle_radius_m, max_relative = 1e-3);
+    let mut ok = s.clone();
+    ok.run.timestep_s = limit * 0.99;
+    ok.run.duration_s = ok.run.timestep_s * 10.0;
+    assert!(chalk::sim::stability_warning(&ok, sim.header().mass_kg).is_none());
+    assert!(chalk::Simulation::new(&ok).warnings().is_empty());
+}
+
+/// `[num.stability]` regression from the stability study: a mass so small that the trajectory
+/// overflows is refused with an error naming the key, not run into NaN.
+#[test]
+fn an_impossibly_light_stick_is_refused() {
+    let s = scene("[chalk]\ndensity_kg_m3 = 1e-300\n[motion]\napplied_force = [[0.0, 1e9, 0.0, -1e9]]\n");
+    let e = chalk::Simulation::try_new(&s).expect_err("refused");
+    assert!(e.starts_with("chalk.density_kg_m3:") && e.contains("1e150"), "{e}");
+    let dir = std::env::temp_dir().join(format!("chalk-study-light-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("light.toml"), "[chalk]\ndensity_kg_m3 = 1e-300\n[motion]\napplied_force = [[0.0, 1e9, 0.0, -1e9]]\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_chalk")).args(["run", "light.toml", "--out", "o"]).current_dir(&dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("chalk.density_kg_m3"));
+    assert!(!dir.join("o").exists(), "nothing written for a refused scene");
+    // a light but possible stick runs and stays finite
+    let light = scene("[chalk]\ndensity_kg_m3 = 1e-6\n[run]\nduration_s = 0.2\n");
+    let m = study::run_metrics(&light).unwrap();
+    assert!(m.finite);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `[study.stability]` `[study.convergence]` the commands write their reports.
+#[test]
+fn study_commands_write_reports() {
+    let dir = std::env::temp_dir().join(format!("chalk-study-cli-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let chalk = || Command::new(env!("CARGO_BIN_EXE_chalk"));
+    let o = chalk().args(["study", "stability", "--grid", "misc", "--grid", "uniform", "--out"]).arg(dir.join("s")).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.lines().last().unwrap().starts_with("20 cases: "), "{out}");
+    let csv = std::fs::read_to_string(dir.join("s/stability.csv")).unwrap();
+    assert_eq!(csv.lines().filter(|l| !l.starts_with('#')).count(), 21);
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("s/stability.json")).unwrap()).unwrap();
+    assert_eq!(j["cases"].as_array().unwrap().len(), 20);
+    let o = chalk().args(["study", "stability", "--grid", "nope", "--out"]).arg(dir.join("s")).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+
+    std::fs::write(
+        dir.join("small.toml"),
+        "[chalk]\nradius_m = 0.005\nlength_m = 0.04\nparticle_radius_m = 0.0005\nsides = 12\ntip_spacing_m = 0.002\nring_spacing_m = 0.005\ncenter_m = [0.0, 0.0, 0.0179]\naxis = [0.5, 0.0, -0.8660254037844386]\nbond_force_n = 0.08\n[run]\nreading = \"physical\"\nduration_s = 0.2\n",
+    )
+    .unwrap();
+    let o = chalk()
+        .args(["study", "convergence", "small.toml", "--dt-rungs", "4", "--resolution-rungs", "3", "--repeats", "1", "--out", "c"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("c/convergence.json")).unwrap()).unwrap();
+    assert_eq!(j["rungs"].as_array().unwrap().len(), 7);
+    assert_eq!(j["fits"].as_array().unwrap().len(), 8);
+    let svg = std::fs::read_to_string(dir.join("c/convergence.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("relative error"));
+    assert!(std::fs::read_to_string(dir.join("c/convergence.md")).unwrap().contains("finest rung of each ladder is its reference"));
+    // the user's own file named like a report is not overwritten
+    std::fs::write(dir.join("c/convergence.md"), "mine\n").unwrap();
+    let o = chalk()
+        .args(["study", "convergence", "small.toml", "--dt-rungs", "2", "--resolution-rungs", "2", "--repeats", "1", "--out", "c"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(dir.join("c/convergence.md")).unwrap(), "mine\n");
+    let _ = std::fs::remove_dir_all(&dir);
+}
