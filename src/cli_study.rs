@@ -149,6 +149,11 @@ pub fn cmd_convergence(scene_path: Option<&Path>, scene: Scene, out: &Path, dt_r
                     .to_string()
             } else if e.iter().all(|&x| x == 0.0) {
                 "every rung equals the reference exactly".to_string()
+            } else if e.iter().all(|&x| x < 1e-9) {
+                format!(
+                    "converged to rounding: every error is below 1e-9 (largest {:.1e}), so no order can be read",
+                    e.iter().copied().fold(0.0, f64::max)
+                )
             } else {
                 match &fit {
                     None => "too few rungs with a nonzero error to fit".to_string(),
