@@ -356,5 +356,10 @@ pub fn stability_cases() -> Vec<Case> {
     let mut s = base();
     s.motion.applied_force = vec![[0.0, 0.0, 0.0, 5.0]];
     push("misc", "pulled away from the board".to_string(), s);
+    // regression: ran into NaN at step 1 before [num.stability]'s reach check; now refused
+    let mut s = base();
+    s.chalk.density_kg_m3 = 1e-300;
+    s.motion.applied_force = vec![[0.0, 1e9, 0.0, -1e9]];
+    push("misc", "impossibly light (1e-300 kg/m^3, 1e9 N)".to_string(), s);
     out
 }

@@ -148,11 +148,12 @@ fn study_commands_write_reports() {
     let o = chalk().args(["study", "stability", "--grid", "misc", "--grid", "uniform", "--out"]).arg(dir.join("s")).output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
-    assert!(out.lines().last().unwrap().starts_with("20 cases: "), "{out}");
+    assert!(out.lines().last().unwrap().starts_with("22 cases: ") && out.contains(" 2 rejected"), "{out}");
     let csv = std::fs::read_to_string(dir.join("s/stability.csv")).unwrap();
-    assert_eq!(csv.lines().filter(|l| !l.starts_with('#')).count(), 21);
+    assert_eq!(csv.lines().filter(|l| !l.starts_with('#')).count(), 23);
+    assert!(csv.lines().any(|l| l.contains("impossibly light") && l.contains(",rejected,") && l.contains("chalk.density_kg_m3")));
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("s/stability.json")).unwrap()).unwrap();
-    assert_eq!(j["cases"].as_array().unwrap().len(), 20);
+    assert_eq!(j["cases"].as_array().unwrap().len(), 22);
     let o = chalk().args(["study", "stability", "--grid", "nope", "--out"]).arg(dir.join("s")).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
 
