@@ -117,27 +117,25 @@ fn equal_row(case: &Case, reading: Reading, want: &str, got: &str, what: &str) -
 
 fn check_trace(ctx: &mut Ctx, case: &Case, reading: Reading) -> Row {
     let reference = match case.expect {
-        Expect::Hash => match conformance::scene_for(case, reading).and_then(|s| conformance::trace_text(&s)) {
-            Ok(t) => {
-                // our live trace is the reference only if it still hashes to the golden
-                let golden = match golden_or_error(case, reading) {
-                    Ok(g) => g,
-                    Err(r) => return r,
-                };
-                let ours = match conformance::scene_for(case, reading).and_then(|s| conformance::hash_text(&s)) {
-                    Ok(h) => h,
-                    Err(e) => return Row::plain(case, reading, Status::Error, e),
-                };
-                if ctx.cmd.is_none() {
-                    return equal_row(case, reading, golden, &ours, "trace hash and totals");
-                }
-                if golden.trim_end() != ours.trim_end() {
-                    return Row::plain(case, reading, Status::Error, "this build's own trace no longer matches its golden hash");
-                }
-                t
+        Expect::Hash => {
+            let golden = match golden_or_error(case, reading) {
+                Ok(g) => g,
+                Err(r) => return r,
+            };
+            let (t, summary) = match conformance::scene_for(case, reading).and_then(|s| conformance::trace_run(&s)) {
+                Ok(x) => x,
+                Err(e) => return Row::plain(case, reading, Status::Error, e),
+            };
+            let ours = conformance::hash_body(&t, &summary);
+            if ctx.cmd.is_none() {
+                return equal_row(case, reading, golden, &ours, "trace hash and totals");
             }
-            Err(e) => return Row::plain(case, reading, Status::Error, e),
-        },
+            // our live trace is the reference only if it still hashes to the golden
+            if golden.trim_end() != ours.trim_end() {
+                return Row::plain(case, reading, Status::Error, "this build's own trace no longer matches its golden hash");
+            }
+            t
+        }
         _ => match golden_or_error(case, reading) {
             Ok(g) => g.to_string(),
             Err(r) => return r,
@@ -349,24 +347,15 @@ fn run_row(ctx: &mut Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
     })
 }
 
-/// Write `text` to `dir/name`; refuses to replace a file that is not one of our reports.
+/// Refuse a report name holding a file that is not one of our reports.
 fn check_report(dir: &Path, name: &str) -> Result<(), String> {
-    let p = dir.join(name);
-    match std::fs::read_to_string(&p) {
-        Ok(old) if !old.contains("golden_manifest_sha256") && !old.contains("golden manifest sha256") => {
-            Err(format!("{}: exists and is not a chalk conformance report; pick another --out", p.display()))
-        }
-        Err(_) if p.exists() => Err(format!("{}: exists and is not a chalk conformance report; pick another --out", p.display())),
-        _ => Ok(()),
-    }
+    let ours = |t: &str| t.contains("golden_manifest_sha256") || t.contains("golden manifest sha256");
+    crate::refuse_foreign(dir, name, ours, "a chalk conformance report")
 }
 
 fn write_report(dir: &Path, name: &str, text: &str) -> Result<(), String> {
     check_report(dir, name)?;
-    let p = dir.join(name);
-    let tmp = dir.join(format!(".{name}.partial"));
-    std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, &p).map_err(|e| format!("cannot write {}: {e}", p.display()))
+    crate::write_atomic(dir, name, text.as_bytes())
 }
 
 /// `chalk conformance`.
@@ -421,7 +410,7 @@ pub fn cmd_conformance(imp: Option<&str>, out: &Path, mode: Mode, timeout_s: f64
                 Expect::Hull => check_hull(&mut ctx, case, reading),
                 Expect::Run => check_run(&mut ctx, case, reading),
             };
-            println!("{:<7} {:<26} {:<8} {}", format!("{:?}", row.status).to_uppercase(), row.scene, row.reading, row.reason);
+            println!("{:<7} {:<26} {:<8} {}", row.status.as_str(), row.scene, row.reading, row.reason);
             rows.push(row);
         }
     }

@@ -25,23 +25,15 @@ fn bar(len: u64, what: &str) -> indicatif::ProgressBar {
     b
 }
 
-/// Refuse a report file name that holds a file this command did not write.
+/// Refuse a report name holding a file this command did not write.
 fn check_ours(dir: &Path, name: &str, marker: &str) -> Result<(), String> {
-    let p = dir.join(name);
-    match std::fs::read_to_string(&p) {
-        Ok(old) if !old.contains(marker) => Err(format!("{}: exists and was not written by chalk study; pick another --out", p.display())),
-        Err(_) if p.exists() => Err(format!("{}: exists and was not written by chalk study; pick another --out", p.display())),
-        _ => Ok(()),
-    }
+    crate::refuse_foreign(dir, name, |t| t.contains(marker), "a chalk study report")
 }
 
 /// Write a report file; refuses to replace a file this command did not write.
 fn write_file(dir: &Path, name: &str, text: &str, marker: &str) -> Result<(), String> {
     check_ours(dir, name, marker)?;
-    let p = dir.join(name);
-    let tmp = dir.join(format!(".{name}.partial"));
-    std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, &p).map_err(|e| format!("cannot write {}: {e}", p.display()))
+    crate::write_atomic(dir, name, text.as_bytes())
 }
 
 #[derive(Serialize)]
@@ -388,13 +380,7 @@ pub fn cmd_stability(out: &Path, grids: &[String]) -> ExitCode {
         "{} cases: {stable} stable, {wrong} bounded-but-wrong, {unstable} unstable, {nonfinite} non-finite, 0 hangs, {rejected} rejected (slowest case {slowest:.2} s)",
         rows.len()
     );
-    let cls = |c: Option<Class>| {
-        c.map_or("rejected", |c| match c {
-            Class::Stable => "stable",
-            Class::BoundedButWrong => "bounded-but-wrong",
-            Class::Unstable => "unstable",
-        })
-    };
+    let cls = |c: Option<Class>| c.map_or("rejected", Class::as_str);
     let mut csv = String::from(
         "grid,case,reading,class,finished,finite,max_corrections,bound_hit_steps,crossing_mean,crossing_max,ke_growth,marks,steps,wall_s,reason\n",
     );

@@ -234,20 +234,9 @@ impl Comparison {
 
     /// Quantities that diverged at the first divergent step (trajectory mode charges only these).
     pub fn first_step_quantities(&self) -> Vec<String> {
-        match &self.first {
-            None => Vec::new(),
-            Some(f) => {
-                let mut q: Vec<String> = self.all_at(f.step);
-                q.dedup();
-                q
-            }
-        }
-    }
-
-    fn all_at(&self, step: u64) -> Vec<String> {
-        let mut out: Vec<String> = self.at_step.get(&step).cloned().unwrap_or_default();
-        out.sort();
-        out
+        let mut q = self.first.as_ref().and_then(|f| self.at_step.get(&f.step)).cloned().unwrap_or_default();
+        q.sort();
+        q
     }
 }
 
@@ -296,21 +285,17 @@ impl Acc<'_> {
         self.step_divs.push(d);
     }
 
+    /// A divergence with no numeric error (a count, an id, a missing or non-numeric value).
+    fn diverge_values(&mut self, step: u64, q: &str, entity: String, reference: String, other: String, tolerance: Option<Tolerance>) {
+        self.diverge(Divergence { step, field: q.into(), entity, reference, other, abs_err: None, ulps: None, tolerance });
+    }
+
     fn float(&mut self, step: u64, q: &str, entity: String, a: Option<&Value>, b: Option<&Value>) {
         let tol = self.policy.tol(q);
         let (Some(x), Some(y)) = (a.and_then(num), b.and_then(num)) else {
             self.stat(q).compared += 1;
             if text(a) != text(b) {
-                self.diverge(Divergence {
-                    step,
-                    field: q.into(),
-                    entity,
-                    reference: text(a),
-                    other: text(b),
-                    abs_err: None,
-                    ulps: None,
-                    tolerance: Some(tol),
-                });
+                self.diverge_values(step, q, entity, text(a), text(b), Some(tol));
             }
             return;
         };
@@ -353,16 +338,7 @@ impl Acc<'_> {
     fn exact(&mut self, step: u64, q: &str, entity: String, a: Option<&Value>, b: Option<&Value>) {
         self.stat(q).compared += 1;
         if a != b {
-            self.diverge(Divergence {
-                step,
-                field: q.into(),
-                entity,
-                reference: text(a),
-                other: text(b),
-                abs_err: None,
-                ulps: None,
-                tolerance: None,
-            });
+            self.diverge_values(step, q, entity, text(a), text(b), None);
         }
     }
 
@@ -377,16 +353,7 @@ impl Acc<'_> {
         let k = x.iter().zip(y).position(|(p, r)| p != r).unwrap_or(x.len().min(y.len()));
         let entity =
             if x.len() != y.len() { format!("[{k}] (reference has {} ids, other {})", x.len(), y.len()) } else { format!("[{k}]") };
-        self.diverge(Divergence {
-            step,
-            field: q.into(),
-            entity,
-            reference: text(x.get(k)),
-            other: text(y.get(k)),
-            abs_err: None,
-            ulps: None,
-            tolerance: None,
-        });
+        self.diverge_values(step, q, entity, text(x.get(k)), text(y.get(k)), None);
     }
 }
 

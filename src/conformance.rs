@@ -143,15 +143,20 @@ pub fn scene_for(case: &Case, reading: Reading) -> Result<Scene, String> {
     Ok(s)
 }
 
-/// A whole trace of `scene`, as `chalk trace` prints it.
-pub fn trace_text(scene: &Scene) -> Result<String, String> {
+/// A whole trace of `scene`, as `chalk trace` prints it, and the run's totals, from one run.
+pub fn trace_run(scene: &Scene) -> Result<(String, crate::sim::Summary), String> {
     let mut sim = Simulation::try_new(scene)?;
     let mut out = trace::encode_header(&sim.header()) + "\n";
     while let Some(r) = sim.step() {
         out += &trace::encode_record(&r);
         out.push('\n');
     }
-    Ok(out)
+    Ok((out, sim.summary().clone()))
+}
+
+/// A whole trace of `scene`, as `chalk trace` prints it.
+pub fn trace_text(scene: &Scene) -> Result<String, String> {
+    trace_run(scene).map(|(t, _)| t)
 }
 
 /// The teacher-forced trace of `scene` against `reference` (`[compare.modes]`).
@@ -167,11 +172,13 @@ pub fn forced_text(scene: &Scene, reference: &trace::Decoded) -> Result<String, 
 
 /// What an `expect: hash` golden holds: the trace's SHA-256 and the run's totals.
 pub fn hash_text(scene: &Scene) -> Result<String, String> {
-    let text = trace_text(scene)?;
-    let mut sim = Simulation::try_new(scene)?;
-    sim.run_to_end();
-    let summary = serde_json::to_string_pretty(sim.summary()).expect("summary is JSON");
-    Ok(format!("trace_sha256: {}\nsummary: {summary}\n", trace::hash(&text)))
+    trace_run(scene).map(|(text, summary)| hash_body(&text, &summary))
+}
+
+/// The `expect: hash` body of a trace and its run's totals.
+pub fn hash_body(text: &str, summary: &crate::sim::Summary) -> String {
+    let summary = serde_json::to_string_pretty(summary).expect("summary is JSON");
+    format!("trace_sha256: {}\nsummary: {summary}\n", trace::hash(text))
 }
 
 /// What an `expect: hull` golden holds: the worn stick's exact hull (counts, the SHA-256 of its
@@ -236,6 +243,19 @@ pub enum Status {
     Timeout,
     /// Not applicable.
     Skip,
+}
+
+impl Status {
+    /// The name reports use (the same as its JSON form).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Pass => "PASS",
+            Status::Fail => "FAIL",
+            Status::Error => "ERROR",
+            Status::Timeout => "TIMEOUT",
+            Status::Skip => "SKIP",
+        }
+    }
 }
 
 /// One scene in one reading.
@@ -423,16 +443,6 @@ pub fn report(implementation: &str, mode: Mode, policy: &Policy, rows: Vec<Row>,
     }
 }
 
-fn status_str(s: Status) -> &'static str {
-    match s {
-        Status::Pass => "PASS",
-        Status::Fail => "FAIL",
-        Status::Error => "ERROR",
-        Status::Timeout => "TIMEOUT",
-        Status::Skip => "SKIP",
-    }
-}
-
 fn max_err_text(r: &Row) -> (String, String) {
     let e = r.max_error.as_ref().map_or(String::new(), |(q, e, at)| format!("{q} {e:.3e} at {at}"));
     let t = r.tolerance.map_or(String::new(), |t| format!("atol {:e}, rtol {:e}", t.atol, t.rtol));
@@ -456,7 +466,7 @@ pub fn render_md(rep: &Report) -> String {
             r.scene,
             r.reading,
             r.expect,
-            status_str(r.status),
+            r.status.as_str(),
             esc(&r.reason),
             esc(&e),
             t,
@@ -465,7 +475,7 @@ pub fn render_md(rep: &Report) -> String {
     }
     o += "\n## Clauses\n\n| clause | status | exercised by | failed in |\n|---|---|---|---|\n";
     for c in &rep.clauses {
-        o += &format!("| `[{}]` | {} | {} | {} |\n", c.clause, status_str(c.status), c.scenes.len(), c.failed_in.join(" "));
+        o += &format!("| `[{}]` | {} | {} | {} |\n", c.clause, c.status.as_str(), c.scenes.len(), c.failed_in.join(" "));
     }
     o += &format!("\n{} passed, {} failed\n", rep.passed, rep.failed);
     o
@@ -492,7 +502,7 @@ pub fn render_html(rep: &Report) -> String {
     o += "<table><tr><th>scene</th><th>reading</th><th>expect</th><th>status</th><th>detail</th><th>max error</th><th>tolerance</th><th>clauses</th></tr>\n";
     for r in &rep.rows {
         let (e, t) = max_err_text(r);
-        let s = status_str(r.status);
+        let s = r.status.as_str();
         o += &format!(
             "<tr class=\"{s}\"><td>{}</td><td>{}</td><td>{:?}</td><td>{s}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             html_escape(&r.scene),
@@ -506,7 +516,7 @@ pub fn render_html(rep: &Report) -> String {
     }
     o += "</table>\n<h2>Clauses</h2>\n<table><tr><th>clause</th><th>status</th><th>exercised by</th><th>failed in</th></tr>\n";
     for c in &rep.clauses {
-        let s = status_str(c.status);
+        let s = c.status.as_str();
         o += &format!(
             "<tr class=\"{s}\"><td><code>[{}]</code></td><td>{s}</td><td>{}</td><td>{}</td></tr>\n",
             c.clause,

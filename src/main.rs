@@ -362,10 +362,21 @@ fn prepare_out_dir(dir: &Path, scene: Option<&Path>, force: bool) -> Result<(), 
 
 /// Write `bytes` to `dir/name` through a temporary file and a rename, so a reader never sees a
 /// half-written file and a failed run leaves the previous file intact.
-fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), String> {
+pub(crate) fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), String> {
     let tmp = dir.join(format!(".{name}.partial"));
     std::fs::write(&tmp, bytes).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
     std::fs::rename(&tmp, dir.join(name)).map_err(|e| format!("cannot write {}: {e}", dir.join(name).display()))
+}
+
+/// Refuse `dir/name` when it holds a file that `is_ours` does not recognise (a report of ours
+/// carries a marker), so a report command never replaces the user's file: `[cli.outputs.safety]`.
+pub(crate) fn refuse_foreign(dir: &Path, name: &str, is_ours: impl Fn(&str) -> bool, what: &str) -> Result<(), String> {
+    let p = dir.join(name);
+    match std::fs::read_to_string(&p) {
+        Ok(old) if is_ours(&old) => Ok(()),
+        Err(_) if !p.exists() => Ok(()),
+        _ => Err(format!("{}: exists and is not {what}; pick another --out", p.display())),
+    }
 }
 
 fn cmd_run(scene_path: Option<&Path>, out: Option<&Path>, explain: bool, reading: Option<ReadingArg>, force: bool) -> ExitCode {
@@ -539,42 +550,28 @@ fn cmd_trace(scene_path: Option<&Path>, reading: Option<ReadingArg>, teacher: Op
         Err(c) => return c,
     };
     set_reading(&mut scene, reading);
-    let mut sim = match Simulation::try_new(&scene) {
-        Ok(s) => s,
-        Err(e) => return fail(e),
-    };
-    let stdout = std::io::stdout();
-    let mut w = std::io::BufWriter::new(stdout.lock());
-    let mut lines = vec![trace::encode_header(&sim.header())];
-    let mut finite = true;
-    match teacher {
+    let (text, summary) = match teacher {
         Some(t) => {
             let reference = match read_trace(t) {
                 Ok(r) => r,
                 Err(e) => return fail(e),
             };
-            match chalk::sim::teacher_forced(&scene, &reference) {
-                Ok(recs) => lines.extend(recs.iter().map(trace::encode_record)),
+            match chalk::conformance::forced_text(&scene, &reference) {
+                Ok(text) => (text, None),
                 Err(e) => return fail(format!("--teacher {}: {e}", t.display())),
             }
         }
-        None => {
-            while let Some(r) = sim.step() {
-                lines.push(trace::encode_record(&r));
-            }
-            finite = sim.summary().finite;
-        }
-    }
-    for l in lines {
-        if writeln!(w, "{l}").is_err() {
-            return ExitCode::from(2);
-        }
-    }
-    if w.flush().is_err() {
+        None => match chalk::conformance::trace_run(&scene) {
+            Ok((text, summary)) => (text, Some(summary)),
+            Err(e) => return fail(e),
+        },
+    };
+    let mut w = std::io::stdout().lock();
+    if w.write_all(text.as_bytes()).and_then(|_| w.flush()).is_err() {
         return ExitCode::from(2);
     }
-    if !finite {
-        eprintln!("chalk: the run stopped at step {} on a non-finite value", sim.summary().steps);
+    if let Some(s) = summary.filter(|s| !s.finite) {
+        eprintln!("chalk: the run stopped at step {} on a non-finite value", s.steps);
         return ExitCode::from(3);
     }
     ExitCode::SUCCESS

@@ -93,6 +93,14 @@ pub struct Motion {
     pub applied_force: Vec<[f64; 4]>,
 }
 
+impl Motion {
+    /// The largest magnitude the hand's force reaches, N: piecewise linear interpolation never
+    /// exceeds its keyframes (`[motion.applied]`).
+    pub fn max_applied_n(&self) -> f64 {
+        self.applied_force.iter().map(|k| norm(&Vec3::new(k[1], k[2], k[3]))).fold(0.0, f64::max)
+    }
+}
+
 /// How to run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Run {

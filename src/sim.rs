@@ -264,7 +264,7 @@ pub const MAX_REACH_M: f64 = 1e150;
 pub fn reachable(scene: &Scene, mass: f64) -> Result<(), String> {
     use crate::vec::norm;
     let t = scene.steps() as f64 * scene.run.timestep_s;
-    let f = scene.motion.applied_force.iter().map(|k| norm(&Vec3::new(k[1], k[2], k[3]))).fold(0.0, f64::max);
+    let f = scene.motion.max_applied_n();
     let v0 = norm(&Vec3::from(scene.chalk.velocity_m_s));
     let g = norm(&Vec3::from(scene.motion.gravity_m_s2));
     let reach = 4.0 * (v0 + (f / mass + g) * t) * t;
@@ -284,7 +284,7 @@ pub fn reachable(scene: &Scene, mass: f64) -> Result<(), String> {
 pub fn stability_warning(scene: &Scene, mass: f64) -> Option<(&'static str, String)> {
     use crate::vec::norm;
     let dt = scene.run.timestep_s;
-    let f = scene.motion.applied_force.iter().map(|k| norm(&Vec3::new(k[1], k[2], k[3]))).fold(0.0, f64::max);
+    let f = scene.motion.max_applied_n();
     let v0 = norm(&Vec3::from(scene.chalk.velocity_m_s));
     let a = f / mass + norm(&Vec3::from(scene.motion.gravity_m_s2));
     let travel = v0 * dt + 0.5 * a * dt * dt;

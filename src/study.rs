@@ -52,9 +52,8 @@ pub fn run_metrics(scene: &Scene) -> Result<Metrics, String> {
     let c0 = Vec3::from(sim.header().initial.center);
     let v0 = norm(&Vec3::from(sim.header().initial.velocity));
     let mass = sim.header().mass_kg;
-    let dt = scene.run.timestep_s;
     let g = norm(&Vec3::from(scene.motion.gravity_m_s2));
-    let f_max = scene.motion.applied_force.iter().map(|k| norm(&Vec3::new(k[1], k[2], k[3]))).fold(0.0, f64::max);
+    let f_max = scene.motion.max_applied_n();
     let mut ke_growth: f64 = 0.0;
     let ratio = |v: f64, bound: f64| {
         if bound > 0.0 {
@@ -68,9 +67,8 @@ pub fn run_metrics(scene: &Scene) -> Result<Metrics, String> {
     let worst = |acc: f64, x: f64| if x.is_nan() || acc.is_nan() { f64::NAN } else { acc.max(x) };
     let mut marked_length = 0.0;
     let mut last_centroid: Option<Vec3> = None;
-    let mut t = 0.0;
     while let Some(r) = sim.step() {
-        t = r.t;
+        let t = r.t;
         // the fastest the external forces alone could make the stick move by time t
         let v_bound = v0 + (f_max / mass + g) * t;
         let v = norm(&Vec3::from(r.velocity));
@@ -87,7 +85,6 @@ pub fn run_metrics(scene: &Scene) -> Result<Metrics, String> {
             last_centroid = Some(c);
         }
     }
-    let _ = (t, dt);
     let s = sim.summary().clone();
     let stick = sim.stick();
     let (o, _, _) = stick.board_frame();
@@ -129,6 +126,17 @@ pub enum Class {
     BoundedButWrong,
     /// Non-finite, or a runaway: more than [`KE_RUNAWAY`] times that energy.
     Unstable,
+}
+
+impl Class {
+    /// The name reports use (the same as its JSON form).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Class::Stable => "stable",
+            Class::BoundedButWrong => "bounded-but-wrong",
+            Class::Unstable => "unstable",
+        }
+    }
 }
 
 /// Slack on the kinetic-energy bound: rounding.
@@ -262,7 +270,7 @@ fn base() -> Scene {
     .expect("the stability base scene is valid")
 }
 
-/// The tilted stick of the conformance scene `bonds-breaking`, placed on the board.
+/// Point the stick along `axis` and place its lowest point 0.1 mm above the board.
 fn tilt(s: &mut Scene, axis: [f64; 3]) {
     let a = Vec3::from(axis);
     let a = a / norm(&a);
