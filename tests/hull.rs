@@ -238,3 +238,13 @@ fn float_seed_decides_in_float() {
     assert_eq!(h.faces.len(), 4);
     assert!(validate(&flat, &h.faces).is_empty());
 }
+
+/// `[hull.canonical]`: the triangles are listed in ascending order of their index triples, so
+/// the listing depends only on the points (not on the order the build made the faces in).
+#[test]
+fn canonical_faces_are_listed_in_order() {
+    for p in [ball(3000, 4), chalk_stick(), lattice(4)] {
+        let h = convex_hull::<Exact>(&p).unwrap();
+        assert!(h.faces.windows(2).all(|w| w[0] < w[1]));
+    }
+}

@@ -19,7 +19,7 @@ struct Facet {
 }
 
 /// `[hull.canonical]` the canonical faces of the hull `faces` (with neighbour links `nb`) over
-/// the points `p`; facets in the order of their smallest face.
+/// the points `p`, in ascending order of their index triples.
 pub(super) fn canonicalize<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], nb: &[[u32; 3]]) -> Vec<[u32; 3]> {
     let facet_of = facet_roots::<K>(p, faces, nb);
     // the faces of each facet, ascending, facets in the order of their roots (the smallest face)
@@ -46,6 +46,9 @@ pub(super) fn canonicalize<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], nb: &[
     for facet in &facets {
         triangulate(p, faces, facet, &corner, &rename, &mut out);
     }
+    // listed in ascending order of their index triples, so that the listing too depends only on
+    // the points, never on the order in which the build made the faces
+    out.sort_unstable();
     out
 }
 
