@@ -20,7 +20,7 @@ if ! command -v qconvex >/dev/null; then
     || sudo apt-get install -y qhull-bin >/dev/null
 fi
 cargo build --release --locked --manifest-path "$here/Cargo.toml" >&2
-chalk="$here/target/release/chalk"
+chalk="${CARGO_TARGET_DIR:-$here/target}/release/chalk"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 "$chalk" points ball 1000000 >"$work/ball-1e6.txt"

@@ -239,6 +239,72 @@ fn float_seed_decides_in_float() {
     assert!(validate(&flat, &h.faces).is_empty());
 }
 
+/// The exact kernel with none of its speed choices: one prefilter pass, the largest-height rule
+/// for every outside point, ranking by `n . (q - a)`. Its hulls are the reference the choices
+/// must reproduce.
+struct ExactPlain;
+
+impl Kernel for ExactPlain {
+    const NAME: &'static str = "exact-plain";
+    const FACES_SPAN_TRIANGLES: bool = true;
+    fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+        Exact::orient(a, b, c, d)
+    }
+    fn orient_plane(plane: &chalk::geom::predicates::Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+        Exact::orient_plane(plane, a, b, c, d)
+    }
+    fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
+        Exact::collinear(a, b, c)
+    }
+    fn below_by_margin(height: f64, margin: f64) -> bool {
+        Exact::below_by_margin(height, margin)
+    }
+}
+
+/// `[hull.algorithm.cones]` `[hull.algorithm]` `[hull.prefilter]`: cone location, ranking by
+/// offset, the compact copy, the quick ball, the strided second pass and the names looked up
+/// among the candidates give the canonical faces of the plain exact build, on every corpus kind
+/// at several sizes (degenerate-heavy ones included), and the result is valid.
+#[test]
+fn speed_choices_give_the_plain_exact_hull() {
+    for &(kind, _) in chalk::verify::corpus::KINDS {
+        for (n, seed) in [(40usize, 1u64), (700, 2), (6000, 3)] {
+            let Some(p) = chalk::verify::corpus::generate(kind, n, seed) else { continue };
+            let fast = convex_hull::<Exact>(&p);
+            let plain = convex_hull::<ExactPlain>(&p);
+            match (&fast, &plain) {
+                (Ok(f), Ok(g)) => {
+                    assert_eq!(f.canonical_faces(), g.canonical_faces(), "{kind} {n}");
+                    assert!(validate(&p, &f.faces).is_empty(), "{kind} {n}");
+                }
+                _ => assert_eq!(fast.as_ref().err(), plain.as_ref().err(), "{kind} {n}"),
+            }
+        }
+    }
+}
+
+/// `[hull.algorithm.cones]`: on near-degenerate sets (small integer lattices rotated by a
+/// rounding rotation, many points on one plane and one line) the cone tests are themselves
+/// degenerate; the fast exact build still gives the plain one's faces, and a valid hull.
+#[test]
+fn cone_location_on_degenerate_sets() {
+    let mut g = SplitMix64::new(41);
+    for trial in 0..30 {
+        let k = 3 + trial % 4;
+        let (s, c) = (g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0));
+        let r = (s * s + c * c).sqrt();
+        let (s, c) = (s / r, c / r);
+        let mut p: Vec<[f64; 3]> = lattice(k).into_iter().map(|q| [c * q[0] - s * q[1], s * q[0] + c * q[1], q[2] * 0.5]).collect();
+        // points on the line x = y = z and on the plane z = 0 of the unrotated lattice
+        p.extend((0..k).map(|i| [i as f64 * 0.5, i as f64 * 0.5, i as f64 * 0.5]));
+        p.extend((0..(k * k)).map(|i| [(i % k) as f64 * 0.7, (i / k) as f64 * 0.3, 0.0]));
+        let fast = convex_hull::<Exact>(&p).unwrap();
+        let plain = convex_hull::<ExactPlain>(&p).unwrap();
+        assert_eq!(fast.canonical_faces(), plain.canonical_faces(), "trial {trial}");
+        assert!(validate(&p, &fast.faces).is_empty(), "trial {trial}");
+    }
+}
+
 /// `[hull.canonical]`: the triangles are listed in ascending order of their index triples, so
 /// the listing depends only on the points (not on the order the build made the faces in).
 #[test]

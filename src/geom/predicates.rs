@@ -29,6 +29,17 @@ pub trait Kernel {
     /// corners without testing them. A float face may be degenerate.
     const FACES_SPAN_TRIANGLES: bool = false;
 
+    /// Whether step 4 hands each outside point of the visible faces to the new face whose cone
+    /// from an interior point contains it (`[hull.algorithm.cones]`): the exact kernel
+    /// only, a speed choice that cannot change its canonical hull; the float kernel keeps the
+    /// paper's largest-height rule, so its decisions stay those the spec gives.
+    const LOCATE_BY_CONES: bool = false;
+
+    /// Whether the build ranks by the float height `n . q - n . a` (with `n . a` kept with the
+    /// face, so ranking reads no corner of the face) rather than `n . (q - a)`: the exact kernel
+    /// only, as ranking never decides its hull; the float kernel's ranking stays the spec's.
+    const RANK_BY_OFFSET: bool = false;
+
     /// Orientation of `d` against the triangle `(a, b, c)`.
     fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation;
 
@@ -38,6 +49,13 @@ pub trait Kernel {
     fn orient_plane(plane: &Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
         let _ = plane;
         Self::orient(a, b, c, d)
+    }
+
+    /// The decision of [`Kernel::orient_plane`] when it needs no more than the float filter,
+    /// None when it would need more (exact arithmetic); a kernel without a filter says None.
+    fn orient_filtered(plane: &Plane, a: &[f64; 3], d: &[f64; 3]) -> Option<Orientation> {
+        let _ = (plane, a, d);
+        None
     }
 
     /// `[hull.collinear]` whether `a`, `b`, `c` lie on one line (the seed triangle's test and
@@ -118,6 +136,8 @@ impl Kernel for Exact {
     const NAME: &'static str = "exact";
     const SECOND_PREFILTER_PASS: bool = true;
     const FACES_SPAN_TRIANGLES: bool = true;
+    const LOCATE_BY_CONES: bool = true;
+    const RANK_BY_OFFSET: bool = true;
     fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
         collinear(a, b, c)
     }
@@ -133,15 +153,20 @@ impl Kernel for Exact {
     /// A float filter in front of orient3d: `det[b - a, c - a, d - a] = n . (d - a)` exactly, and
     /// the float value has the exact sign when it exceeds the error bound; otherwise orient3d.
     fn orient_plane(plane: &Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+        Self::orient_filtered(plane, a, d).unwrap_or_else(|| Self::orient(a, b, c, d))
+    }
+
+    /// The float filter alone: the sign of `n . (d - a)` when it exceeds the error bound.
+    fn orient_filtered(plane: &Plane, a: &[f64; 3], d: &[f64; 3]) -> Option<Orientation> {
         let dd = sub(d, a);
         let s = dot(&plane.n, &dd);
         let m = plane.error_bound(&dd);
         if s > m {
-            Orientation::Above
+            Some(Orientation::Above)
         } else if s < -m {
-            Orientation::Below
+            Some(Orientation::Below)
         } else {
-            Self::orient(a, b, c, d)
+            None
         }
     }
 }

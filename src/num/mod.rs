@@ -2,5 +2,6 @@
 //! Knows nothing of the model or the geometry above it.
 
 pub mod arr;
+pub mod hash;
 pub mod rng;
 pub mod vec;

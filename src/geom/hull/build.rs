@@ -3,12 +3,12 @@
 //! the silhouette, the cone of new faces, the reassignment of outside points). Each function
 //! is named by the step it implements; the paper's p1 to p4 are `p0` to `p3` here.
 
-use std::collections::HashMap;
 use std::marker::PhantomData;
 
 use super::{HullError, Repair, Repairs};
 use crate::geom::predicates::{Kernel, Orientation, Plane, orient3d_float};
 use crate::num::arr::{cross, dot, sub};
+use crate::num::hash::FxMap;
 
 /// One triangle of the hull under construction, counter-clockwise seen from outside.
 #[derive(Debug, Clone)]
@@ -19,6 +19,8 @@ pub(super) struct Face {
     pub(super) nb: [u32; 3],
     /// The float normal and filter bound of the face, for the kernel and for ranking.
     plane: Plane,
+    /// `n . a` in floats (a the first corner), for ranking by [`Kernel::RANK_BY_OFFSET`].
+    off: f64,
     /// False once the face has been seen from an eye and replaced by the cone.
     pub(super) alive: bool,
     /// The points this face is the first to see (Qhull's conflict list), waiting to be eyes.
@@ -36,6 +38,9 @@ pub(super) struct Builder<'a, K: Kernel> {
     pub(super) repairs: Repairs,
     /// Points inserted as eyes.
     pub(super) inserted: usize,
+    /// A point strictly inside the initial tetrahedron (so inside every later hull), from which
+    /// step 4 locates outside points by cones ([`Kernel::LOCATE_BY_CONES`]); None without.
+    center: Option<[f64; 3]>,
     _k: PhantomData<K>,
 }
 
@@ -51,17 +56,32 @@ struct Round {
     /// The walk's stack.
     walk: Vec<u32>,
     /// For each silhouette vertex, the index in `horizon` of the edge leaving it.
-    start: HashMap<u32, usize>,
+    start: FxMap<u32, usize>,
     /// The visible faces' outside points, to be given to the new faces.
     pending: Vec<u32>,
+    /// Cone location: the silhouette's edges in cycle order (indices into `horizon`), the start
+    /// vertex `u_k` of each, the planes `(c, eye, u_k)` and `(c, u_k, u_k+1)` through the centre
+    /// `c`, the side of the second on which the eye lies, and the side of each `(c, eye, u_k)`
+    /// on which `u_k+1` lies (the same for every k).
+    cycle: Vec<usize>,
+    /// `cycle_of[j]`: the cycle position of silhouette edge `j` (the inverse of `cycle`).
+    cycle_of: Vec<usize>,
+    cycle_u: Vec<u32>,
+    side: Vec<Plane>,
+    base: Vec<Plane>,
+    base_eye: Vec<Orientation>,
+    turn: Option<Orientation>,
 }
 
 /// Build the hull of the candidates `cand` (indices into `p`): steps 1 to 3, then step 4 for
 /// the face last given a non-empty outside set, until no face has one.
 pub(super) fn build<'a, K: Kernel>(p: &'a [[f64; 3]], cand: &[u32], repair: Repair) -> Result<Builder<'a, K>, HullError> {
     let corners = steps_1_to_3_initial_points::<K>(p, cand)?;
-    let mut b = Builder::<K> { p, faces: Vec::new(), repairs: Repairs::default(), inserted: 0, _k: PhantomData };
+    let mut b = Builder::<K> { p, faces: Vec::new(), repairs: Repairs::default(), inserted: 0, center: None, _k: PhantomData };
     let mut stack = b.steps_1_to_3_initial_tetrahedron(corners, cand);
+    if K::LOCATE_BY_CONES {
+        b.center = b.inner_center(corners);
+    }
     let mut round = Round::default();
     while let Some(f) = stack.pop() {
         b.step_4_insert(f, repair, &mut round, &mut stack)?;
@@ -139,9 +159,14 @@ fn first_by(cand: &[u32], key: impl Fn(u32) -> f64, ok: impl Fn(u32) -> bool) ->
     order.into_iter().map(|(_, i)| i).find(|&i| ok(i))
 }
 
+/// A turn and its opposite side.
+fn turns(turn: Orientation) -> (Orientation, Orientation) {
+    (turn, if turn == Orientation::Above { Orientation::Below } else { Orientation::Above })
+}
+
 /// Twin links among the faces `ids`, which must form a closed surface.
 fn link_all(faces: &mut [Face], ids: &[u32]) {
-    let mut edge: HashMap<(u32, u32), (u32, usize)> = HashMap::new();
+    let mut edge: FxMap<(u32, u32), (u32, usize)> = FxMap::default();
     for &f in ids {
         let v = faces[f as usize].v;
         for k in 0..3 {
@@ -165,15 +190,48 @@ impl<K: Kernel> Builder<'_, K> {
         K::orient_plane(&face.plane, &self.p[v[0] as usize], &self.p[v[1] as usize], &self.p[v[2] as usize], &self.p[q as usize])
     }
 
+    /// The kernel's decision: where the point `x` (not necessarily an input point) lies against
+    /// face `f`.
+    fn orient_at(&self, f: usize, x: &[f64; 3]) -> Orientation {
+        let face = &self.faces[f];
+        let v = face.v;
+        K::orient_plane(&face.plane, &self.p[v[0] as usize], &self.p[v[1] as usize], &self.p[v[2] as usize], x)
+    }
+
+    /// The centre for cone location: a float weighted mean of the tetrahedron's corners, if it is
+    /// strictly inside the tetrahedron (as the kernel decides) and its coordinates are within
+    /// `[hull.input.range]` (so the kernel stays exact with it); None otherwise (a tetrahedron
+    /// too thin for its centroid in floats to land inside).
+    fn inner_center(&self, corners: [usize; 4]) -> Option<[f64; 3]> {
+        let p = self.p;
+        let [a, b, c, d] = corners.map(|i| p[i]);
+        // unequal weights, so that the centre shares no symmetry plane with the points (a centre
+        // in the plane of a ring of points makes every cone test against that ring degenerate)
+        let x: [f64; 3] = std::array::from_fn(|k| (0.1 * a[k] + 0.2 * b[k]) + (0.3 * c[k] + 0.4 * d[k]));
+        let in_range = |v: f64| v == 0.0 || (super::MIN_COORD..=super::MAX_COORD).contains(&v.abs());
+        (x.iter().all(|&v| in_range(v)) && (0..4).all(|f| self.orient_at(f, &x) == Orientation::Below)).then_some(x)
+    }
+
+    /// [`Kernel::orient_filtered`] of point `q` against face `f`.
+    fn orient_filtered(&self, f: usize, q: u32) -> Option<Orientation> {
+        let face = &self.faces[f];
+        K::orient_filtered(&face.plane, &self.p[face.v[0] as usize], &self.p[q as usize])
+    }
+
     /// Float height of q above face f (to rank points and faces only, never to decide).
     fn height(&self, f: usize, q: u32) -> f64 {
         let face = &self.faces[f];
-        face.plane.height(&self.p[face.v[0] as usize], &self.p[q as usize])
+        if K::RANK_BY_OFFSET {
+            dot(&face.plane.n, &self.p[q as usize]) - face.off
+        } else {
+            face.plane.height(&self.p[face.v[0] as usize], &self.p[q as usize])
+        }
     }
 
     fn add_face(&mut self, v: [u32; 3]) -> u32 {
         let plane = Plane::new(&self.p[v[0] as usize], &self.p[v[1] as usize], &self.p[v[2] as usize]);
-        self.faces.push(Face { v, nb: [u32::MAX; 3], plane, alive: true, outside: Vec::new(), mark: 0 });
+        let off = dot(&plane.n, &self.p[v[0] as usize]);
+        self.faces.push(Face { v, nb: [u32::MAX; 3], plane, off, alive: true, outside: Vec::new(), mark: 0 });
         (self.faces.len() - 1) as u32
     }
 
@@ -292,7 +350,7 @@ impl<K: Kernel> Builder<'_, K> {
 
     /// Whether the silhouette is one simple cycle of at most `visible + 2` edges; on success
     /// `start` maps each silhouette vertex to the index of the edge leaving it.
-    fn one_cycle(&self, horizon: &[(u32, usize)], visible: usize, start: &mut HashMap<u32, usize>) -> bool {
+    fn one_cycle(&self, horizon: &[(u32, usize)], visible: usize, start: &mut FxMap<u32, usize>) -> bool {
         start.clear();
         // a disc of V visible triangles with I interior vertices has V + 2 - 2I boundary edges,
         // so never more than V + 2 (the paper's observation)
@@ -357,11 +415,12 @@ impl<K: Kernel> Builder<'_, K> {
             fg.outside = Vec::new();
         }
         let new_faces = first_new..first_new + r.horizon.len() as u32;
+        let cones = self.center.is_some_and(|c| self.cones(&c, eye, r));
         for &q in &r.pending {
             if q == eye {
                 continue;
             }
-            if let Some(nf) = self.new_face_seeing(q, new_faces.clone()) {
+            if let Some(nf) = self.new_face_seeing(q, eye, new_faces.clone(), cones.then_some(&*r)) {
                 self.faces[nf as usize].outside.push(q);
             }
         }
@@ -372,9 +431,100 @@ impl<K: Kernel> Builder<'_, K> {
         }
     }
 
+    /// Cone location's set-up for one insertion (`[hull.algorithm.cones]`, exact kernel): the cone of
+    /// new face `(u_k, u_k+1, eye)` from the centre `c` is bounded by the planes `(c, eye, u_k)`,
+    /// `(c, eye, u_k+1)` and `(c, u_k, u_k+1)`. As `c` is strictly inside the hull, the radial
+    /// projection from `c` is one-to-one on its boundary: the new faces' cones turn once around
+    /// the line `c`-eye, each by less than half a turn, all the same way. False (and the
+    /// largest-height rule used instead) if a test says otherwise, which no exact test should.
+    fn cones(&self, c: &[f64; 3], eye: u32, r: &mut Round) -> bool {
+        let h = r.horizon.len();
+        let (p, pe) = (self.p, &self.p[eye as usize]);
+        r.cycle.clear();
+        r.cycle_u.clear();
+        r.cycle_of.clear();
+        r.cycle_of.resize(h, 0);
+        let mut j = 0;
+        for pos in 0..h {
+            let (g, k) = r.horizon[j];
+            let fv = self.faces[g as usize].v;
+            r.cycle_of[j] = pos;
+            r.cycle.push(j);
+            r.cycle_u.push(fv[k]);
+            j = r.start[&fv[(k + 1) % 3]];
+        }
+        r.side.clear();
+        r.base.clear();
+        r.base_eye.clear();
+        r.turn = None;
+        for k in 0..h {
+            let (u, v) = (&p[r.cycle_u[k] as usize], &p[r.cycle_u[(k + 1) % h] as usize]);
+            let side = Plane::new(c, pe, u);
+            let base = Plane::new(c, u, v);
+            let turn = K::orient_plane(&side, c, pe, u, v);
+            let eye_side = K::orient_plane(&base, c, u, v, pe);
+            if turn == Orientation::On || eye_side == Orientation::On || r.turn.is_some_and(|t| t != turn) {
+                return false;
+            }
+            r.turn = Some(turn);
+            r.side.push(side);
+            r.base.push(base);
+            r.base_eye.push(eye_side);
+        }
+        true
+    }
+
+    /// Cone location of the outside point `q` of a visible face (`[hull.algorithm.cones]`, exact
+    /// kernel): the new face whose closed cone from the centre contains `q`; `Some(Some(f))`
+    /// when `f` sees `q`, `Some(None)` when it does not (then `q` is in the tetrahedron of the
+    /// centre and `f`, inside the hull: dropped); None when `q` is in no new face's cone (it is
+    /// in an old face's: the largest-height rule decides).
+    fn by_cone(&self, q: u32, eye: u32, first_new: u32, r: &Round) -> Option<Option<u32>> {
+        let (turn, back) = turns(r.turn?);
+        let h = r.cycle.len();
+        let side = |k: usize| self.side(q, eye, k, r);
+        let first = side(0);
+        let mut prev = first;
+        for k in 0..h {
+            let next = if k + 1 == h { first } else { side(k + 1) };
+            if prev != back && next != turn {
+                if !self.below_base(q, k, r) {
+                    return None;
+                }
+                let f = first_new + r.cycle[k] as u32;
+                return Some((self.orient(f as usize, q) == Orientation::Above).then_some(f));
+            }
+            prev = next;
+        }
+        None
+    }
+
+    /// Whether `q` is in the closed cone from the centre of the new face at cycle position `k`.
+    fn in_cone(&self, q: u32, eye: u32, k: usize, r: &Round) -> bool {
+        let Some((turn, back)) = r.turn.map(turns) else { return false };
+        let h = r.cycle.len();
+        self.side(q, eye, k, r) != back && self.side(q, eye, (k + 1) % h, r) != turn && self.below_base(q, k, r)
+    }
+
+    /// Where `q` lies against the plane `(c, eye, u_k)` of cone location.
+    fn side(&self, q: u32, eye: u32, k: usize, r: &Round) -> Orientation {
+        let c = self.center.as_ref().expect("cone location has a centre");
+        K::orient_plane(&r.side[k], c, &self.p[eye as usize], &self.p[r.cycle_u[k] as usize], &self.p[q as usize])
+    }
+
+    /// Whether `q` is on the eye's side of the plane `(c, u_k, u_k+1)`, or on it.
+    fn below_base(&self, q: u32, k: usize, r: &Round) -> bool {
+        let c = self.center.as_ref().expect("cone location has a centre");
+        let (p, h) = (self.p, r.cycle.len());
+        let b = K::orient_plane(&r.base[k], c, &p[r.cycle_u[k] as usize], &p[r.cycle_u[(k + 1) % h] as usize], &p[q as usize]);
+        b == Orientation::On || b == r.base_eye[k]
+    }
+
     /// The face of `new_faces` that takes point `q`: the one of largest float height (first on
-    /// ties) if it sees `q`, else the first other one that sees it; None if none does.
-    fn new_face_seeing(&self, q: u32, new_faces: std::ops::Range<u32>) -> Option<u32> {
+    /// ties) if it sees `q`; else, with cone location (`cones`), none if `q` is in that face's
+    /// cone, else the face whose cone holds `q` if it sees `q`; else the first other one that
+    /// sees it; None if none does.
+    fn new_face_seeing(&self, q: u32, eye: u32, new_faces: std::ops::Range<u32>, cones: Option<&Round>) -> Option<u32> {
         let mut top = new_faces.start;
         let mut top_h = f64::NEG_INFINITY;
         for nf in new_faces.clone() {
@@ -384,11 +534,27 @@ impl<K: Kernel> Builder<'_, K> {
                 top = nf;
             }
         }
-        if self.orient(top as usize, q) == Orientation::Above {
-            Some(top)
-        } else {
-            new_faces.into_iter().find(|&nf| nf != top && self.orient(nf as usize, q) == Orientation::Above)
+        let Some(r) = cones else {
+            if self.orient(top as usize, q) == Orientation::Above {
+                return Some(top);
+            }
+            return new_faces.into_iter().find(|&nf| nf != top && self.orient(nf as usize, q) == Orientation::Above);
+        };
+        // the top face's decision if the float filter gives it; an undecided one waits until it
+        // is needed (only when q is in the top face's cone), and needs exact arithmetic then
+        let quick = self.orient_filtered(top as usize, q);
+        if quick == Some(Orientation::Above) {
+            return Some(top);
         }
+        if self.in_cone(q, eye, r.cycle_of[(top - new_faces.start) as usize], r) {
+            let sees = quick.is_none() && self.orient(top as usize, q) == Orientation::Above;
+            return sees.then_some(top);
+        }
+        if let Some(located) = self.by_cone(q, eye, new_faces.start, r) {
+            return located;
+        }
+        let tested = quick.is_some();
+        new_faces.into_iter().find(|&nf| !(tested && nf == top) && self.orient(nf as usize, q) == Orientation::Above)
     }
 
     /// The live faces, renumbered densely in creation order, with their neighbour links.

@@ -6,10 +6,16 @@
 //! triangles and all its vertices. Coplanarity and collinearity are the kernel's decisions
 //! (exact, or the float kernel's plain determinants: `[hull.kernel.float.everywhere]`).
 
-use std::collections::HashMap;
-
 use crate::geom::predicates::{Kernel, Orientation};
 use crate::num::arr::coord_key;
+use crate::num::hash::FxMap;
+
+/// `corner[v]`: vertex `v` is not on the hull.
+const ABSENT: u8 = 0;
+/// `corner[v]`: a vertex of the hull, a corner of none of its facets.
+const NOT_CORNER: u8 = 1;
+/// `corner[v]`: a corner of some facet (kept).
+const CORNER: u8 = 2;
 
 /// One facet: its faces (ascending) and its boundary cycle, None when that is not one simple
 /// cycle of at least 3 vertices.
@@ -19,15 +25,17 @@ struct Facet {
 }
 
 /// `[hull.canonical]` the canonical faces of the hull `faces` (with neighbour links `nb`) over
-/// the points `p`, in ascending order of their index triples.
-pub(super) fn canonicalize<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], nb: &[[u32; 3]]) -> Vec<[u32; 3]> {
+/// the points `p`, in ascending order of their index triples. `cand` (ascending) are the points
+/// the build was given: every point with a vertex's coordinates is among them (the prefilter
+/// decides from coordinates alone, and it kept the vertex), so names are looked up there.
+pub(super) fn canonicalize<K: Kernel>(p: &[[f64; 3]], cand: &[u32], faces: &[[u32; 3]], nb: &[[u32; 3]]) -> Vec<[u32; 3]> {
     let facet_of = facet_roots::<K>(p, faces, nb);
     // the faces of each facet, ascending, facets in the order of their roots (the smallest face)
     let mut order: Vec<usize> = (0..faces.len()).collect();
     order.sort_by_key(|&f| (facet_of[f], f));
     // whether each vertex is a corner of some facet (every vertex of a facet without a simple
     // boundary counts as one)
-    let mut corner: HashMap<u32, bool> = HashMap::new();
+    let mut corner = vec![ABSENT; p.len()];
     let facets: Vec<Facet> = order
         .chunk_by(|&f, &g| facet_of[f] == facet_of[g])
         .map(|fs| {
@@ -40,8 +48,8 @@ pub(super) fn canonicalize<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], nb: &[
             Facet { faces: fs, boundary }
         })
         .collect();
-    let name = smallest_names(p, &corner);
-    let rename = |v: u32| name.get(&coord_key(&p[v as usize])).copied().unwrap_or(v);
+    let (name, renames) = smallest_names(p, cand, &corner);
+    let rename = |v: u32| if renames { name.get(&coord_key(&p[v as usize])).copied().unwrap_or(v) } else { v };
     let mut out = Vec::with_capacity(faces.len());
     for facet in &facets {
         triangulate(p, faces, facet, &corner, &rename, &mut out);
@@ -88,7 +96,7 @@ fn facet_roots<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], nb: &[[u32; 3]]) -
 /// vertex index; None when it is not one simple cycle of at least 3 vertices.
 fn boundary_cycle(faces: &[[u32; 3]], nb: &[[u32; 3]], facet_of: &[usize], fs: &[usize]) -> Option<Vec<u32>> {
     let root = facet_of[fs[0]];
-    let mut next: HashMap<u32, u32> = HashMap::new();
+    let mut next: FxMap<u32, u32> = FxMap::default();
     let mut simple = true;
     for &f in fs {
         for k in 0..3 {
@@ -119,21 +127,21 @@ fn boundary_cycle(faces: &[[u32; 3]], nb: &[[u32; 3]], facet_of: &[usize], fs: &
 /// [`Kernel::FACES_SPAN_TRIANGLES`]): what [`boundary_cycle`] and [`mark_corners`] give it, without
 /// their maps and collinearity tests. Its boundary is the face's own cycle from its smallest
 /// vertex, and its three vertices are corners.
-fn one_face_facet(t: [u32; 3], fs: Vec<usize>, corner: &mut HashMap<u32, bool>) -> Facet {
+fn one_face_facet(t: [u32; 3], fs: Vec<usize>, corner: &mut [u8]) -> Facet {
     let k = (0..3).min_by_key(|&i| t[i]).expect("3");
     for v in t {
-        corner.insert(v, true);
+        corner[v as usize] = CORNER;
     }
     Facet { faces: fs, boundary: Some(vec![t[k], t[(k + 1) % 3], t[(k + 2) % 3]]) }
 }
 
 /// Record in `corner` which vertices of a facet are corners: on a simple `boundary`, those not
 /// collinear with their two neighbours on it; without one, every vertex of its faces `fs`.
-fn mark_corners<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], fs: &[usize], boundary: Option<&[u32]>, corner: &mut HashMap<u32, bool>) {
+fn mark_corners<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], fs: &[usize], boundary: Option<&[u32]>, corner: &mut [u8]) {
     let Some(cycle) = boundary else {
         for &f in fs {
             for v in faces[f] {
-                corner.insert(v, true);
+                corner[v as usize] = CORNER;
             }
         }
         return;
@@ -142,45 +150,42 @@ fn mark_corners<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], fs: &[usize], bou
     let m = cycle.len();
     for i in 0..m {
         let (a, v, c) = (cycle[(i + m - 1) % m], cycle[i], cycle[(i + 1) % m]);
-        let is_corner = !K::collinear(pt(a), pt(v), pt(c));
-        let e = corner.entry(v).or_insert(false);
-        *e |= is_corner;
+        let here = if K::collinear(pt(a), pt(v), pt(c)) { NOT_CORNER } else { CORNER };
+        let e = &mut corner[v as usize];
+        *e = (*e).max(here);
     }
 }
 
-/// The name of each kept vertex (by coordinates): the smallest input index with the same
-/// coordinates.
-fn smallest_names(p: &[[f64; 3]], corner: &HashMap<u32, bool>) -> HashMap<[u64; 3], u32> {
-    let mut name: HashMap<[u64; 3], u32> = HashMap::new();
-    for (&v, &c) in corner {
-        if c {
-            name.insert(coord_key(&p[v as usize]), v);
+/// The name of each kept vertex (by coordinates): the smallest index among the candidates `cand`
+/// (ascending) with the same coordinates; and whether any kept vertex is named other than by
+/// its own index (without duplicates none is, and the names need not be looked up).
+fn smallest_names(p: &[[f64; 3]], cand: &[u32], corner: &[u8]) -> (FxMap<[u64; 3], u32>, bool) {
+    let mut name: FxMap<[u64; 3], u32> = FxMap::default();
+    let mut renames = false;
+    for &v in cand {
+        if corner[v as usize] == CORNER {
+            let n = name.entry(coord_key(&p[v as usize])).or_insert(v);
+            renames |= *n != v;
         }
     }
-    for (i, q) in p.iter().enumerate() {
-        if let Some(n) = name.get_mut(&coord_key(q))
-            && (i as u32) < *n
+    for &i in cand {
+        if let Some(n) = name.get_mut(&coord_key(&p[i as usize]))
+            && i < *n
         {
-            *n = i as u32;
+            *n = i;
+            renames = true;
         }
     }
-    name
+    (name, renames)
 }
 
 /// Append the canonical triangles of `facet` to `out`: a fan over its kept corners from the
 /// lexicographically smallest, in boundary order; its own faces when it has no simple boundary
 /// or fewer than 3 corners. Vertices renamed by `rename`.
-fn triangulate(
-    p: &[[f64; 3]],
-    faces: &[[u32; 3]],
-    facet: &Facet,
-    corner: &HashMap<u32, bool>,
-    rename: &impl Fn(u32) -> u32,
-    out: &mut Vec<[u32; 3]>,
-) {
+fn triangulate(p: &[[f64; 3]], faces: &[[u32; 3]], facet: &Facet, corner: &[u8], rename: &impl Fn(u32) -> u32, out: &mut Vec<[u32; 3]>) {
     let own = || facet.faces.iter().map(|&f| faces[f].map(rename));
     let Some(cycle) = &facet.boundary else { return out.extend(own()) };
-    let kept: Vec<u32> = cycle.iter().copied().filter(|v| corner[v]).collect();
+    let kept: Vec<u32> = cycle.iter().copied().filter(|&v| corner[v as usize] == CORNER).collect();
     if kept.len() < 3 {
         return out.extend(own());
     }

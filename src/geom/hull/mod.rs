@@ -33,6 +33,11 @@ pub const MAX_POINTS: usize = (u32::MAX - 1) as usize;
 /// (`[hull.validate]`); above it the check would dominate the tests' run time.
 pub const DEBUG_CHECK_MAX_POINTS: usize = 20_000;
 
+/// The build runs on a compact copy of the candidates when fewer than one point in this many is
+/// left by the prefilter (a speed choice only: the copy costs memory, and pays off in cache
+/// misses saved when the candidates are scattered through a large input).
+const COMPACT_BELOW: usize = 2;
+
 /// Why there is no hull (`[hull.degenerate]`).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum HullError {
@@ -201,13 +206,26 @@ pub fn convex_hull<K: Kernel>(points: &[[f64; 3]]) -> Result<Hull, HullError> {
 pub fn convex_hull_with<K: Kernel>(points: &[[f64; 3]], opts: &HullOptions) -> Result<Hull, HullError> {
     check_input(points)?;
     let candidates: Vec<u32> = if opts.prefilter { prefilter::prefilter::<K>(points) } else { (0..points.len() as u32).collect() };
-    let b = build::build::<K>(points, &candidates, opts.repair)?;
     let prefiltered = points.len() - candidates.len();
-    let (mut faces, nb) = b.live_faces();
-    let (repairs, inserted) = (b.repairs, b.inserted);
-    drop(b);
+    let (mut faces, nb, repairs, inserted) = if candidates.len() < points.len() / COMPACT_BELOW {
+        // the candidates copied together, in order (indices map monotonically, so every tie
+        // the build breaks by index falls the same way): the build then walks memory it owns
+        let compact: Vec<[f64; 3]> = candidates.iter().map(|&i| points[i as usize]).collect();
+        let b = build::build::<K>(&compact, &(0..compact.len() as u32).collect::<Vec<_>>(), opts.repair).map_err(|e| match e {
+            HullError::Inconsistent { point, visible, silhouette } => {
+                HullError::Inconsistent { point: candidates[point] as usize, visible, silhouette }
+            }
+            e => e,
+        })?;
+        let (faces, nb) = b.live_faces();
+        (faces.iter().map(|f| f.map(|v| candidates[v as usize])).collect(), nb, b.repairs, b.inserted)
+    } else {
+        let b = build::build::<K>(points, &candidates, opts.repair)?;
+        let (faces, nb) = b.live_faces();
+        (faces, nb, b.repairs, b.inserted)
+    };
     if opts.canonical {
-        faces = canonical::canonicalize::<K>(points, &faces, &nb);
+        faces = canonical::canonicalize::<K>(points, &candidates, &faces, &nb);
     }
     let hull = Hull { faces, repairs, prefiltered, inserted };
     if cfg!(debug_assertions) && K::NAME == "exact" && points.len() <= DEBUG_CHECK_MAX_POINTS {

@@ -77,6 +77,45 @@ struct InnerPlane {
     a: [f64; 3],
     n: [f64; 3],
     margin: f64,
+    /// `|e1| |e2|` in floats: at least `|n|` but for a few roundings.
+    scale: f64,
+}
+
+/// A ball inside the small hull (`[hull.prefilter]`'s quick test): a point whose float squared
+/// distance from `c` is below `r2` is strictly inside, by more than any face's margin, so the
+/// plane test would drop it too; the ball only spares it the test of every face.
+///
+/// Why: with `N` the exact normal of a face and `det(q) = N . (q - a)` its exact height,
+/// `det(q) <= det(c) + |N| |q - c|`, `|N| <= |e1| |e2|`, and `det(c)` is at most the float
+/// height `H(c)` plus its error, which is far below the face's margin. The radius for the face
+/// is `(-H(c) - 3 margin) / (|e1| |e2| (1 + 1e-9))`: inside it `det(q) < -2 margin`, so the float
+/// height of `q` is below `-margin` (the exact kernel's test) and below 0 (the float kernel's).
+/// The smallest radius over the faces, shrunk by `1e-9` against the rounding of these few
+/// operations and of the squared distance (a few units of `2^-53` each), is the ball's.
+struct Quick {
+    c: [f64; 3],
+    r2: f64,
+}
+
+impl Quick {
+    fn new(planes: &[InnerPlane], corners: &[[f64; 3]]) -> Quick {
+        let n = corners.len() as f64;
+        let c: [f64; 3] = std::array::from_fn(|k| corners.iter().map(|q| q[k]).sum::<f64>() / n);
+        let mut r = f64::INFINITY;
+        for pl in planes {
+            let h = dot(&pl.n, &sub(&c, &pl.a));
+            r = r.min((-h - 3.0 * pl.margin) / (pl.scale * (1.0 + 1e-9)));
+        }
+        let r = r * (1.0 - 1e-9);
+        // no ball when the centre is not inside by the margins (or nothing is finite)
+        let r2 = if r > 0.0 && r.is_finite() { r * r * (1.0 - 1e-9) } else { -1.0 };
+        Quick { c, r2 }
+    }
+
+    fn holds(&self, q: &[f64; 3]) -> bool {
+        let d = sub(q, &self.c);
+        dot(&d, &d) < self.r2
+    }
 }
 
 /// `[hull.prefilter]` the indices of the points kept, ascending: all of them with fewer than
@@ -99,21 +138,28 @@ pub(super) fn prefilter<K: Kernel>(p: &[[f64; 3]]) -> Vec<u32> {
         return all();
     }
     let Some(planes) = inner_planes(&small, &sub_pts, diam) else { return all() };
-    let kept: Vec<u32> = (0..p.len() as u32).filter(|&i| !inside::<K>(&planes, &p[i as usize])).collect();
+    let quick = Quick::new(&planes, &sub_pts);
+    let kept: Vec<u32> = (0..p.len() as u32).filter(|&i| !inside::<K>(&planes, &quick, &p[i as usize])).collect();
     if K::SECOND_PREFILTER_PASS && kept.len() >= SECOND_PASS_MIN_POINTS {
         return second_pass::<K>(p, &kept, diam).unwrap_or(kept);
     }
     kept
 }
 
-/// Whether `q` is strictly below every plane, as kernel `K` decides from height and margin.
-fn inside<K: Kernel>(planes: &[InnerPlane], q: &[f64; 3]) -> bool {
-    planes.iter().all(|pl| K::below_by_margin(dot(&pl.n, &sub(q, &pl.a)), pl.margin))
+/// Whether `q` is strictly below every plane, as kernel `K` decides from height and margin
+/// (the quick ball first: the same decision for the points it holds).
+fn inside<K: Kernel>(planes: &[InnerPlane], quick: &Quick, q: &[f64; 3]) -> bool {
+    quick.holds(q) || planes.iter().all(|pl| K::below_by_margin(dot(&pl.n, &sub(q, &pl.a)), pl.margin))
 }
 
 /// Fewest points left after the first pass for which the exact kernel runs a second one (a
 /// count; a speed choice only, like every prefilter constant but the margin).
 pub const SECOND_PASS_MIN_POINTS: usize = 4096;
+
+/// The second pass looks for its extremes among every this-many-th survivor of the first (a
+/// count; a speed choice only: any input points span a small hull that is inside the whole
+/// hull, and the extremes of an eighth of the survivors are nearly those of all of them).
+pub const SECOND_PASS_STRIDE: usize = 8;
 
 /// The second pass's 50 directions: the 26 of `{-1, 0, 1}^3` and the 24 orderings of
 /// `(+-1, +-2, 0)`, in that order, each loop ascending.
@@ -144,7 +190,7 @@ fn second_pass_dirs() -> Vec<[f64; 3]> {
 
 /// `[hull.prefilter]` the exact kernel's second pass over the first pass's survivors `cand`
 /// (ascending): the same test against the small exact hull of the survivors extreme in
-/// [`second_pass_dirs`] (first on ties), with the first pass's `diam` (the bounding box of all
+/// [`second_pass_dirs`] (first on ties) among every [`SECOND_PASS_STRIDE`]-th of them, with the first pass's `diam` (the bounding box of all
 /// points, so still at least every `|q - a|`). None when that small hull is degenerate or has a
 /// sliver face. The first pass's 14 extremes span a polytope that leaves about a third of a
 /// ball's points; this one, with about 100 faces, leaves far fewer, and costs a pass over the
@@ -152,7 +198,7 @@ fn second_pass_dirs() -> Vec<[f64; 3]> {
 fn second_pass<K: Kernel>(p: &[[f64; 3]], cand: &[u32], diam: f64) -> Option<Vec<u32>> {
     let dirs = second_pass_dirs();
     let mut best = vec![(f64::NEG_INFINITY, 0u32); dirs.len()];
-    for &i in cand {
+    for &i in cand.iter().step_by(SECOND_PASS_STRIDE) {
         let q = &p[i as usize];
         for (d, bst) in dirs.iter().zip(best.iter_mut()) {
             let s = dot(d, q);
@@ -167,7 +213,8 @@ fn second_pass<K: Kernel>(p: &[[f64; 3]], cand: &[u32], diam: f64) -> Option<Vec
     let sub_pts: Vec<[f64; 3]> = ext.iter().map(|&i| p[i as usize]).collect();
     let small = build::<K>(&sub_pts, &(0..sub_pts.len() as u32).collect::<Vec<_>>(), Repair::None).ok()?;
     let planes = inner_planes(&small, &sub_pts, diam)?;
-    Some(cand.iter().copied().filter(|&i| !inside::<K>(&planes, &p[i as usize])).collect())
+    let quick = Quick::new(&planes, &sub_pts);
+    Some(cand.iter().copied().filter(|&i| !inside::<K>(&planes, &quick, &p[i as usize])).collect())
 }
 
 /// The extreme point in each of [`DIRS`] (by float dot product, first on ties), ascending and
@@ -207,7 +254,78 @@ fn inner_planes<K: Kernel>(small: &Builder<'_, K>, sub_pts: &[[f64; 3]], diam: f
         if !(margin.is_finite() && norm(&n) > SLIVER_MIN_SINE * scale) {
             return None;
         }
-        planes.push(InnerPlane { a, n, margin });
+        planes.push(InnerPlane { a, n, margin, scale });
     }
     Some(planes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::predicates::{Exact, Float};
+    use crate::num::rng::SplitMix64;
+
+    fn small_hull_planes(p: &[[f64; 3]]) -> (Vec<InnerPlane>, Vec<[f64; 3]>) {
+        let (ext, lo, hi) = extremes(p);
+        let sub_pts: Vec<[f64; 3]> = ext.iter().map(|&i| p[i as usize]).collect();
+        let small = build::<Exact>(&sub_pts, &(0..sub_pts.len() as u32).collect::<Vec<_>>(), Repair::None).unwrap();
+        let diam = norm(&sub(&hi, &lo)) * DIAMETER_SAFETY;
+        (inner_planes(&small, &sub_pts, diam).unwrap(), sub_pts)
+    }
+
+    /// `[hull.prefilter]`'s quick ball: on a ball of points offset from the origin, the ball
+    /// holds a good share of the points (it is used), and every point it holds is one the face
+    /// test drops with either kernel (it decides nothing the face test would not); the points
+    /// just outside its radius are not all held.
+    #[test]
+    fn quick_ball_holds_only_points_the_face_test_drops() {
+        let mut g = SplitMix64::new(5);
+        let mut p = Vec::new();
+        while p.len() < 20_000 {
+            let q = [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)];
+            if q[0] * q[0] + q[1] * q[1] + q[2] * q[2] <= 1.0 {
+                p.push([q[0] * 3.0 + 100.0, q[1] * 3.0 - 7.0, q[2] * 3.0 + 0.5]);
+            }
+        }
+        let (planes, sub_pts) = small_hull_planes(&p);
+        let quick = Quick::new(&planes, &sub_pts);
+        assert!(quick.r2 > 0.0);
+        let face_test = |q: &[f64; 3], float: bool| {
+            planes.iter().all(|pl| {
+                let h = dot(&pl.n, &sub(q, &pl.a));
+                if float { Float::below_by_margin(h, pl.margin) } else { Exact::below_by_margin(h, pl.margin) }
+            })
+        };
+        let held: Vec<&[f64; 3]> = p.iter().filter(|q| quick.holds(q)).collect();
+        assert!(held.len() > p.len() / 10, "the ball holds {} of {}", held.len(), p.len());
+        assert!(held.iter().all(|q| face_test(q, false) && face_test(q, true)));
+        // the ball is the one its radius says: towards the nearest face plane, a point at 1.01
+        // times the radius is not held, one at 0.99 times it is (and the face test drops it)
+        let r = quick.r2.sqrt();
+        let nearest = planes
+            .iter()
+            .min_by(|a, b| {
+                let da = -dot(&a.n, &sub(&quick.c, &a.a)) / norm(&a.n);
+                let db = -dot(&b.n, &sub(&quick.c, &b.a)) / norm(&b.n);
+                da.total_cmp(&db)
+            })
+            .unwrap();
+        let u = nearest.n.map(|x| x / norm(&nearest.n));
+        let out = [quick.c[0] + 1.01 * r * u[0], quick.c[1] + 1.01 * r * u[1], quick.c[2] + 1.01 * r * u[2]];
+        assert!(!quick.holds(&out));
+        let inn = [quick.c[0] + 0.99 * r * u[0], quick.c[1] + 0.99 * r * u[1], quick.c[2] + 0.99 * r * u[2]];
+        assert!(quick.holds(&inn) && face_test(&inn, false));
+    }
+
+    /// `[hull.prefilter]`: a centre outside the small hull by more than the margins gives no
+    /// ball (it holds nothing, not even the centre).
+    #[test]
+    fn no_quick_ball_without_a_centre_inside() {
+        let mut g = SplitMix64::new(9);
+        let p: Vec<[f64; 3]> = (0..500).map(|_| [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)]).collect();
+        let (planes, _) = small_hull_planes(&p);
+        let quick = Quick::new(&planes, &[[5.0, 5.0, 5.0]]);
+        assert!(quick.r2 < 0.0);
+        assert!(!quick.holds(&quick.c));
+    }
 }
