@@ -477,3 +477,25 @@ fn teacher_starts_carry_the_wear_readings_work() {
     let c = compare::compare(&r, &decode(&forced), &Policy::default(), Mode::Step);
     assert!(c.passed(), "{:?}", c.first);
 }
+
+/// `[compare.tolerance]` a value that is not a number in both traces (here one record's `t`,
+/// null in both) is compared as text: it agrees, and it counts as one value compared, as each
+/// number does (so the quantity's count is one per record).
+#[test]
+fn a_non_numeric_value_counts_as_compared() {
+    let text = reference();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut r: Value = serde_json::from_str(&lines[5]).unwrap();
+    r["t"] = Value::Null;
+    lines[5] = serde_json::to_string(&r).unwrap();
+    let nulled = lines.join("\n") + "\n";
+    let (a, b) = (decode(&nulled), decode(&nulled));
+    let c = compare::compare(&a, &b, &Policy::default(), Mode::Trajectory);
+    assert!(c.passed(), "{:?}", c.first);
+    assert_eq!(c.stats["t"].compared, a.records.len() as u64);
+    assert_eq!(c.stats["t"].diverged, 0);
+    // against the numbers it is a divergence named by step and field
+    let c = compare::compare(&decode(&text), &b, &Policy::default(), Mode::Trajectory);
+    let d = c.first.expect("null against a number diverges");
+    assert_eq!((d.step, d.field.as_str()), (5, "t"));
+}

@@ -78,3 +78,21 @@ fn the_point_limit_is_inclusive() {
     let at = parse_mesh(&format!("OFF\n{MAX_POINTS} 0 0\n")).unwrap_err();
     assert!(!at.message.contains("at most"), "{at}");
 }
+
+/// `[num.stability]` with no acceleration at all (no gravity, no applied force) the travel is
+/// `|v0| dt`, and the largest timestep within a particle diameter is `2 r / |v0|`: with
+/// r = 0.2 mm and v0 = 0.5 m/s, 0.8 ms; the paper's 20 ms carries the stick 10 mm.
+#[test]
+fn the_travel_limit_without_acceleration_is_the_diameter_over_the_speed() {
+    let s = Scene::from_toml_str(
+        "[chalk]\nvelocity_m_s = [0.3, 0.0, -0.4]\n[motion]\ngravity_m_s2 = [0.0, 0.0, 0.0]\napplied_force = [[0.0, 0.0, 0.0, 0.0]]\n",
+    )
+    .unwrap();
+    let sim = chalk::Simulation::new(&s).unwrap();
+    let w = chalk::model::limits::stability_warning(&s, sim.header().mass_kg);
+    let (key, msg) = w.first().expect("0.02 s at 0.5 m/s is 25 particle diameters");
+    assert_eq!(*key, "run.timestep_s");
+    let limit: f64 = msg.rsplit("run.timestep_s <= ").next().unwrap().split(' ').next().unwrap().parse().unwrap();
+    approx::assert_relative_eq!(limit, 2.0 * 0.0002 / 0.5, max_relative = 1e-3);
+    assert!(msg.contains("1.000e-2 m"), "{msg}");
+}

@@ -431,14 +431,7 @@ impl Stick {
     /// `[wear.trail]` where a new contact's strip starts: the last trail's end nearest to its
     /// own start (the first on ties), if within the stick's radius; else its own start.
     fn trail_from(&self, own: [f64; 2]) -> [f64; 2] {
-        let d = |p: &[f64; 2]| (p[0] - own[0]).hypot(p[1] - own[1]);
-        let mut best: Option<[f64; 2]> = None;
-        for (_, p) in &self.trail.0 {
-            if d(p) <= self.c.trail_m && best.is_none_or(|b| d(p) < d(&b)) {
-                best = Some(*p);
-            }
-        }
-        best.unwrap_or(own)
+        nearest_end(self.trail.0.iter().map(|e| &e.1), own, self.c.trail_m)
     }
 
     /// One whole step. When `last` is true the run ends after it, and bonds broken in it are
@@ -484,5 +477,37 @@ impl Stick {
             work: integration.work,
             extra: integration.extra,
         }
+    }
+}
+
+/// `[wear.trail]` the end nearest to `own` (the first on ties) among `ends`, if within
+/// `radius`; else `own`.
+fn nearest_end<'a>(ends: impl Iterator<Item = &'a [f64; 2]>, own: [f64; 2], radius: f64) -> [f64; 2] {
+    let d = |p: &[f64; 2]| (p[0] - own[0]).hypot(p[1] - own[1]);
+    let mut best: Option<[f64; 2]> = None;
+    for p in ends {
+        if d(p) <= radius && best.is_none_or(|b| d(p) < d(&b)) {
+            best = Some(*p);
+        }
+    }
+    best.unwrap_or(own)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nearest_end;
+
+    /// `[wear.trail]` a new strip continues the nearest end within the radius (not the first
+    /// listed), the first of two at the same distance, an end exactly at the radius, and its
+    /// own start when no end is within it.
+    #[test]
+    fn a_strip_continues_the_nearest_end_within_the_radius() {
+        let own = [0.0, 0.0];
+        let ends = [[0.0, 3.0], [2.0, 0.0], [0.0, -2.0], [1.5, 0.0]];
+        assert_eq!(nearest_end(ends.iter(), own, 5.0), [1.5, 0.0]);
+        assert_eq!(nearest_end(ends[..3].iter(), own, 5.0), [2.0, 0.0]);
+        assert_eq!(nearest_end(ends[..1].iter(), own, 3.0), [0.0, 3.0]);
+        assert_eq!(nearest_end(ends.iter(), own, 1.0), own);
+        assert_eq!(nearest_end([[0.0, 3.0], [1.0, 9.0], [0.5, 0.5]].iter(), own, 2.0), [0.5, 0.5]);
     }
 }
