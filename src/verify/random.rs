@@ -279,4 +279,30 @@ mod tests {
             assert!(a.scene.steps() <= 150);
         }
     }
+
+    /// `[conformance.random]` the pose: the stick's centre is within 2 mm of the board's point
+    /// along the board (all else is its lift along the normal); a start is part-way through the
+    /// run (after step 1, before the last) and a limited one ends within it; a good share of
+    /// the scenes have starts, of both kinds.
+    #[test]
+    fn poses_are_near_the_board_point_and_starts_inside_the_run() {
+        let (mut starts, mut limited) = (0, 0);
+        for i in 0..120 {
+            let g = generate(7, i);
+            let s = &g.scene;
+            let n = s.board.normal.vec3();
+            let d = Vec3::from(s.chalk.center_m) - Vec3::from(s.board.point_m);
+            let along = d - n * dot(&d, &n);
+            assert!(norm(&along) <= 0.002 * (1.0 + 1e-9), "{}: {:e} m along the board", g.name, norm(&along));
+            if let Some(st) = &s.start {
+                starts += 1;
+                assert!(st.step >= 1 && st.step < s.steps(), "{}: start {} of {}", g.name, st.step, s.steps());
+                if let Some(k) = st.steps {
+                    limited += 1;
+                    assert!(k >= 1 && st.step + k <= s.steps(), "{}: {} + {k} of {}", g.name, st.step, s.steps());
+                }
+            }
+        }
+        assert!(starts >= 15 && limited >= 5 && limited < starts, "{starts} starts, {limited} limited");
+    }
 }
