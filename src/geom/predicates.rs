@@ -40,6 +40,12 @@ pub trait Kernel {
     /// only, as ranking never decides its hull; the float kernel's ranking stays the spec's.
     const RANK_BY_OFFSET: bool = false;
 
+    /// Whether the build gives the slots of faces that died to later new faces (memory: the
+    /// live faces rather than every face ever made): the exact kernel only, as which slot a face
+    /// has never decides its hull (canonical faces are listed sorted); the float kernel keeps
+    /// the faces in creation order, the order its decisions follow.
+    const REUSE_FACES: bool = false;
+
     /// Orientation of `d` against the triangle `(a, b, c)`.
     fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation;
 
@@ -138,6 +144,7 @@ impl Kernel for Exact {
     const FACES_SPAN_TRIANGLES: bool = true;
     const LOCATE_BY_CONES: bool = true;
     const RANK_BY_OFFSET: bool = true;
+    const REUSE_FACES: bool = true;
     fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
         collinear(a, b, c)
     }

@@ -41,6 +41,8 @@ pub(super) struct Builder<'a, K: Kernel> {
     /// A point strictly inside the initial tetrahedron (so inside every later hull), from which
     /// step 4 locates outside points by cones ([`Kernel::LOCATE_BY_CONES`]); None without.
     center: Option<[f64; 3]>,
+    /// Dead faces whose slots new faces take ([`Kernel::REUSE_FACES`]).
+    free: Vec<u32>,
     _k: PhantomData<K>,
 }
 
@@ -59,6 +61,8 @@ struct Round {
     start: FxMap<u32, usize>,
     /// The visible faces' outside points, to be given to the new faces.
     pending: Vec<u32>,
+    /// The new faces, one per silhouette edge, in the order of `horizon`.
+    new: Vec<u32>,
     /// Cone location: the silhouette's edges in cycle order (indices into `horizon`), the start
     /// vertex `u_k` of each, the planes `(c, eye, u_k)` and `(c, u_k, u_k+1)` through the centre
     /// `c`, the side of the second on which the eye lies, and the side of each `(c, eye, u_k)`
@@ -77,7 +81,8 @@ struct Round {
 /// the face last given a non-empty outside set, until no face has one.
 pub(super) fn build<'a, K: Kernel>(p: &'a [[f64; 3]], cand: &[u32], repair: Repair) -> Result<Builder<'a, K>, HullError> {
     let corners = steps_1_to_3_initial_points::<K>(p, cand)?;
-    let mut b = Builder::<K> { p, faces: Vec::new(), repairs: Repairs::default(), inserted: 0, center: None, _k: PhantomData };
+    let mut b =
+        Builder::<K> { p, faces: Vec::new(), repairs: Repairs::default(), inserted: 0, center: None, free: Vec::new(), _k: PhantomData };
     let mut stack = b.steps_1_to_3_initial_tetrahedron(corners, cand);
     if K::LOCATE_BY_CONES {
         b.center = b.inner_center(corners);
@@ -231,7 +236,12 @@ impl<K: Kernel> Builder<'_, K> {
     fn add_face(&mut self, v: [u32; 3]) -> u32 {
         let plane = Plane::new(&self.p[v[0] as usize], &self.p[v[1] as usize], &self.p[v[2] as usize]);
         let off = dot(&plane.n, &self.p[v[0] as usize]);
-        self.faces.push(Face { v, nb: [u32::MAX; 3], plane, off, alive: true, outside: Vec::new(), mark: 0 });
+        let face = Face { v, nb: [u32::MAX; 3], plane, off, alive: true, outside: Vec::new(), mark: 0 };
+        if let Some(f) = self.free.pop() {
+            self.faces[f as usize] = face;
+            return f;
+        }
+        self.faces.push(face);
         (self.faces.len() - 1) as u32
     }
 
@@ -272,8 +282,8 @@ impl<K: Kernel> Builder<'_, K> {
         self.inserted += 1;
         self.step_4_visible_walk(f, eye, r);
         self.step_4_silhouette(eye, repair, r)?;
-        let first_new = self.step_4_cone(eye, r);
-        self.step_4_reassign(eye, first_new, r, stack);
+        self.step_4_cone(eye, r);
+        self.step_4_reassign(eye, r, stack);
         Ok(())
     }
 
@@ -378,35 +388,37 @@ impl<K: Kernel> Builder<'_, K> {
 
     /// Step 4's "for each silhouette edge: create a triangle between its two vertices, and pn":
     /// one new face `(u, v, eye)` per silhouette edge `(u, v)`, in silhouette order, linked to
-    /// the face across the edge and to its two new neighbours. Returns the first new face.
-    fn step_4_cone(&mut self, eye: u32, r: &Round) -> u32 {
-        let first_new = self.faces.len() as u32;
+    /// the face across the edge and to its two new neighbours; `r.new[j]` is the face of
+    /// silhouette edge `j`.
+    fn step_4_cone(&mut self, eye: u32, r: &mut Round) {
+        r.new.clear();
         for &(g, k) in &r.horizon {
             let gv = self.faces[g as usize].v;
             let (u, v) = (gv[k], gv[(k + 1) % 3]);
             let outer = self.faces[g as usize].nb[k];
             let nf = self.add_face([u, v, eye]);
+            r.new.push(nf);
             self.faces[nf as usize].nb[0] = outer;
             let of = &mut self.faces[outer as usize];
             let slot = (0..3).find(|&s| of.v[s] == v && of.v[(s + 1) % 3] == u).expect("twin edge");
             of.nb[slot] = nf;
         }
         for j in 0..r.horizon.len() {
-            let nf = first_new + j as u32;
+            let nf = r.new[j];
             let [_, v, _] = self.faces[nf as usize].v;
             // edge (v, eye) borders the new face starting at v; edge (eye, u) the one ending at u
-            let next = first_new + r.start[&v] as u32;
+            let next = r.new[r.start[&v]];
             self.faces[nf as usize].nb[1] = next;
             self.faces[next as usize].nb[2] = nf;
         }
-        first_new
     }
 
     /// Step 4's "delete ... this triangle", and the outside points it held: the visible faces
     /// die; each of their outside points goes to the new face of largest float height if that
     /// face sees it, else to the first new face that sees it; a point no new face sees is
     /// inside and is dropped. New faces with outside points are pushed last to first.
-    fn step_4_reassign(&mut self, eye: u32, first_new: u32, r: &mut Round, stack: &mut Vec<u32>) {
+    /// With [`Kernel::REUSE_FACES`] the dead faces' slots go to later insertions' new faces.
+    fn step_4_reassign(&mut self, eye: u32, r: &mut Round, stack: &mut Vec<u32>) {
         r.pending.clear();
         for &g in &r.visible {
             let fg = &mut self.faces[g as usize];
@@ -414,20 +426,22 @@ impl<K: Kernel> Builder<'_, K> {
             r.pending.append(&mut fg.outside);
             fg.outside = Vec::new();
         }
-        let new_faces = first_new..first_new + r.horizon.len() as u32;
         let cones = self.center.is_some_and(|c| self.cones(&c, eye, r));
         for &q in &r.pending {
             if q == eye {
                 continue;
             }
-            if let Some(nf) = self.new_face_seeing(q, eye, new_faces.clone(), cones.then_some(&*r)) {
+            if let Some(nf) = self.new_face_seeing(q, eye, &r.new, cones.then_some(&*r)) {
                 self.faces[nf as usize].outside.push(q);
             }
         }
-        for nf in new_faces.rev() {
+        for &nf in r.new.iter().rev() {
             if !self.faces[nf as usize].outside.is_empty() {
                 stack.push(nf);
             }
+        }
+        if K::REUSE_FACES {
+            self.free.extend_from_slice(&r.visible);
         }
     }
 
@@ -479,7 +493,7 @@ impl<K: Kernel> Builder<'_, K> {
     /// when `f` sees `q`, `Some(None)` when it does not (then `q` is in the tetrahedron of the
     /// centre and `f`, inside the hull: dropped); None when `q` is in no new face's cone (it is
     /// in an old face's: the largest-height rule decides).
-    fn by_cone(&self, q: u32, eye: u32, first_new: u32, r: &Round) -> Option<Option<u32>> {
+    fn by_cone(&self, q: u32, eye: u32, r: &Round) -> Option<Option<u32>> {
         let (turn, back) = turns(r.turn?);
         let h = r.cycle.len();
         let side = |k: usize| self.side(q, eye, k, r);
@@ -491,7 +505,7 @@ impl<K: Kernel> Builder<'_, K> {
                 if !self.below_base(q, k, r) {
                     return None;
                 }
-                let f = first_new + r.cycle[k] as u32;
+                let f = r.new[r.cycle[k]];
                 return Some((self.orient(f as usize, q) == Orientation::Above).then_some(f));
             }
             prev = next;
@@ -524,21 +538,21 @@ impl<K: Kernel> Builder<'_, K> {
     /// ties) if it sees `q`; else, with cone location (`cones`), none if `q` is in that face's
     /// cone, else the face whose cone holds `q` if it sees `q`; else the first other one that
     /// sees it; None if none does.
-    fn new_face_seeing(&self, q: u32, eye: u32, new_faces: std::ops::Range<u32>, cones: Option<&Round>) -> Option<u32> {
-        let mut top = new_faces.start;
-        let mut top_h = f64::NEG_INFINITY;
-        for nf in new_faces.clone() {
+    fn new_face_seeing(&self, q: u32, eye: u32, new_faces: &[u32], cones: Option<&Round>) -> Option<u32> {
+        let (mut top_j, mut top_h) = (0, f64::NEG_INFINITY);
+        for (j, &nf) in new_faces.iter().enumerate() {
             let h = self.height(nf as usize, q);
             if h > top_h {
                 top_h = h;
-                top = nf;
+                top_j = j;
             }
         }
+        let top = new_faces[top_j];
         let Some(r) = cones else {
             if self.orient(top as usize, q) == Orientation::Above {
                 return Some(top);
             }
-            return new_faces.into_iter().find(|&nf| nf != top && self.orient(nf as usize, q) == Orientation::Above);
+            return new_faces.iter().copied().find(|&nf| nf != top && self.orient(nf as usize, q) == Orientation::Above);
         };
         // the top face's decision if the float filter gives it; an undecided one waits until it
         // is needed (only when q is in the top face's cone), and needs exact arithmetic then
@@ -546,15 +560,15 @@ impl<K: Kernel> Builder<'_, K> {
         if quick == Some(Orientation::Above) {
             return Some(top);
         }
-        if self.in_cone(q, eye, r.cycle_of[(top - new_faces.start) as usize], r) {
+        if self.in_cone(q, eye, r.cycle_of[top_j], r) {
             let sees = quick.is_none() && self.orient(top as usize, q) == Orientation::Above;
             return sees.then_some(top);
         }
-        if let Some(located) = self.by_cone(q, eye, new_faces.start, r) {
+        if let Some(located) = self.by_cone(q, eye, r) {
             return located;
         }
         let tested = quick.is_some();
-        new_faces.into_iter().find(|&nf| !(tested && nf == top) && self.orient(nf as usize, q) == Orientation::Above)
+        new_faces.iter().copied().find(|&nf| !(tested && nf == top) && self.orient(nf as usize, q) == Orientation::Above)
     }
 
     /// The live faces, renumbered densely in creation order, with their neighbour links.
