@@ -96,3 +96,12 @@ fn the_travel_limit_without_acceleration_is_the_diameter_over_the_speed() {
     approx::assert_relative_eq!(limit, 2.0 * 0.0002 / 0.5, max_relative = 1e-3);
     assert!(msg.contains("1.000e-2 m"), "{msg}");
 }
+
+/// `[scene.ranges]` a `[start]` list (ids or works) of up to `MAX_IDS` items is accepted, one
+/// more is not (the limit is inclusive; checked on the count, so no list that long is built).
+#[test]
+fn the_start_list_limit_is_inclusive() {
+    use chalk::model::limits::{MAX_IDS, ids_fit};
+    assert!(ids_fit(0) && ids_fit(MAX_IDS));
+    assert!(!ids_fit(MAX_IDS + 1));
+}

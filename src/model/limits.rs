@@ -30,6 +30,12 @@ pub const MAX_KEYFRAMES: usize = 100_000;
 /// Most ids in a `[start]` id list (`start.flagged`, `start.receded`): twenty recessions of
 /// every particle of the largest field.
 pub const MAX_IDS: usize = 100_000_000;
+
+/// `[scene.ranges]` whether a `[start]` list of `len` items (ids, or works) is within
+/// [`MAX_IDS`] (inclusive).
+pub fn ids_fit(len: usize) -> bool {
+    len <= MAX_IDS
+}
 /// Most strokes a hand may draw (`[hand.strokes]`).
 pub const MAX_STROKES: usize = 100_000;
 /// Most stroke points in all (a page of text in a single-stroke font is a few tens of

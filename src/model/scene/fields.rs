@@ -11,6 +11,7 @@ use toml::de::DeValue;
 
 use crate::model::limits::{
     MAX_DIRECTION_COMPONENT, MAX_FORCE_N, MAX_IDS, MAX_KEYFRAME_TIME_S, MAX_KEYFRAMES, MAX_STROKE_POINTS, MAX_STROKES, MIN_DIRECTION_NORM,
+    ids_fit,
 };
 use crate::num::vec::{Vec3, norm};
 
@@ -530,7 +531,7 @@ impl FieldValue for Vec<u32> {
         Kind::IdList
     }
     fn from_toml(v: &DeValue<'_>, _: (), allowed: &str) -> Result<Self, Offense> {
-        let items = array(v).filter(|a| a.len() <= MAX_IDS).ok_or_else(|| must_be(allowed, v))?;
+        let items = array(v).filter(|a| ids_fit(a.len())).ok_or_else(|| must_be(allowed, v))?;
         items
             .iter()
             .enumerate()
@@ -543,7 +544,7 @@ impl FieldValue for Vec<u32> {
             .collect()
     }
     fn check(&self, _: (), allowed: &str) -> Result<(), Offense> {
-        if self.len() > MAX_IDS { Err(must_be_value(allowed, &format!("{} ids", self.len()))) } else { Ok(()) }
+        if ids_fit(self.len()) { Ok(()) } else { Err(must_be_value(allowed, &format!("{} ids", self.len()))) }
     }
     fn to_toml(&self) -> String {
         format!("[{}]", self.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(", "))
@@ -556,7 +557,7 @@ impl FieldValue for Vec<f64> {
         Kind::FloatList(range)
     }
     fn from_toml(v: &DeValue<'_>, range: FloatRange, allowed: &str) -> Result<Self, Offense> {
-        let items = array(v).filter(|a| a.len() <= MAX_IDS).ok_or_else(|| must_be(allowed, v))?;
+        let items = array(v).filter(|a| ids_fit(a.len())).ok_or_else(|| must_be(allowed, v))?;
         items
             .iter()
             .enumerate()
@@ -570,7 +571,7 @@ impl FieldValue for Vec<f64> {
             .collect()
     }
     fn check(&self, range: FloatRange, allowed: &str) -> Result<(), Offense> {
-        if self.len() > MAX_IDS {
+        if !ids_fit(self.len()) {
             return Err(must_be_value(allowed, &format!("{} numbers", self.len())));
         }
         match self.iter().position(|x| !range.contains(*x)) {

@@ -124,3 +124,23 @@ pub fn render_html(rep: &Report) -> String {
     o += &format!("</table>\n<p>{}</p>\n</body></html>\n", html_escape(&summary_line(rep)));
     o
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::verify::compare::{Mode, Policy};
+    use crate::verify::conformance::report;
+
+    /// `[conformance.report]` the run's notes (a shrunk scene and where it went) are listed in
+    /// both renderings, escaped in HTML, and a report without notes lists none.
+    #[test]
+    fn notes_are_listed_when_there_are_some() {
+        let mut rep = report("impl <x>", Mode::Trajectory, &Policy::default(), Vec::new(), &[]);
+        let (html, md) = (render_html(&rep), render_md(&rep));
+        assert!(!html.contains("<ul><li>shrunk") && !md.contains("- shrunk"));
+        rep.notes = vec!["shrunk to <1 step> in R/shrunk".to_string()];
+        let (html, md) = (render_html(&rep), render_md(&rep));
+        assert!(html.contains("<ul><li>shrunk to &lt;1 step&gt; in R/shrunk</li></ul>"), "{html}");
+        assert!(md.contains("\n- shrunk to <1 step> in R/shrunk\n\n"), "{md}");
+    }
+}
