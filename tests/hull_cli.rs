@@ -203,3 +203,34 @@ fn hull_streams_points_and_notes_all_vertices() {
     assert_eq!(code, 2);
     assert!(err.contains("line 2: the header says 5 points but 1 follow"), "{err}");
 }
+
+/// `[cli.hull]` `[hull.corpus]` `chalk hull-compare`'s table: one row per set and variant, the
+/// exact rows valid with the vertex and face counts of the library's exact hull of the same
+/// set, the float rows' counts those of the library's float hull (or 0 when it fails).
+#[test]
+fn hull_compare_rows_are_the_library_hulls() {
+    use chalk::geom::hull::convex_hull;
+    use chalk::geom::predicates::{Exact, Float};
+    let d = tmp("compare-rows");
+    let (code, out, err) = chalk(&["hull-compare", "--scale", "0.05"], &d, None);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<Vec<&str>> =
+        out.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| set")).map(|l| l.split(" | ").collect()).collect();
+    let sets = chalk::verify::corpus::corpus(0.05);
+    assert_eq!(rows.len(), 3 * sets.len());
+    for (s, three) in sets.iter().zip(rows.chunks(3)) {
+        let names: Vec<&str> = three.iter().map(|r| r[2]).collect();
+        assert_eq!(names, ["exact", "float", "float+paper"], "{}", s.name);
+        assert!(three.iter().all(|r| r[0] == format!("| {}", s.name) && r[1] == s.points.len().to_string()));
+        let counts = |r: &Vec<&str>| (r[4].parse::<usize>().unwrap(), r[5].parse::<usize>().unwrap());
+        match convex_hull::<Exact>(&s.points) {
+            Ok(h) => {
+                assert_eq!(three[0][3], "valid", "{}", s.name);
+                assert_eq!(counts(&three[0]), (h.vertices().len(), h.faces.len()), "{}", s.name);
+            }
+            Err(e) => assert_eq!(three[0][3], format!("no hull: {e}"), "{}", s.name),
+        }
+        let float = convex_hull::<Float>(&s.points).map(|h| (h.vertices().len(), h.faces.len())).unwrap_or((0, 0));
+        assert_eq!(counts(&three[1]), float, "{}", s.name);
+    }
+}

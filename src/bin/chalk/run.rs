@@ -155,6 +155,12 @@ impl TraceFile {
     }
 }
 
+/// `[cli.progress]` whether the progress bar is to be shown now: not yet shown, stderr a terminal (asked only when
+/// the rest holds), and the run longer than [`PROGRESS_AFTER`] so far.
+fn progress_due(shown: bool, terminal: impl Fn() -> bool, elapsed: Duration) -> bool {
+    !shown && elapsed > PROGRESS_AFTER && terminal()
+}
+
 /// Take every step, streaming the records; a progress bar after [`PROGRESS_AFTER`] on a terminal.
 fn run_steps(sim: &mut Simulation, trace: &mut Option<TraceFile>, started: Instant) -> Outcome {
     let bar = indicatif::ProgressBar::hidden();
@@ -169,7 +175,7 @@ fn run_steps(sim: &mut Simulation, trace: &mut Option<TraceFile>, started: Insta
         if let Some(t) = trace.as_mut() {
             t.line(&trace::encode_record(&rec))?;
         }
-        if !shown && std::io::stderr().is_terminal() && started.elapsed() > PROGRESS_AFTER {
+        if progress_due(shown, || std::io::stderr().is_terminal(), started.elapsed()) {
             bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
             shown = true;
         }
@@ -330,4 +336,21 @@ pub fn run_scene(scene: &ValidScene, scene_path: Option<&Path>, dir: &Path, opts
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[cli.progress]` the progress bar appears once, on a terminal, after the first second: not on
+    /// a pipe, not before, not a second time.
+    #[test]
+    fn progress_is_due_once_on_a_terminal_after_a_second() {
+        let (yes, no) = (|| true, || false);
+        let later = PROGRESS_AFTER + Duration::from_millis(1);
+        assert!(progress_due(false, yes, later));
+        assert!(!progress_due(false, no, later));
+        assert!(!progress_due(false, yes, PROGRESS_AFTER));
+        assert!(!progress_due(true, yes, later));
+    }
 }

@@ -190,6 +190,16 @@ pub fn cmd_convergence(a: &ConvergenceArgs) -> Outcome {
 }
 
 /// `convergence.svg`: relative error against wall time, one series per quantity and ladder.
+/// `[study.convergence]` one line of the plot: the rungs of `ladder`, as (median wall time,
+/// relative error of quantity `qi`), the rungs with no positive error left out (a log axis).
+fn error_series(rungs: &[Rung], qi: usize, ladder: &str) -> Vec<(f64, f64)> {
+    rungs
+        .iter()
+        .filter(|r| r.ladder == ladder)
+        .filter_map(|r| r.errors[qi].1.filter(|x| *x > 0.0).map(|e| (r.wall_s_median.max(1e-6), e)))
+        .collect()
+}
+
 fn plot(rungs: &[Rung], quantities: &[&str]) -> String {
     use plotters::prelude::*;
     let mut svg = String::new();
@@ -214,11 +224,7 @@ fn plot(rungs: &[Rung], quantities: &[&str]) -> String {
             let colors = [RED, BLUE, GREEN, MAGENTA];
             for (qi, q) in quantities.iter().enumerate() {
                 for (li, ladder) in ["timestep", "resolution"].iter().enumerate() {
-                    let series: Vec<(f64, f64)> = rungs
-                        .iter()
-                        .filter(|r| r.ladder == *ladder)
-                        .filter_map(|r| r.errors[qi].1.filter(|x| *x > 0.0).map(|e| (r.wall_s_median.max(1e-6), e)))
-                        .collect();
+                    let series = error_series(rungs, qi, ladder);
                     if series.is_empty() {
                         continue;
                     }
@@ -347,4 +353,37 @@ fn wear_plot(rows: &[wear::WearRow]) -> String {
         let _ = root.present();
     }
     svg
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[study.convergence]` a plot line takes the rungs of its own ladder only, as (wall time,
+    /// error) of its quantity, leaving out rungs whose error is zero or missing.
+    #[test]
+    fn a_plot_line_is_its_ladders_rungs() {
+        let s = Scene::from_toml_str("[run]\nduration_s = 0.04\n").unwrap();
+        let m = study::run_metrics(&s).unwrap();
+        let rung = |ladder: &'static str, wall: f64, e: Option<f64>| Rung {
+            ladder,
+            rung: 0,
+            h: 1.0,
+            timestep_s: 1.0,
+            particles: 1,
+            steps: 1,
+            wall_s_median: wall,
+            metrics: m.clone(),
+            errors: vec![("a".into(), e), ("b".into(), Some(0.5))],
+        };
+        let rungs = [
+            rung("timestep", 2.0, Some(0.1)),
+            rung("resolution", 3.0, Some(0.2)),
+            rung("timestep", 4.0, Some(0.0)),
+            rung("timestep", 5.0, None),
+        ];
+        assert_eq!(error_series(&rungs, 0, "timestep"), [(2.0, 0.1)]);
+        assert_eq!(error_series(&rungs, 0, "resolution"), [(3.0, 0.2)]);
+        assert_eq!(error_series(&rungs, 1, "timestep"), [(2.0, 0.5), (4.0, 0.5), (5.0, 0.5)]);
+    }
 }

@@ -62,8 +62,12 @@ fn bezier(ctrl: &[[f64; 2]], t: f64) -> [f64; 2] {
 /// Every path of the SVG, flattened to polylines (y up), in document order.
 fn svg_strokes(path: &Path) -> Result<Strokes, Failure> {
     let text = read_text(path)?;
-    let tree = usvg::Tree::from_str(&text, &usvg::Options::default())
-        .map_err(|e| Failure::input(format!("{}: not an SVG file chalk can read: {e}", path.display())))?;
+    svg_text_strokes(&text).map_err(|e| Failure::input(format!("{}: not an SVG file chalk can read: {e}", path.display())))
+}
+
+/// [`svg_strokes`] of an SVG document's text.
+fn svg_text_strokes(text: &str) -> Result<Strokes, usvg::Error> {
+    let tree = usvg::Tree::from_str(text, &usvg::Options::default())?;
     let size = tree.size();
     let extent = f64::from(size.width().max(size.height()));
     let mut out = Vec::new();
@@ -145,4 +149,31 @@ pub fn cmd_write(a: &WriteArgs) -> Outcome {
     let toml = format!("# written by `chalk write` {}: the scene it ran ([write.scene])\n{}", env!("CARGO_PKG_VERSION"), scene.to_toml());
     let opts = crate::run::Options { force: a.force, render: a.render };
     crate::run::run_scene(&scene, a.scene.as_deref(), &a.out, &opts, &[("scene.toml", toml.as_bytes())])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn svg(d: &str) -> String {
+        format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1000\" height=\"1000\"><path d=\"{d}\" fill=\"none\" stroke=\"black\"/></svg>"
+        )
+    }
+
+    /// `[hand.strokes]` `chalk write --svg`: a curve is cut into segments in proportion to its
+    /// control polygon's length over the drawing's size (200 across the drawing, at most 64),
+    /// y turned up: a small quadratic (polygon 2 hypot(1, 2) = 4.47 of 1000: 0.89 segments) is
+    /// one segment, a large one (447 of 1000: 89.4) is 64; lines are kept as they are.
+    #[test]
+    fn curves_are_cut_by_their_length() {
+        let small = svg_text_strokes(&svg("M 0 10 Q 1 12 2 10")).unwrap();
+        assert_eq!(small, vec![vec![[0.0, -10.0], [2.0, -10.0]]]);
+        let large = svg_text_strokes(&svg("M 0 10 Q 100 210 200 10")).unwrap();
+        assert_eq!(large[0].len(), 1 + MAX_CURVE_SEGMENTS);
+        let mid = large[0][MAX_CURVE_SEGMENTS / 2];
+        assert!((mid[0] - 100.0).abs() < 1e-4 && (mid[1] + 110.0).abs() < 1e-4, "{mid:?}");
+        let lines = svg_text_strokes(&svg("M 0 0 L 10 0 L 10 10 M 50 50 L 60 60")).unwrap();
+        assert_eq!(lines, vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, -10.0]], vec![[50.0, -50.0], [60.0, -60.0]]]);
+    }
 }
