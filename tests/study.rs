@@ -28,6 +28,10 @@ fn order_fit_recovers_a_known_order() {
     assert!(study::fit_order(&h, &[0.0, 0.0, 0.0, 1.0]).is_none());
     assert!(study::fit_order(&[0.1, 0.1], &[1.0, 2.0]).is_none());
     assert_eq!(study::fit_order(&h, &[f64::NAN, e[1], e[2], e[3]]).unwrap().points, 3);
+    // so are a zero h (log 0 is not a point) and an infinite one; the rest still gives 1.5
+    let z = study::fit_order(&[0.0, h[1], h[2], h[3], f64::INFINITY], &[1.0, e[1], e[2], e[3], 1.0]).unwrap();
+    assert_eq!(z.points, 3);
+    assert!((z.order - 1.5).abs() < 1e-12, "{z:?}");
 }
 
 fn metrics() -> Metrics {
