@@ -159,3 +159,25 @@ fn validate_and_trace_read_a_batch() {
     }
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// `[cli.exit]` a reader that stops early (`chalk hull-compare | head -1`): chalk ends with 141
+/// and says nothing on stderr, never a panic.
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let mut c = Command::new(env!("CARGO_BIN_EXE_chalk"))
+        .args(["hull-compare", "--scale", "0.2"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(c.stdout.take().unwrap()).read_line(&mut first).unwrap();
+    assert!(first.starts_with("| set |"), "{first}");
+    // the reader is dropped here: chalk's next lines go to a closed pipe
+    let o = c.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(141), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

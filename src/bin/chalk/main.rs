@@ -78,7 +78,26 @@ enum Command {
     HullCompare(hull::HullCompareArgs),
 }
 
+/// `[cli.exit]` exit status when stdout is closed before the output is all written (`chalk
+/// hull-compare | head`): the reader has what it wanted, so no panic message, and the status a
+/// shell gives a program ended by SIGPIPE.
+const EXIT_BROKEN_PIPE: i32 = 141;
+
+/// A panic hook that ends the process quietly with [`EXIT_BROKEN_PIPE`] when printing to stdout
+/// failed because its reader went away, and reports every other panic as the default hook does.
+fn quiet_on_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info.payload().downcast_ref::<String>().map(String::as_str).or_else(|| info.payload().downcast_ref::<&str>().copied());
+        if msg.is_some_and(|m| m.starts_with("failed printing to stdout") && m.contains("Broken pipe")) {
+            std::process::exit(EXIT_BROKEN_PIPE);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_on_broken_pipe();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
