@@ -237,3 +237,20 @@ fn the_wear_reading_obeys_archard() {
     let physical = v.iter().find(|v| v.reading == "physical").unwrap();
     assert!(physical.distance.unwrap().exponent < 0.8, "{physical:?}");
 }
+
+/// `[study.stability]` the reversing strokes of the misc grid: the hand pushes +1 N then -1 N
+/// along x, switching every period (keyframes at 0, T, 2T, ... 10T), for ten periods.
+#[test]
+fn the_reversing_strokes_reverse_every_period() {
+    let cases = chalk::study::stability::stability_cases();
+    for (label, period) in [("reversing stroke 0.1 s", 0.1), ("reversing stroke 0.02 s", 0.02)] {
+        let c = cases.iter().find(|c| c.grid == "misc" && c.name.contains(label)).expect(label);
+        let f = &c.scene.motion.applied_force;
+        assert_eq!(f.len(), 11, "{label}");
+        for (i, k) in f.iter().enumerate() {
+            approx::assert_relative_eq!(k[0], i as f64 * period, max_relative = 1e-12);
+            assert_eq!(k[1], if i % 2 == 0 { 1.0 } else { -1.0 });
+        }
+        approx::assert_relative_eq!(c.scene.run.duration_s, 10.0 * period, max_relative = 1e-12);
+    }
+}
