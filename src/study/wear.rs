@@ -314,3 +314,18 @@ pub fn render_md(scene_name: &str, rows: &[WearRow], verdicts: &[WearVerdict]) -
 pub fn render_json(scene_name: &str, rows: &[WearRow], verdicts: &[WearVerdict]) -> serde_json::Value {
     serde_json::json!({ "generator": super::convergence::MARK, "scene": scene_name, "verdicts": verdicts, "rows": rows })
 }
+
+#[cfg(test)]
+mod spread_tests {
+    use super::spread;
+
+    /// `[study.wear]` a sweep's spread is (largest - smallest) / largest; one value, or no
+    /// volume worn at all, has none (nothing to compare, not a spread of 0 or NaN).
+    #[test]
+    fn spread_needs_two_values_and_some_wear() {
+        assert_eq!(spread(&[2.0, 1.0, 1.5]), Some(0.5));
+        assert_eq!(spread(&[3.0]), None);
+        assert_eq!(spread(&[0.0, 0.0]), None);
+        assert_eq!(spread(&[]), None);
+    }
+}
