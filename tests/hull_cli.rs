@@ -232,5 +232,12 @@ fn hull_compare_rows_are_the_library_hulls() {
         }
         let float = convex_hull::<Float>(&s.points).map(|h| (h.vertices().len(), h.faces.len())).unwrap_or((0, 0));
         assert_eq!(counts(&three[1]), float, "{}", s.name);
+        let opts = chalk::geom::hull::HullOptions { repair: chalk::geom::hull::Repair::Paper, ..Default::default() };
+        let (pv, pf, fired) = chalk::geom::hull::convex_hull_with::<Float>(&s.points, &opts)
+            .map(|h| (h.vertices().len(), h.faces.len(), h.repairs.fired()))
+            .unwrap_or((0, 0, 0));
+        assert_eq!((counts(&three[2]), three[2][6].parse::<usize>().unwrap()), ((pv, pf), fired), "{}", s.name);
     }
+    // the corpus has a set where the paper's repairs fire, so the last column is tested
+    assert!(rows.iter().any(|r| r[2] == "float+paper" && r[6] != "0"));
 }
