@@ -81,32 +81,30 @@ enum Command {
 /// `[cli.exit]` exit status when stdout is closed before the output is all written (`chalk
 /// hull-compare | head`): the reader has what it wanted, so no panic message, and the status a
 /// shell gives a program ended by SIGPIPE.
-const EXIT_BROKEN_PIPE: i32 = 141;
+const EXIT_BROKEN_PIPE: u8 = 141;
 
-/// A panic hook that ends the process quietly with [`EXIT_BROKEN_PIPE`] when printing to stdout
-/// failed because its reader went away, and reports every other panic as the default hook does.
+/// Whether a panic's message is the standard library's for printing to a stdout whose reader
+/// went away.
+fn is_broken_pipe(payload: &(dyn std::any::Any + Send)) -> bool {
+    let msg = payload.downcast_ref::<String>().map(String::as_str).or_else(|| payload.downcast_ref::<&str>().copied());
+    msg.is_some_and(|m| m.starts_with("failed printing to stdout") && m.contains("Broken pipe"))
+}
+
+/// A panic hook that says nothing for a broken stdout (`main` then exits with
+/// [`EXIT_BROKEN_PIPE`], after the unwinding has cleaned up, e.g. conformance's work directory)
+/// and reports every other panic as the default hook does.
 fn quiet_on_broken_pipe() {
     let default = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        let msg = info.payload().downcast_ref::<String>().map(String::as_str).or_else(|| info.payload().downcast_ref::<&str>().copied());
-        if msg.is_some_and(|m| m.starts_with("failed printing to stdout") && m.contains("Broken pipe")) {
-            std::process::exit(EXIT_BROKEN_PIPE);
+        if !is_broken_pipe(info.payload()) {
+            default(info);
         }
-        default(info);
     }));
 }
 
-fn main() -> ExitCode {
-    quiet_on_broken_pipe();
-    let cli = match Cli::try_parse() {
-        Ok(c) => c,
-        Err(e) => {
-            let code = if e.use_stderr() { files::EXIT_INPUT } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
-        }
-    };
-    let outcome = match cli.command {
+/// Run one command.
+fn dispatch(command: Command) -> files::Outcome {
+    match command {
         Command::Run(a) => run::cmd_run(&a),
         Command::Validate(a) => run::cmd_validate(&a),
         Command::Write(a) => write::cmd_write(&a),
@@ -136,9 +134,23 @@ fn main() -> ExitCode {
         Command::CheckHull(a) => hull::cmd_check_hull(&a),
         Command::Points(a) => hull::cmd_points(&a),
         Command::HullCompare(a) => hull::cmd_hull_compare(&a),
+    }
+}
+
+fn main() -> ExitCode {
+    quiet_on_broken_pipe();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { files::EXIT_INPUT } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
     };
-    match outcome {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(f) => f.report(),
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command))) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(f)) => f.report(),
+        Err(payload) if is_broken_pipe(payload.as_ref()) => ExitCode::from(EXIT_BROKEN_PIPE),
+        Err(payload) => std::panic::resume_unwind(payload),
     }
 }
