@@ -381,6 +381,10 @@ fn a_batch_is_one_scene_per_start() {
     assert!(starts.len() >= 3);
     let text = scene.batch_to_toml(&starts);
     assert_eq!(text.matches("\n[[start]]\n").count(), starts.len());
+    // a scene that has a start of its own is written without it (only the batch's starts)
+    let with_start = scene.with_start(starts[1].clone()).unwrap();
+    assert_eq!(with_start.batch_to_toml(&starts), text);
+    assert!(!text.contains("\n[start]\n"));
     let batch = Scene::batch_from_toml_str(&text).unwrap();
     assert_eq!(batch.len(), starts.len());
     let mut alone = String::new();
