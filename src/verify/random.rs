@@ -281,7 +281,7 @@ mod tests {
     }
 
     /// `[conformance.random]` the pose: the stick's centre is within 2 mm of the board's point
-    /// along the board (all else is its lift along the normal); a start is part-way through the
+    /// along the board, and within the stick's size of it along the normal; a start is part-way through the
     /// run (after step 1, before the last) and a limited one ends within it; a good share of
     /// the scenes have starts, of both kinds.
     #[test]
@@ -294,6 +294,10 @@ mod tests {
             let d = Vec3::from(s.chalk.center_m) - Vec3::from(s.board.point_m);
             let along = d - n * dot(&d, &n);
             assert!(norm(&along) <= 0.002 * (1.0 + 1e-9), "{}: {:e} m along the board", g.name, norm(&along));
+            // and its height above the board is within the stick's own size (it starts at,
+            // near or through the board, never far off)
+            let up = dot(&d, &n);
+            assert!(up.abs() <= s.chalk.length_m + s.chalk.radius_m, "{}: {up:e} m off the board", g.name);
             if let Some(st) = &s.start {
                 starts += 1;
                 assert!(st.step >= 1 && st.step < s.steps(), "{}: start {} of {}", g.name, st.step, s.steps());
