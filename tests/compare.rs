@@ -499,3 +499,14 @@ fn a_non_numeric_value_counts_as_compared() {
     let d = c.first.expect("null against a number diverges");
     assert_eq!((d.step, d.field.as_str()), (5, "t"));
 }
+
+/// `[compare.tolerance]` a quantity's largest error is placed at its first occurrence: two
+/// records off by the same amount (x = 0 against x = 1 at steps 4 and 9) name the earlier one.
+#[test]
+fn the_largest_error_is_placed_at_its_first_step() {
+    let text = reference();
+    let set = |t: &str, v: f64| perturbed(&perturbed(t, 4, "center", Some(0), |_| v), 9, "center", Some(0), |_| v);
+    let c = compare::compare(&decode(&set(&text, 0.0)), &decode(&set(&text, 1.0)), &Policy::default(), Mode::Trajectory);
+    assert_eq!(c.stats["center"].max_abs_err, 1.0);
+    assert_eq!(c.stats["center"].max_at, "step 4 x");
+}
