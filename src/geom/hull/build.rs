@@ -190,9 +190,7 @@ fn link_all(faces: &mut [Face], ids: &[u32]) {
 impl<K: Kernel> Builder<'_, K> {
     /// The kernel's decision: where point `q` lies against face `f`.
     fn orient(&self, f: usize, q: u32) -> Orientation {
-        let face = &self.faces[f];
-        let v = face.v;
-        K::orient_plane(&face.plane, &self.p[v[0] as usize], &self.p[v[1] as usize], &self.p[v[2] as usize], &self.p[q as usize])
+        self.orient_at(f, &self.p[q as usize])
     }
 
     /// The kernel's decision: where the point `x` (not necessarily an input point) lies against
@@ -426,7 +424,8 @@ impl<K: Kernel> Builder<'_, K> {
             r.pending.append(&mut fg.outside);
             fg.outside = Vec::new();
         }
-        let cones = self.center.is_some_and(|c| self.cones(&c, eye, r));
+        // (the set-up only when some point other than the eye is to be placed)
+        let cones = self.center.is_some_and(|c| r.pending.iter().any(|&q| q != eye) && self.cones(&c, eye, r));
         for &q in &r.pending {
             if q == eye {
                 continue;
@@ -571,7 +570,8 @@ impl<K: Kernel> Builder<'_, K> {
         new_faces.iter().copied().find(|&nf| !(tested && nf == top) && self.orient(nf as usize, q) == Orientation::Above)
     }
 
-    /// The live faces, renumbered densely in creation order, with their neighbour links.
+    /// The live faces, renumbered densely in slot order (creation order unless
+    /// [`Kernel::REUSE_FACES`]), with their neighbour links.
     pub(super) fn live_faces(&self) -> (Vec<[u32; 3]>, Vec<[u32; 3]>) {
         let mut faces: Vec<[u32; 3]> = Vec::new();
         let mut new_id = vec![u32::MAX; self.faces.len()];

@@ -207,23 +207,30 @@ pub fn convex_hull_with<K: Kernel>(points: &[[f64; 3]], opts: &HullOptions) -> R
     check_input(points)?;
     let candidates: Vec<u32> = if opts.prefilter { prefilter::prefilter::<K>(points) } else { (0..points.len() as u32).collect() };
     let prefiltered = points.len() - candidates.len();
-    let (mut faces, nb, repairs, inserted) = if candidates.len() < points.len() / COMPACT_BELOW {
-        // the candidates copied together, in order (indices map monotonically, so every tie
-        // the build breaks by index falls the same way): the build then walks memory it owns
-        let compact: Vec<[f64; 3]> = candidates.iter().map(|&i| points[i as usize]).collect();
-        let b = build::build::<K>(&compact, &(0..compact.len() as u32).collect::<Vec<_>>(), opts.repair).map_err(|e| match e {
-            HullError::Inconsistent { point, visible, silhouette } => {
-                HullError::Inconsistent { point: candidates[point] as usize, visible, silhouette }
-            }
-            e => e,
-        })?;
-        let (faces, nb) = b.live_faces();
-        (faces.iter().map(|f| f.map(|v| candidates[v as usize])).collect(), nb, b.repairs, b.inserted)
-    } else {
-        let b = build::build::<K>(points, &candidates, opts.repair)?;
-        let (faces, nb) = b.live_faces();
-        (faces, nb, b.repairs, b.inserted)
+    // the candidates copied together, in order, when the prefilter left few (indices map
+    // monotonically, so every tie the build breaks by index falls the same way): the build then
+    // walks memory it owns; `to_input` maps its indices back
+    let compact: Option<Vec<[f64; 3]>> =
+        (candidates.len() < points.len() / COMPACT_BELOW).then(|| candidates.iter().map(|&i| points[i as usize]).collect());
+    let own: Vec<u32>;
+    let (pts, cand): (&[[f64; 3]], &[u32]) = match &compact {
+        Some(c) => {
+            own = (0..c.len() as u32).collect();
+            (c, &own)
+        }
+        None => (points, &candidates),
     };
+    let to_input = |v: u32| if compact.is_some() { candidates[v as usize] } else { v };
+    let b = build::build::<K>(pts, cand, opts.repair).map_err(|e| match e {
+        HullError::Inconsistent { point, visible, silhouette } => {
+            HullError::Inconsistent { point: to_input(point as u32) as usize, visible, silhouette }
+        }
+        e => e,
+    })?;
+    let (faces, nb) = b.live_faces();
+    let mut faces: Vec<[u32; 3]> = if compact.is_some() { faces.iter().map(|f| f.map(to_input)).collect() } else { faces };
+    let (repairs, inserted) = (b.repairs, b.inserted);
+    drop(b);
     if opts.canonical {
         faces = canonical::canonicalize::<K>(points, &candidates, &faces, &nb);
     }
