@@ -78,7 +78,7 @@ fn marks_blend_and_the_image_is_upright() {
 }
 
 /// `[board.raster]` no marks: a blank 64 x 64 image centred on the given point at r/2 a pixel,
-/// plus the margin; marks 20 m apart: the longest side is held at 4096 pixels.
+/// plus the margin; marks 20 m apart: the longest side is held at 4096 pixels, along u or v.
 #[test]
 fn a_blank_board_and_a_huge_one() {
     let r = Marks::default().raster(1e-3, [1.0, -2.0]);
@@ -94,6 +94,10 @@ fn a_blank_board_and_a_huge_one() {
     let want = (20.0 + 2e-3) / (MAX_RASTER_SIDE as f64 - 16.0);
     assert!((big.m_per_px - want).abs() < 1e-15, "{} against {want}", big.m_per_px);
     assert_eq!(chalk_pixels(&big).len(), 2, "each far mark at least its own pixel");
+    // the same marks transposed: the height is held, by the same scale
+    let tall = marks(&[(0.0, 0.0), (1.0, 20.0)]).raster(1e-3, [0.0, 0.0]);
+    assert_eq!((tall.width, tall.height), (big.height, MAX_RASTER_SIDE));
+    assert!((tall.m_per_px - want).abs() < 1e-15, "{} against {want}", tall.m_per_px);
 }
 
 fn strip(from: [f64; 2], to: [f64; 2], width_m: f64, volume_m3: f64) -> Deposit {
