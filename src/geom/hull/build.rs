@@ -488,35 +488,44 @@ impl<K: Kernel> Builder<'_, K> {
     }
 
     /// Cone location of the outside point `q` of a visible face (`[hull.algorithm.cones]`, exact
-    /// kernel): the new face whose closed cone from the centre contains `q`; `Some(Some(f))`
-    /// when `f` sees `q`, `Some(None)` when it does not (then `q` is in the tetrahedron of the
-    /// centre and `f`, inside the hull: dropped); None when `q` is in no new face's cone (it is
-    /// in an old face's: the largest-height rule decides).
-    fn by_cone(&self, q: u32, eye: u32, r: &Round) -> Option<Option<u32>> {
+    /// kernel), starting at the wedge at cycle position `k` (the top face's): the new face whose
+    /// closed cone from the centre contains `q`; `Some(Some(f))` when `f` sees `q`, `Some(None)`
+    /// when it does not (then `q` is in the tetrahedron of the centre and `f`, inside the hull:
+    /// dropped); None when `q` is in no new face's cone (it is in an old face's: the
+    /// largest-height rule decides). The walk goes the way the first plane `q` is not behind
+    /// faces: the wedges tile the turn around the centre-eye line, each by less than half a turn,
+    /// so a wedge holds `q` exactly when `q` is behind neither of its planes, and `h` steps visit
+    /// every wedge.
+    fn by_cone(&self, q: u32, eye: u32, k: usize, r: &Round) -> Option<Option<u32>> {
         let (turn, back) = turns(r.turn?);
         let h = r.cycle.len();
         let side = |k: usize| self.side(q, eye, k, r);
-        let first = side(0);
-        let mut prev = first;
-        for k in 0..h {
-            let next = if k + 1 == h { first } else { side(k + 1) };
-            if prev != back && next != turn {
-                if !self.below_base(q, k, r) {
-                    return None;
-                }
-                let f = r.new[r.cycle[k]];
-                return Some((self.orient(f as usize, q) == Orientation::Above).then_some(f));
+        let in_cone = |k: usize| {
+            if !self.below_base(q, k, r) {
+                return None;
             }
-            prev = next;
+            let f = r.new[r.cycle[k]];
+            Some((self.orient(f as usize, q) == Orientation::Above).then_some(f))
+        };
+        let mut j = k;
+        if side(k) == back {
+            // behind plane k: wedges k - 1, k - 2, ..., each bounded ahead by a plane q is behind
+            for _ in 1..h {
+                j = (j + h - 1) % h;
+                if side(j) != back {
+                    return in_cone(j);
+                }
+            }
+            return None;
+        }
+        // not behind plane k: wedges k, k + 1, ..., each bounded behind by a plane q is not behind
+        for _ in 0..h {
+            if side((j + 1) % h) != turn {
+                return in_cone(j);
+            }
+            j = (j + 1) % h;
         }
         None
-    }
-
-    /// Whether `q` is in the closed cone from the centre of the new face at cycle position `k`.
-    fn in_cone(&self, q: u32, eye: u32, k: usize, r: &Round) -> bool {
-        let Some((turn, back)) = r.turn.map(turns) else { return false };
-        let h = r.cycle.len();
-        self.side(q, eye, k, r) != back && self.side(q, eye, (k + 1) % h, r) != turn && self.below_base(q, k, r)
     }
 
     /// Where `q` lies against the plane `(c, eye, u_k)` of cone location.
@@ -554,16 +563,13 @@ impl<K: Kernel> Builder<'_, K> {
             return new_faces.iter().copied().find(|&nf| nf != top && self.orient(nf as usize, q) == Orientation::Above);
         };
         // the top face's decision if the float filter gives it; an undecided one waits until it
-        // is needed (only when q is in the top face's cone), and needs exact arithmetic then
+        // is needed (only when q is in the top face's cone, where the walk starts), and needs
+        // exact arithmetic then
         let quick = self.orient_filtered(top as usize, q);
         if quick == Some(Orientation::Above) {
             return Some(top);
         }
-        if self.in_cone(q, eye, r.cycle_of[top_j], r) {
-            let sees = quick.is_none() && self.orient(top as usize, q) == Orientation::Above;
-            return sees.then_some(top);
-        }
-        if let Some(located) = self.by_cone(q, eye, r) {
+        if let Some(located) = self.by_cone(q, eye, r.cycle_of[top_j], r) {
             return located;
         }
         let tested = quick.is_some();
