@@ -65,16 +65,31 @@ struct Round {
     new: Vec<u32>,
     /// Cone location: the silhouette's edges in cycle order (indices into `horizon`), the start
     /// vertex `u_k` of each, the planes `(c, eye, u_k)` and `(c, u_k, u_k+1)` through the centre
-    /// `c`, the side of the second on which the eye lies, and the side of each `(c, eye, u_k)`
-    /// on which `u_k+1` lies (the same for every k).
+    /// `c` (the eye is above every second plane, and `u_k+1` above every first: `Builder::cones`).
     cycle: Vec<usize>,
     /// `cycle_of[j]`: the cycle position of silhouette edge `j` (the inverse of `cycle`).
     cycle_of: Vec<usize>,
     cycle_u: Vec<u32>,
     side: Vec<Plane>,
     base: Vec<Plane>,
-    base_eye: Vec<Orientation>,
-    turn: Option<Orientation>,
+    /// The new faces' ranking data in `new`'s order, side by side (every outside point of the
+    /// visible faces is ranked against every new face).
+    rank: Vec<Rank>,
+}
+
+/// What [`Builder::height`] reads of a face: its float normal, `n . a` and its first corner `a`.
+#[derive(Clone, Copy)]
+struct Rank {
+    n: [f64; 3],
+    off: f64,
+    a: [f64; 3],
+}
+
+impl Rank {
+    /// [`Builder::height`] of `q` above the face.
+    fn height<K: Kernel>(&self, q: &[f64; 3]) -> f64 {
+        if K::RANK_BY_OFFSET { dot(&self.n, q) - self.off } else { dot(&self.n, &sub(q, &self.a)) }
+    }
 }
 
 /// Build the hull of the candidates `cand` (indices into `p`): steps 1 to 3, then step 4 for
@@ -164,11 +179,6 @@ fn first_by(cand: &[u32], key: impl Fn(u32) -> f64, ok: impl Fn(u32) -> bool) ->
     order.into_iter().map(|(_, i)| i).find(|&i| ok(i))
 }
 
-/// A turn and its opposite side.
-fn turns(turn: Orientation) -> (Orientation, Orientation) {
-    (turn, if turn == Orientation::Above { Orientation::Below } else { Orientation::Above })
-}
-
 /// Twin links among the faces `ids`, which must form a closed surface.
 fn link_all(faces: &mut [Face], ids: &[u32]) {
     let mut edge: FxMap<(u32, u32), (u32, usize)> = FxMap::default();
@@ -223,12 +233,13 @@ impl<K: Kernel> Builder<'_, K> {
 
     /// Float height of q above face f (to rank points and faces only, never to decide).
     fn height(&self, f: usize, q: u32) -> f64 {
+        self.rank(f).height::<K>(&self.p[q as usize])
+    }
+
+    /// The ranking data of face `f`.
+    fn rank(&self, f: usize) -> Rank {
         let face = &self.faces[f];
-        if K::RANK_BY_OFFSET {
-            dot(&face.plane.n, &self.p[q as usize]) - face.off
-        } else {
-            face.plane.height(&self.p[face.v[0] as usize], &self.p[q as usize])
-        }
+        Rank { n: face.plane.n, off: face.off, a: self.p[face.v[0] as usize] }
     }
 
     fn add_face(&mut self, v: [u32; 3]) -> u32 {
@@ -425,12 +436,17 @@ impl<K: Kernel> Builder<'_, K> {
             fg.outside = Vec::new();
         }
         // (the set-up only when some point other than the eye is to be placed)
-        let cones = self.center.is_some_and(|c| r.pending.iter().any(|&q| q != eye) && self.cones(&c, eye, r));
+        r.rank.clear();
+        r.rank.extend(r.new.iter().map(|&nf| self.rank(nf as usize)));
+        let cones = self.center.filter(|_| r.pending.iter().any(|&q| q != eye));
+        if let Some(c) = cones {
+            self.cones(&c, eye, r);
+        }
         for &q in &r.pending {
             if q == eye {
                 continue;
             }
-            if let Some(nf) = self.new_face_seeing(q, eye, &r.new, cones.then_some(&*r)) {
+            if let Some(nf) = self.new_face_seeing(q, eye, &r.new, &r.rank, cones.map(|_| &*r)) {
                 self.faces[nf as usize].outside.push(q);
             }
         }
@@ -448,9 +464,12 @@ impl<K: Kernel> Builder<'_, K> {
     /// new face `(u_k, u_k+1, eye)` from the centre `c` is bounded by the planes `(c, eye, u_k)`,
     /// `(c, eye, u_k+1)` and `(c, u_k, u_k+1)`. As `c` is strictly inside the hull, the radial
     /// projection from `c` is one-to-one on its boundary: the new faces' cones turn once around
-    /// the line `c`-eye, each by less than half a turn, all the same way. False (and the
-    /// largest-height rule used instead) if a test says otherwise, which no exact test should.
-    fn cones(&self, c: &[f64; 3], eye: u32, r: &mut Round) -> bool {
+    /// the line `c`-eye, each by less than half a turn, all the same way. The sides need no test:
+    /// `c` is strictly below each new face, that is `orient(u_k, u_k+1, eye, c)` is Below, so the
+    /// odd permutation `orient(c, u_k, u_k+1, eye)` is Above (the eye above every base plane),
+    /// and so is its even permutation `orient(c, eye, u_k, u_k+1)` (every turn the same way, and
+    /// no plane degenerate). Debug builds check both.
+    fn cones(&self, c: &[f64; 3], eye: u32, r: &mut Round) {
         let h = r.horizon.len();
         let (p, pe) = (self.p, &self.p[eye as usize]);
         r.cycle.clear();
@@ -468,23 +487,14 @@ impl<K: Kernel> Builder<'_, K> {
         }
         r.side.clear();
         r.base.clear();
-        r.base_eye.clear();
-        r.turn = None;
         for k in 0..h {
             let (u, v) = (&p[r.cycle_u[k] as usize], &p[r.cycle_u[(k + 1) % h] as usize]);
-            let side = Plane::new(c, pe, u);
-            let base = Plane::new(c, u, v);
-            let turn = K::orient_plane(&side, c, pe, u, v);
-            let eye_side = K::orient_plane(&base, c, u, v, pe);
-            if turn == Orientation::On || eye_side == Orientation::On || r.turn.is_some_and(|t| t != turn) {
-                return false;
-            }
-            r.turn = Some(turn);
+            let (side, base) = (Plane::new(c, pe, u), Plane::new(c, u, v));
+            debug_assert_eq!(K::orient_plane(&side, c, pe, u, v), Orientation::Above, "a cone's turn");
+            debug_assert_eq!(K::orient_plane(&base, c, u, v, pe), Orientation::Above, "the eye's side of a base");
             r.side.push(side);
             r.base.push(base);
-            r.base_eye.push(eye_side);
         }
-        true
     }
 
     /// Cone location of the outside point `q` of a visible face (`[hull.algorithm.cones]`, exact
@@ -497,7 +507,7 @@ impl<K: Kernel> Builder<'_, K> {
     /// so a wedge holds `q` exactly when `q` is behind neither of its planes, and `h` steps visit
     /// every wedge.
     fn by_cone(&self, q: u32, eye: u32, k: usize, r: &Round) -> Option<Option<u32>> {
-        let (turn, back) = turns(r.turn?);
+        let (turn, back) = (Orientation::Above, Orientation::Below);
         let h = r.cycle.len();
         let side = |k: usize| self.side(q, eye, k, r);
         let in_cone = |k: usize| {
@@ -539,17 +549,18 @@ impl<K: Kernel> Builder<'_, K> {
         let c = self.center.as_ref().expect("cone location has a centre");
         let (p, h) = (self.p, r.cycle.len());
         let b = K::orient_plane(&r.base[k], c, &p[r.cycle_u[k] as usize], &p[r.cycle_u[(k + 1) % h] as usize], &p[q as usize]);
-        b == Orientation::On || b == r.base_eye[k]
+        b != Orientation::Below
     }
 
     /// The face of `new_faces` that takes point `q`: the one of largest float height (first on
     /// ties) if it sees `q`; else, with cone location (`cones`), none if `q` is in that face's
     /// cone, else the face whose cone holds `q` if it sees `q`; else the first other one that
     /// sees it; None if none does.
-    fn new_face_seeing(&self, q: u32, eye: u32, new_faces: &[u32], cones: Option<&Round>) -> Option<u32> {
+    fn new_face_seeing(&self, q: u32, eye: u32, new_faces: &[u32], ranks: &[Rank], cones: Option<&Round>) -> Option<u32> {
         let (mut top_j, mut top_h) = (0, f64::NEG_INFINITY);
-        for (j, &nf) in new_faces.iter().enumerate() {
-            let h = self.height(nf as usize, q);
+        let pq = &self.p[q as usize];
+        for (j, rank) in ranks.iter().enumerate() {
+            let h = rank.height::<K>(pq);
             if h > top_h {
                 top_h = h;
                 top_j = j;
