@@ -115,3 +115,30 @@ fn receding_recomputes_the_surface() {
     assert_eq!(r.stick().active(), sim.stick().active(), "a resumed run has the same surface");
     assert_eq!(r.stick().body(), sim.stick().body());
 }
+
+/// `[scene.start]`, `[particles.surface.recede]`: a replayed particle may recede until it is
+/// worn away and not once more. The surface particle nearest the middle, receded `n` times (`n`
+/// the recessions that take it behind the back end), is a valid start; `n + 1` times is
+/// rejected, although at the body positions before its last recession it was live.
+#[test]
+fn a_replay_cannot_recede_a_worn_particle() {
+    let s = scene(WEARING);
+    let sim = Simulation::new(&s).unwrap();
+    let (r, z_back) = (s.chalk.particle_radius_m, -s.chalk.length_m / 2.0 + s.chalk.particle_radius_m);
+    let (body, surface) = (sim.stick().body(), &sim.field().surface);
+    let i = (0..body.len()).filter(|&i| surface[i]).min_by(|&a, &b| body[a].z.abs().total_cmp(&body[b].z.abs())).unwrap();
+    let (mut n, mut z) = (0, body[i].z);
+    while z >= z_back {
+        z -= 2.0 * r;
+        n += 1;
+    }
+    assert!(n >= 3, "{n} recessions");
+    let start = |times: usize| {
+        let ids = vec![i.to_string(); times].join(", ");
+        format!("{WEARING}[start]\nstep = 1\ncenter_m = [0.0, 0.0, 0.00491]\nvelocity_m_s = [0.0, 0.0, 0.0]\ncontacts = 0\nreceded = [{ids}]\n")
+    };
+    let worn = Simulation::new(&scene(&start(n))).expect("receding until worn away is a valid start");
+    assert!(!worn.stick().active()[i]);
+    let e = Simulation::new(&scene(&start(n + 1))).err().expect("one recession more is rejected").to_string();
+    assert!(e.contains("start.receded") && e.contains(&format!("particle {i} recedes after it was worn away")), "{e}");
+}

@@ -283,10 +283,11 @@ mod tests {
     /// `[conformance.random]` the pose: the stick's centre is within 2 mm of the board's point
     /// along the board, and within the stick's size of it along the normal; a start is part-way through the
     /// run (after step 1, before the last) and a limited one ends within it; a good share of
-    /// the scenes have starts, of both kinds.
+    /// the scenes have starts, of both kinds; the stick's lowest point is -1.5 r to 3 r above
+    /// the board (r the particle radius), and below it in a good share ("through").
     #[test]
     fn poses_are_near_the_board_point_and_starts_inside_the_run() {
-        let (mut starts, mut limited) = (0, 0);
+        let (mut starts, mut limited, mut through) = (0, 0, 0);
         for i in 0..120 {
             let g = generate(7, i);
             let s = &g.scene;
@@ -298,6 +299,13 @@ mod tests {
             // near or through the board, never far off)
             let up = dot(&d, &n);
             assert!(up.abs() <= s.chalk.length_m + s.chalk.radius_m, "{}: {up:e} m off the board", g.name);
+            // the lowest point of the stick's end is -1.5 r to 3 r above the board, below it
+            // exactly in the scenes called "through"
+            let (a, r) = (s.chalk.axis.vec3(), s.chalk.particle_radius_m);
+            let gap = up + dot(&a, &n) * s.chalk.length_m / 2.0 - s.chalk.radius_m * norm(&a.cross(&n));
+            assert!((-1.5 * r - 1e-12..=3.0 * r + 1e-12).contains(&gap), "{}: gap {gap:e} for r {r:e}", g.name);
+            assert_eq!(gap < 0.0, g.about.contains("through"), "{}: gap {gap:e}, {}", g.name, g.about);
+            through += usize::from(gap < 0.0);
             if let Some(st) = &s.start {
                 starts += 1;
                 assert!(st.step >= 1 && st.step < s.steps(), "{}: start {} of {}", g.name, st.step, s.steps());
@@ -308,5 +316,30 @@ mod tests {
             }
         }
         assert!(starts >= 15 && limited >= 5 && limited < starts, "{starts} starts, {limited} limited");
+        assert!(through >= 10, "{through} scenes start through the board");
+    }
+
+    /// `[conformance.random]` a cut (a candidate that differs from the scene in its duration,
+    /// and a start's step limit, only) ends before the scene's last step and after its start, wherever the divergence is.
+    #[test]
+    fn shrink_candidates_are_never_longer() {
+        let mut cuts = 0;
+        for i in 0..8 {
+            let g = generate(5, i);
+            let (s, start) = (&g.scene, g.scene.start.as_ref().map_or(0, |st| st.step));
+            for first in [1, s.steps() / 2, s.steps(), s.steps() + 1] {
+                for c in shrink_candidates(s, first) {
+                    let mut same: Scene = (*c).clone();
+                    same.run.duration_s = s.run.duration_s;
+                    same.start.clone_from(&s.start);
+                    // (leaving out the duration key gives the default's: not a cut)
+                    if same == **s && c.run.duration_s != Scene::paper().run.duration_s {
+                        cuts += 1;
+                        assert!(c.steps() < s.steps() && c.steps() > start, "{}: {} steps of {}, start {start}", g.name, c.steps(), s.steps());
+                    }
+                }
+            }
+        }
+        assert!(cuts >= 8, "{cuts} cuts");
     }
 }
