@@ -136,3 +136,12 @@ proptest! {
         }
     }
 }
+
+/// `[hull.repair]` the float-against-exact invariant runs the paper's repairs too: on a pinched
+/// chalk stick, where the float hull needs them (tests/hull.rs), it passes and they fired.
+#[test]
+fn float_against_exact_runs_the_repairs() {
+    let pts = chalk::verify::corpus::chalk_stick(12, false);
+    let fired = check_float_vs_exact(&pts).expect("the invariant holds");
+    assert!(fired > 0, "the paper's pass fired {fired} repairs");
+}

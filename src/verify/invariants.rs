@@ -178,14 +178,17 @@ fn face_coords(points: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<[[u64; 3]; 3]> {
 
 /// Float hull against exact: the float hull (with and without the paper's repairs) either
 /// fails with a reported `Inconsistent` error, or the checker reports its defects, or it is
-/// valid and has exactly the exact hull's vertex set. Never a panic.
-pub fn check_float_vs_exact(points: &[[f64; 3]]) -> Result<(), InvariantError> {
+/// valid and has exactly the exact hull's vertex set. Never a panic. Ok: the repairs the
+/// paper's pass fired (0 when its float hull failed).
+pub fn check_float_vs_exact(points: &[[f64; 3]]) -> Result<usize, InvariantError> {
     let exact = convex_hull::<Exact>(points);
+    let mut fired = 0;
     for repair in [Repair::None, Repair::Paper] {
         let fl = convex_hull_with::<Float>(points, &HullOptions { repair, ..HullOptions::default() });
         match (&exact, fl) {
             (_, Err(HullError::Inconsistent { .. })) => {}
             (Ok(e), Ok(f)) => {
+                fired = f.repairs.fired();
                 if validate(points, &f.faces).is_empty() && vertex_coords(points, &e.faces) != vertex_coords(points, &f.faces) {
                     return Err(InvariantError::FloatVerticesDiffer { repair });
                 }
@@ -203,7 +206,7 @@ pub fn check_float_vs_exact(points: &[[f64; 3]]) -> Result<(), InvariantError> {
             (Err(_), Err(_)) => {}
         }
     }
-    Ok(())
+    Ok(fired)
 }
 
 /// Insertion-order invariance: the exact canonical hull of `points` and of the same points in
