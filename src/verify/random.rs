@@ -319,6 +319,49 @@ mod tests {
         assert!(through >= 10, "{through} scenes start through the board");
     }
 
+    /// `[conformance.random]` the stream covers what the spec lists, each in about the share it
+    /// is drawn with (160 scenes; the windows are four standard deviations of a binomial count):
+    /// tip-rings 0.6, a hand 0.3 (keyframes the rest), each reading a third, a tilted stick 0.7,
+    /// through the board 1/3 (h0 uniform in -1.5 r to 3 r), weak bonds 0.1 + 0.9 / 2, a
+    /// correction bound 0.3, a start a quarter (of the scenes of more than two steps).
+    #[test]
+    fn the_stream_covers_every_regime_in_its_share() {
+        let n = 160;
+        let gens: Vec<Generated> = (0..n).map(|i| generate(11, i)).collect();
+        let count = |w: &str| gens.iter().filter(|g| g.about.split(' ').any(|x| x == w)).count();
+        let within = |w: &str, p: f64| {
+            let (k, mean) = (count(w), n as f64 * p);
+            let sd = (mean * (1.0 - p)).sqrt();
+            assert!((k as f64 - mean).abs() <= 4.0 * sd, "{w}: {k} of {n}, drawn with p = {p}");
+        };
+        within("tip-rings", 0.6);
+        assert_eq!(count("tip-rings") + count("uniform"), n as usize);
+        within("hand", 0.3);
+        for r in ["literal", "physical", "wear"] {
+            within(r, 1.0 / 3.0);
+        }
+        within("tilted", 0.7);
+        within("through", 1.0 / 3.0);
+        within("weak-bonds", 0.55);
+        within("correction-bound", 0.3);
+        within("start", 0.25);
+        let tilted_boards = gens.iter().filter(|g| g.scene.board.normal.vec3().z < 1.0 - 1e-12).count();
+        assert!((tilted_boards as f64 - 0.4 * n as f64).abs() <= 4.0 * (0.24 * n as f64).sqrt(), "{tilted_boards} tilted boards");
+    }
+
+    /// `[conformance.random]` a tilted direction is a unit vector at the angle asked from the
+    /// axis, for any axis (the helper vector must not be parallel to it).
+    #[test]
+    fn tilted_is_at_its_angle_from_any_axis() {
+        let mut rng = SplitMix64::new(3);
+        for axis in [Vec3::new(1.0, 0.0, 0.0), Vec3::new(-1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, -1.0), Vec3::new(0.6, 0.0, 0.8)] {
+            for angle in [0.0, 0.3, 1.2] {
+                let t = tilted(&mut rng, axis, angle);
+                assert!((norm(&t) - 1.0).abs() < 1e-12 && (dot(&t, &axis).acos() - angle).abs() < 1e-7, "{axis:?} {angle}: {t:?}");
+            }
+        }
+    }
+
     /// `[conformance.random]` a cut (a candidate that differs from the scene in its duration,
     /// and a start's step limit, only) ends before the scene's last step and after its start, wherever the divergence is.
     #[test]
