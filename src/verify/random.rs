@@ -349,6 +349,71 @@ mod tests {
         assert!((tilted_boards as f64 - 0.4 * n as f64).abs() <= 4.0 * (0.24 * n as f64).sqrt(), "{tilted_boards} tilted boards");
     }
 
+    /// `[conformance.random]` what each scene draws stays in its stated range, both signs where
+    /// it is signed (over 160 scenes): the board's point within 1 cm of the origin in each
+    /// coordinate; the stick's centre within 2 mm of it along the board; an initial velocity of
+    /// at most 0.2 m/s along the board and -0.1 to 0.02 m/s along the normal; gravity at most
+    /// 30 m/s^2; a hand's stroke points within 5 mm; one to four keyframes at `k / keys` of the
+    /// run, each pressing 0 to 5 N onto the board and at most 3 N along each of two board
+    /// directions; seeds below 2^32 (exact in any JSON reader). The regime words say what was
+    /// drawn: "tilted" exactly when the stick is not normal to the board, "weak-bonds" exactly
+    /// when the bond force is below 0.01 N, "correction-bound" exactly when the bound is set.
+    #[test]
+    fn every_draw_stays_in_its_range() {
+        let mut seen = [false; 8];
+        for i in 0..160 {
+            let g = generate(11, i);
+            let s = &g.scene;
+            let n = s.board.normal.vec3();
+            let along = |w: Vec3| w - n * dot(&w, &n);
+            for x in s.board.point_m {
+                assert!(x.abs() <= 0.01, "{}: board point {:?}", g.name, s.board.point_m);
+                seen[usize::from(x < 0.0)] = true;
+            }
+            let off = along(Vec3::from(s.chalk.center_m) - Vec3::from(s.board.point_m));
+            seen[2] |= norm(&off) < 1e-3;
+            let w = Vec3::from(s.chalk.velocity_m_s);
+            assert!(norm(&along(w)) <= 0.2 + 1e-12 && (-0.1 - 1e-12..=0.02 + 1e-12).contains(&dot(&w, &n)), "{}: velocity {w:?}", g.name);
+            seen[3] |= dot(&w, &n) < -0.05;
+            assert!(norm(&Vec3::from(s.motion.gravity_m_s2)) <= 30.0, "{}: gravity {:?}", g.name, s.motion.gravity_m_s2);
+            if let Some(h) = &s.hand {
+                assert!(h.strokes.iter().flatten().flatten().all(|x| x.abs() <= 0.005), "{}: strokes {:?}", g.name, h.strokes);
+                seen[4] |= h.strokes.iter().flatten().flatten().any(|&x| x < -0.0025);
+            } else {
+                let keys = &s.motion.applied_force;
+                assert!((1..=4).contains(&keys.len()), "{}: {} keyframes", g.name, keys.len());
+                for (k, f) in keys.iter().enumerate() {
+                    let t = s.run.duration_s * k as f64 / keys.len() as f64;
+                    assert!((f[0] - t).abs() <= 1e-12 * s.run.duration_s, "{}: keyframe {k} at {} s, not {t} s", g.name, f[0]);
+                    let f = Vec3::new(f[1], f[2], f[3]);
+                    assert!((-5.0 - 1e-12..=1e-12).contains(&dot(&f, &n)) && norm(&along(f)) <= 3.0 * 2f64.sqrt() + 1e-12, "{}: force {f:?}", g.name);
+                    seen[5] |= dot(&f, &n) < -2.5;
+                }
+            }
+            assert!(s.run.seed < 1 << 32, "{}: seed {}", g.name, s.run.seed);
+            let has = |w: &str| g.about.split(' ').any(|x| x == w);
+            let normal_to_board = (dot(&s.chalk.axis.vec3(), &n) + 1.0).abs() < 1e-12;
+            assert_eq!(has("tilted"), !normal_to_board, "{}: {}", g.name, g.about);
+            assert_eq!(has("weak-bonds"), s.chalk.bond_force_n < 0.01, "{}: {} N", g.name, s.chalk.bond_force_n);
+            let bound = s.run.max_corrections_per_step != Scene::paper().run.max_corrections_per_step;
+            assert_eq!(has("correction-bound"), bound, "{}: {}", g.name, s.run.max_corrections_per_step);
+            seen[6] |= bound;
+            seen[7] |= s.chalk.bond_force_n == 0.0;
+        }
+        assert!(seen.iter().all(|&x| x), "each range reached across the scenes: {seen:?}");
+    }
+
+    /// `[conformance.random]` the streams of different seeds differ (scene 1 of seeds 0 to 7).
+    #[test]
+    fn seeds_give_different_streams() {
+        let scenes: Vec<Scene> = (0..8).map(|seed| generate(seed, 1).scene.to_scene()).collect();
+        for a in 0..8 {
+            for b in a + 1..8 {
+                assert_ne!(scenes[a], scenes[b], "seeds {a} and {b}");
+            }
+        }
+    }
+
     /// `[conformance.random]` a tilted direction is a unit vector at the angle asked from the
     /// axis, for any axis (the helper vector must not be parallel to it).
     #[test]
@@ -360,6 +425,51 @@ mod tests {
                 assert!((norm(&t) - 1.0).abs() < 1e-12 && (dot(&t, &axis).acos() - angle).abs() < 1e-7, "{axis:?} {angle}: {t:?}");
             }
         }
+    }
+
+    /// `[conformance.random]` the spec's shrinking candidates are among them, for a scene first
+    /// diverging past the middle of its run: the run cut to half that step, to that step and to
+    /// one after it; half the particles (a uniform stick); half the ring sides, twice the tip
+    /// spacing, half the length (tip rings; each when valid); a key back at its default (the
+    /// wear energy). None is the scene itself, every one runs, and a scene with a start is only cut.
+    #[test]
+    fn shrink_candidates_are_the_specs() {
+        let (mut uniform, mut rings, mut started) = (false, false, false);
+        for i in 0..40 {
+            let g = generate(13, i);
+            let s = &g.scene;
+            let first = s.steps() / 2 + 1;
+            let c = shrink_candidates(s, first);
+            let has = |change: &dyn Fn(&mut Scene)| s.edit(change).map_or(true, |e| c.contains(&e));
+            assert!(c.iter().all(|x| x != s && Simulation::new(x).is_ok()), "{}", g.name);
+            let start = s.start.as_ref().map_or(0, |st| st.step);
+            for end in [first / 2, first, first + 1].into_iter().filter(|&e| e > start && e < s.steps()) {
+                let cut = |x: &mut Scene| {
+                    x.run.duration_s = end as f64 * s.run.timestep_s;
+                    if let Some(st) = &mut x.start {
+                        st.steps = None;
+                    }
+                };
+                assert!(s.edit(cut).is_ok_and(|e| c.contains(&e)), "{}: no cut to {end} steps", g.name);
+            }
+            if s.start.is_some() {
+                started = true;
+                assert!(c.iter().all(|x| x.chalk == s.chalk && x.board == s.board && x.hand == s.hand), "{}: only cuts", g.name);
+                continue;
+            }
+            let e = Scene::paper().chalk.wear_energy_j_m3;
+            assert!(s.chalk.wear_energy_j_m3 == e || has(&|x| x.chalk.wear_energy_j_m3 = e), "{}: wear energy at its default", g.name);
+            if s.chalk.representation == Representation::Uniform {
+                uniform |= s.chalk.particles > 8;
+                assert!(s.chalk.particles <= 4 || has(&|x| x.chalk.particles = (x.chalk.particles / 2).max(4)), "{}: half the particles", g.name);
+            } else {
+                rings = true;
+                assert!(s.chalk.sides <= 3 || has(&|x| x.chalk.sides = (x.chalk.sides / 2).max(3)), "{}: half the sides", g.name);
+                assert!(has(&|x| x.chalk.tip_spacing_m *= 2.0), "{}: twice the tip spacing", g.name);
+                assert!(has(&|x| x.chalk.length_m /= 2.0), "{}: half the length", g.name);
+            }
+        }
+        assert!(uniform && rings && started);
     }
 
     /// `[conformance.random]` a cut (a candidate that differs from the scene in its duration,
