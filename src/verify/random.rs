@@ -353,32 +353,35 @@ mod tests {
     /// it is signed (over 160 scenes): the board's point within 1 cm of the origin in each
     /// coordinate; the stick's centre within 2 mm of it along the board; an initial velocity of
     /// at most 0.2 m/s along the board and -0.1 to 0.02 m/s along the normal; gravity at most
-    /// 30 m/s^2; a hand's stroke points within 5 mm; one to four keyframes at `k / keys` of the
+    /// 30 m/s^2 (more than 20 in some); a hand's stroke points within 5 mm; one to four keyframes at `k / keys` of the
     /// run, each pressing 0 to 5 N onto the board and at most 3 N along each of two board
-    /// directions; seeds below 2^32 (exact in any JSON reader). The regime words say what was
+    /// directions (under 1 N along the board in some); seeds below 2^32 (exact in any JSON reader). The regime words say what was
     /// drawn: "tilted" exactly when the stick is not normal to the board, "weak-bonds" exactly
     /// when the bond force is below 0.01 N, "correction-bound" exactly when the bound is set.
     #[test]
     fn every_draw_stays_in_its_range() {
-        let mut seen = [false; 8];
+        let mut seen = [false; 12];
         for i in 0..160 {
             let g = generate(11, i);
             let s = &g.scene;
             let n = s.board.normal.vec3();
             let along = |w: Vec3| w - n * dot(&w, &n);
-            for x in s.board.point_m {
+            for (k, x) in s.board.point_m.into_iter().enumerate() {
                 assert!(x.abs() <= 0.01, "{}: board point {:?}", g.name, s.board.point_m);
-                seen[usize::from(x < 0.0)] = true;
+                seen[8 + k] |= x < -0.005;
             }
             let off = along(Vec3::from(s.chalk.center_m) - Vec3::from(s.board.point_m));
             seen[2] |= norm(&off) < 1e-3;
             let w = Vec3::from(s.chalk.velocity_m_s);
             assert!(norm(&along(w)) <= 0.2 + 1e-12 && (-0.1 - 1e-12..=0.02 + 1e-12).contains(&dot(&w, &n)), "{}: velocity {w:?}", g.name);
             seen[3] |= dot(&w, &n) < -0.05;
-            assert!(norm(&Vec3::from(s.motion.gravity_m_s2)) <= 30.0, "{}: gravity {:?}", g.name, s.motion.gravity_m_s2);
+            let gravity = Vec3::from(s.motion.gravity_m_s2);
+            assert!(norm(&gravity) <= 30.0, "{}: gravity {gravity:?}", g.name);
+            seen[0] |= norm(&gravity) > 20.0;
             if let Some(h) = &s.hand {
                 assert!(h.strokes.iter().flatten().flatten().all(|x| x.abs() <= 0.005), "{}: strokes {:?}", g.name, h.strokes);
-                seen[4] |= h.strokes.iter().flatten().flatten().any(|&x| x < -0.0025);
+                seen[4] |= h.strokes.iter().flatten().any(|p| p[0] < -0.0025);
+                seen[11] |= h.strokes.iter().flatten().any(|p| p[1] < -0.0025);
             } else {
                 let keys = &s.motion.applied_force;
                 assert!((1..=4).contains(&keys.len()), "{}: {} keyframes", g.name, keys.len());
@@ -388,6 +391,7 @@ mod tests {
                     let f = Vec3::new(f[1], f[2], f[3]);
                     assert!((-5.0 - 1e-12..=1e-12).contains(&dot(&f, &n)) && norm(&along(f)) <= 3.0 * 2f64.sqrt() + 1e-12, "{}: force {f:?}", g.name);
                     seen[5] |= dot(&f, &n) < -2.5;
+                    seen[1] |= norm(&along(f)) < 1.0;
                 }
             }
             assert!(s.run.seed < 1 << 32, "{}: seed {}", g.name, s.run.seed);
