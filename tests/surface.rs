@@ -135,7 +135,9 @@ fn a_replay_cannot_recede_a_worn_particle() {
     assert!(n >= 3, "{n} recessions");
     let start = |times: usize| {
         let ids = vec![i.to_string(); times].join(", ");
-        format!("{WEARING}[start]\nstep = 1\ncenter_m = [0.0, 0.0, 0.00491]\nvelocity_m_s = [0.0, 0.0, 0.0]\ncontacts = 0\nreceded = [{ids}]\n")
+        format!(
+            "{WEARING}[start]\nstep = 1\ncenter_m = [0.0, 0.0, 0.00491]\nvelocity_m_s = [0.0, 0.0, 0.0]\ncontacts = 0\nreceded = [{ids}]\n"
+        )
     };
     let worn = Simulation::new(&scene(&start(n))).expect("receding until worn away is a valid start");
     assert!(!worn.stick().active()[i]);

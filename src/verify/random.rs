@@ -350,17 +350,19 @@ mod tests {
     }
 
     /// `[conformance.random]` what each scene draws stays in its stated range, both signs where
-    /// it is signed (over 160 scenes): the board's point within 1 cm of the origin in each
-    /// coordinate; the stick's centre within 2 mm of it along the board; an initial velocity of
-    /// at most 0.2 m/s along the board and -0.1 to 0.02 m/s along the normal; gravity at most
-    /// 30 m/s^2 (more than 20 in some); a hand's stroke points within 5 mm; one to four keyframes at `k / keys` of the
-    /// run, each pressing 0 to 5 N onto the board and at most 3 N along each of two board
-    /// directions (under 1 N along the board in some); seeds below 2^32 (exact in any JSON reader). The regime words say what was
-    /// drawn: "tilted" exactly when the stick is not normal to the board, "weak-bonds" exactly
-    /// when the bond force is below 0.01 N, "correction-bound" exactly when the bound is set.
+    /// it is signed, and reaches across it (over 160 scenes): the board's point within 1 cm of
+    /// the origin in each coordinate; the stick's centre within 2 mm of it along the board
+    /// (under 1 and over 1.5 mm in some); an initial velocity of at most 0.2 m/s along the board
+    /// and -0.1 to 0.02 m/s along the normal; gravity at most 30 m/s^2 (over 20 in some); a
+    /// hand's stroke points within 5 mm; one to four keyframes at `k / keys` of the run, each
+    /// pressing 0 to 5 N onto the board and at most 3 N along each of two board directions (under
+    /// 1 N along the board in some); seeds below 2^32 (exact in any JSON reader). The regime
+    /// words say what was drawn: "tilted" exactly when the stick is not normal to the board,
+    /// "weak-bonds" exactly when the bond force is below 0.01 N, "correction-bound" exactly when
+    /// the bound is set.
     #[test]
     fn every_draw_stays_in_its_range() {
-        let mut seen = [false; 12];
+        let mut seen = [false; 13];
         for i in 0..160 {
             let g = generate(11, i);
             let s = &g.scene;
@@ -372,6 +374,7 @@ mod tests {
             }
             let off = along(Vec3::from(s.chalk.center_m) - Vec3::from(s.board.point_m));
             seen[2] |= norm(&off) < 1e-3;
+            seen[12] |= norm(&off) > 1.5e-3;
             let w = Vec3::from(s.chalk.velocity_m_s);
             assert!(norm(&along(w)) <= 0.2 + 1e-12 && (-0.1 - 1e-12..=0.02 + 1e-12).contains(&dot(&w, &n)), "{}: velocity {w:?}", g.name);
             seen[3] |= dot(&w, &n) < -0.05;
@@ -389,7 +392,11 @@ mod tests {
                     let t = s.run.duration_s * k as f64 / keys.len() as f64;
                     assert!((f[0] - t).abs() <= 1e-12 * s.run.duration_s, "{}: keyframe {k} at {} s, not {t} s", g.name, f[0]);
                     let f = Vec3::new(f[1], f[2], f[3]);
-                    assert!((-5.0 - 1e-12..=1e-12).contains(&dot(&f, &n)) && norm(&along(f)) <= 3.0 * 2f64.sqrt() + 1e-12, "{}: force {f:?}", g.name);
+                    assert!(
+                        (-5.0 - 1e-12..=1e-12).contains(&dot(&f, &n)) && norm(&along(f)) <= 3.0 * 2f64.sqrt() + 1e-12,
+                        "{}: force {f:?}",
+                        g.name
+                    );
                     seen[5] |= dot(&f, &n) < -2.5;
                     seen[1] |= norm(&along(f)) < 1.0;
                 }
@@ -423,7 +430,13 @@ mod tests {
     #[test]
     fn tilted_is_at_its_angle_from_any_axis() {
         let mut rng = SplitMix64::new(3);
-        for axis in [Vec3::new(1.0, 0.0, 0.0), Vec3::new(-1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, -1.0), Vec3::new(0.6, 0.0, 0.8)] {
+        for axis in [
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(-1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 0.0, -1.0),
+            Vec3::new(0.6, 0.0, 0.8),
+        ] {
             for angle in [0.0, 0.3, 1.2] {
                 let t = tilted(&mut rng, axis, angle);
                 assert!((norm(&t) - 1.0).abs() < 1e-12 && (dot(&t, &axis).acos() - angle).abs() < 1e-7, "{axis:?} {angle}: {t:?}");
@@ -465,7 +478,11 @@ mod tests {
             assert!(s.chalk.wear_energy_j_m3 == e || has(&|x| x.chalk.wear_energy_j_m3 = e), "{}: wear energy at its default", g.name);
             if s.chalk.representation == Representation::Uniform {
                 uniform |= s.chalk.particles > 8;
-                assert!(s.chalk.particles <= 4 || has(&|x| x.chalk.particles = (x.chalk.particles / 2).max(4)), "{}: half the particles", g.name);
+                assert!(
+                    s.chalk.particles <= 4 || has(&|x| x.chalk.particles = (x.chalk.particles / 2).max(4)),
+                    "{}: half the particles",
+                    g.name
+                );
             } else {
                 rings = true;
                 assert!(s.chalk.sides <= 3 || has(&|x| x.chalk.sides = (x.chalk.sides / 2).max(3)), "{}: half the sides", g.name);
@@ -492,7 +509,13 @@ mod tests {
                     // (leaving out the duration key gives the default's: not a cut)
                     if same == **s && c.run.duration_s != Scene::paper().run.duration_s {
                         cuts += 1;
-                        assert!(c.steps() < s.steps() && c.steps() > start, "{}: {} steps of {}, start {start}", g.name, c.steps(), s.steps());
+                        assert!(
+                            c.steps() < s.steps() && c.steps() > start,
+                            "{}: {} steps of {}, start {start}",
+                            g.name,
+                            c.steps(),
+                            s.steps()
+                        );
                     }
                 }
             }
