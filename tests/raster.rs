@@ -3,7 +3,7 @@
 //! from the clauses' words, and both images of a scene with chalk on it locked by a golden
 //! (`golden/raster/`).
 
-use chalk::model::board::{DEPOSIT_CELL_M, Deposits, EMPTY_RASTER_SIDE, MAX_RASTER_SIDE, Mark, Marks, Raster};
+use chalk::model::board::{DEPOSIT_CELL_M, Deposits, EMPTY_RASTER_SIDE, MAX_RASTER_SIDE, MAX_STRIP_M, Mark, Marks, Raster};
 use chalk::model::wear::Deposit;
 use sha2::{Digest, Sha256};
 
@@ -145,6 +145,22 @@ fn a_strip_lays_its_volume_by_coverage() {
     // a strip with its edges on cell edges swept elsewhere, no chalk: 40 more cells, 30 of 90
     d.sweep(&strip([0.0, 5e-3], [1e-3, 5e-3], 4.0 * c, 0.0));
     assert_eq!(d.coverage(), Some(30.0 / 90.0));
+}
+
+/// `[board.deposit]` a strip of exactly `MAX_STRIP_M` is still laid as a strip (its 500 cells'
+/// length, 2 cells wide, ends on cell edges: 1,000 cells); one a cell longer is a jump, laid at
+/// its end point as the `w x w` square (2 x 2 cells, centred on a cell corner).
+#[test]
+fn the_longest_strip_and_a_jump() {
+    let c = DEPOSIT_CELL_M;
+    let mut d = Deposits::default();
+    d.sweep(&strip([0.0, 0.0], [MAX_STRIP_M, 0.0], 2.0 * c, 0.0));
+    assert_eq!(d.swept.len(), 1000);
+    let mut jump = Deposits::default();
+    jump.sweep(&strip([0.0, 0.0], [MAX_STRIP_M + c, 0.0], 2.0 * c, 0.0));
+    let mut cells: Vec<(i64, i64)> = jump.swept.into_iter().collect();
+    cells.sort_unstable();
+    assert_eq!(cells, [(500, -1), (500, 0), (501, -1), (501, 0)]);
 }
 
 /// `[board.deposit]` the image: one pixel a cell plus 8 of margin, v upward, each pixel the
