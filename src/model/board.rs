@@ -87,10 +87,12 @@ impl Marks {
         for m in &self.marks {
             let cx = (m.u - origin[0]) / m_per_px;
             let cy = (m.v - origin[1]) / m_per_px;
-            let x0 = (cx - rad_px - 1.0).floor().max(0.0) as usize;
-            let x1 = ((cx + rad_px + 1.0).ceil().max(0.0) as usize).min(width);
-            let y0 = (cy - rad_px - 1.0).floor().max(0.0) as usize;
-            let y1 = ((cy + rad_px + 1.0).ceil().max(0.0) as usize).min(height);
+            // the disc's bounding box: a drawn pixel's centre is within max(sqrt(r max(r, 1/2)),
+            // 1/2) < r + 1/2 of the mark (r > 0), so its index is above c - r - 1 and below c + r
+            let x0 = (cx - rad_px).floor().max(0.0) as usize;
+            let x1 = ((cx + rad_px).ceil().max(0.0) as usize).min(width);
+            let y0 = (cy - rad_px).floor().max(0.0) as usize;
+            let y1 = ((cy + rad_px).ceil().max(0.0) as usize).min(height);
             for y in y0..y1 {
                 for x in x0..x1 {
                     let dx = x as f64 + 0.5 - cx;
