@@ -147,6 +147,35 @@ fn a_strip_lays_its_volume_by_coverage() {
     assert_eq!(d.coverage(), Some(30.0 / 90.0));
 }
 
+/// `[board.deposit]` a diagonal strip, against a brute force over the grid: a cell whose centre is
+/// more than half a cell inside the rectangle is swept, one whose centre is more than half a
+/// cell outside it is not (the ramps are one cell wide, centred on the edges), in every row.
+#[test]
+fn a_diagonal_strip_covers_what_lies_inside() {
+    let c = DEPOSIT_CELL_M;
+    let (a, b, w) = ([-7.3 * c, -9.1 * c], [5.6 * c, 3.2 * c], 3.5 * c);
+    let mut d = Deposits::default();
+    d.sweep(&strip(a, b, w, 0.0));
+    let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+    let e = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+    let (mut inside, mut outside) = (0, 0);
+    for i in -30..30 {
+        for j in -30..30 {
+            let (x, y) = ((i as f64 + 0.5) * c - a[0], (j as f64 + 0.5) * c - a[1]);
+            let (t, q) = (x * e[0] + y * e[1], y * e[0] - x * e[1]);
+            let m = 0.51 * c;
+            if q.abs() <= w / 2.0 - m && t >= m && t <= len - m {
+                inside += 1;
+                assert!(d.swept.contains(&(i, j)), "cell ({i}, {j}) is inside");
+            } else if q.abs() >= w / 2.0 + m || t <= -m || t >= len + m {
+                outside += 1;
+                assert!(!d.swept.contains(&(i, j)), "cell ({i}, {j}) is outside");
+            }
+        }
+    }
+    assert!(inside > 30 && outside > 3000, "{inside} inside, {outside} outside");
+}
+
 /// `[board.deposit]` a strip of exactly `MAX_STRIP_M` is still laid as a strip (its 500 cells'
 /// length, 2 cells wide, ends on cell edges: 1,000 cells); one a cell longer is a jump, laid at
 /// its end point as the `w x w` square (2 x 2 cells, centred on a cell corner).
