@@ -176,6 +176,18 @@ fn a_diagonal_strip_covers_what_lies_inside() {
     assert!(inside > 30 && outside > 3000, "{inside} inside, {outside} outside");
 }
 
+/// `[board.deposit]` a strip thinner than a cell still covers the cell holding its middle: a
+/// point-like strip (no length, 1e-13 m wide) on the corner of cells (3, 5), (2, 5), (3, 4) and
+/// (2, 4) gives each a coverage below `MIN_COVER`, so only the cell holding it, (3, 5), is laid.
+#[test]
+fn a_strip_thinner_than_a_cell_covers_its_middle() {
+    let c = DEPOSIT_CELL_M;
+    let mut d = Deposits::default();
+    d.add(&strip([3.0 * c, 5.0 * c], [3.0 * c, 5.0 * c], 1e-13, 1e-15));
+    assert_eq!(d.volume.keys().copied().collect::<Vec<_>>(), [(3, 5)]);
+    assert_eq!(d.volume[&(3, 5)], 1e-15);
+}
+
 /// `[board.deposit]` a strip of exactly `MAX_STRIP_M` is still laid as a strip (its 500 cells'
 /// length, 2 cells wide, ends on cell edges: 1,000 cells); one a cell longer is a jump, laid at
 /// its end point as the `w x w` square (2 x 2 cells, centred on a cell corner).
