@@ -230,6 +230,7 @@ fn the_deposit_image_is_one_pixel_a_cell() {
     let mut far = Deposits::default();
     far.volume.insert((0, 0), v);
     far.volume.insert((10_000, 0), v);
+    far.volume.insert((10_000, 3_000), v);
     let r = far.raster([0.0, 0.0]);
     let k = 10_001usize.div_ceil(MAX_RASTER_SIDE - 16);
     assert_eq!(r.width, 10_001usize.div_ceil(k) + 16);
@@ -237,6 +238,17 @@ fn the_deposit_image_is_one_pixel_a_cell() {
     assert_eq!(r.m_per_px, DEPOSIT_CELL_M * k as f64);
     let dim = [38.0 + 207.0 * (1.0 - (-1.0 / (k * k) as f64).exp()), 0.0, 0.0][0].round() as u8;
     assert_eq!(pixel(&r, 8, r.height - 1 - 8)[0], dim, "a cell's chalk is spread over its pixel's k x k cells");
+    // k = 3: cells 3,001 high make 1,001 rows; cell (i, j) is pixel ((i - i0) / k + 8, (j - j0) / k
+    // + 8) counted from the bottom, and the origin is the margin's k cells a pixel below i0, j0
+    assert_eq!((k, r.height), (3, 1001 + 16));
+    assert_eq!(chalk_pixels(&r), vec![(10_000 / 3 + 8, r.height - 1 - (3_000 / 3 + 8)), (8, r.height - 9), (10_000 / 3 + 8, r.height - 9)]);
+    assert_eq!(r.origin_uv, [(0 - 8 * 3) as f64 * DEPOSIT_CELL_M, (0 - 8 * 3) as f64 * DEPOSIT_CELL_M]);
+    // the first span over the limit: 4,081 cells (4,080 apart) are drawn two a pixel
+    let mut edge = Deposits::default();
+    edge.volume.insert((0, 0), v);
+    edge.volume.insert((4_080, 0), v);
+    let r = edge.raster([0.0, 0.0]);
+    assert_eq!((r.width, r.m_per_px), (4_081usize.div_ceil(2) + 16, 2.0 * DEPOSIT_CELL_M));
 }
 
 fn summary(r: &Raster) -> String {
