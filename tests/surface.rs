@@ -141,6 +141,7 @@ fn a_replay_cannot_recede_a_worn_particle() {
     };
     let worn = Simulation::new(&scene(&start(n))).expect("receding until worn away is a valid start");
     assert!(!worn.stick().active()[i]);
-    let e = Simulation::new(&scene(&start(n + 1))).err().expect("one recession more is rejected").to_string();
+    let Err(e) = Simulation::new(&scene(&start(n + 1))) else { panic!("one recession more is rejected") };
+    let e = e.to_string();
     assert!(e.contains("start.receded") && e.contains(&format!("particle {i} recedes after it was worn away")), "{e}");
 }
