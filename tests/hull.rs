@@ -314,3 +314,20 @@ fn canonical_faces_are_listed_in_order() {
         assert!(h.faces.windows(2).all(|w| w[0] < w[1]));
     }
 }
+
+/// `[hull.canonical]` `Hull::canonical_faces`, which the comparisons above rely on: each face
+/// of a cube's hull rotated to start at its smallest index (a rotation, not a reordering), the
+/// list sorted, one entry a face.
+#[test]
+fn canonical_faces_are_the_faces_rotated_and_sorted() {
+    let cube: Vec<[f64; 3]> = (0..8).map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64]).collect();
+    let h = convex_hull::<Exact>(&cube).unwrap();
+    let c = h.canonical_faces();
+    assert_eq!(c.len(), h.faces.len());
+    assert!(c.windows(2).all(|w| w[0] < w[1]), "sorted, no repeats: {c:?}");
+    for f in &c {
+        assert!(f[0] < f[1] && f[0] < f[2], "starts at its smallest: {f:?}");
+        let rotations = [[f[0], f[1], f[2]], [f[1], f[2], f[0]], [f[2], f[0], f[1]]];
+        assert!(h.faces.iter().any(|g| rotations.contains(g)), "{f:?} is a rotation of a face");
+    }
+}
