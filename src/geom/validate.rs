@@ -671,7 +671,8 @@ mod tests {
     /// `[hull.validate]` the inner ball's per-face term ([`INNER_BALL_ERR`]) bounds the error
     /// of every face: on a 20 000-point sphere, no face's lower bound exceeds its distance
     /// computed in double-double, where the old term (`|e1| |e2|` alone) was exceeded on 19
-    /// faces (counted here too, so the test would fail if the max were dropped).
+    /// faces (counted here too, so the test would fail if the max were dropped); and the inner
+    /// radius it gives is within a millionth of the true in-radius.
     #[test]
     fn inner_ball_term_bounds_every_face() {
         let mut g = SplitMix64::new(2);
@@ -702,6 +703,8 @@ mod tests {
         }
         let r_in = inner_radius(&pts, &h.faces, &o).expect("o inside");
         assert!(r_in < in_radius, "the radius {r_in} stays below the in-radius {in_radius}");
+        // and it is a useful bound: within a millionth of the in-radius (the error term is tiny)
+        assert!(r_in > in_radius * (1.0 - 1e-6), "the radius {r_in} is close to the in-radius {in_radius}");
         assert_eq!(over, 0, "faces whose lower bound exceeds their distance");
         assert_eq!(over_old, 19, "faces whose lower bound by the old term exceeds their distance");
     }
