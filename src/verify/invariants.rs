@@ -193,7 +193,6 @@ pub fn check_float_vs_exact(points: &[[f64; 3]]) -> Result<usize, InvariantError
                     return Err(InvariantError::FloatVerticesDiffer { repair });
                 }
             }
-            (Err(e), Err(f)) if std::mem::discriminant(e) == std::mem::discriminant(&f) => {}
             (Err(e), Ok(_)) if !matches!(e, HullError::Coplanar | HullError::Collinear | HullError::Coincident) => {
                 return Err(InvariantError::FloatBuiltRefused(e.clone()));
             }
@@ -203,7 +202,7 @@ pub fn check_float_vs_exact(points: &[[f64; 3]]) -> Result<usize, InvariantError
                     return Err(InvariantError::FloatUnexpected(f));
                 }
             }
-            (Err(_), Err(_)) => {}
+            (Err(_), Err(_)) => {} // both refuse, whichever degeneracy each names
         }
     }
     Ok(fired)
