@@ -143,4 +143,30 @@ mod tests {
         assert!(html.contains("<ul><li>shrunk to &lt;1 step&gt; in R/shrunk</li></ul>"), "{html}");
         assert!(md.contains("\n- shrunk to <1 step> in R/shrunk\n\n"), "{md}");
     }
+
+    /// `[conformance.report]` a row's largest error (quantity, size to three decimals, where) and
+    /// the tolerance applied to it are in its line of both renderings; a row without them leaves
+    /// both cells empty.
+    #[test]
+    fn a_rows_largest_error_and_tolerance_are_shown() {
+        let row = |max_error: Option<(String, f64, String)>, tolerance: Option<crate::verify::compare::Tolerance>| Row {
+            scene: "resting".into(),
+            reading: "physical".into(),
+            expect: crate::verify::conformance::cases::Expect::Trace,
+            clauses: vec!["contact.touching".into()],
+            status: Status::Pass,
+            reason: String::new(),
+            first_divergence: None,
+            max_error,
+            tolerance,
+            charged: Vec::new(),
+        };
+        let tol = crate::verify::compare::Tolerance { atol: 1e-9, rtol: 1e-6 };
+        let rows = vec![row(Some(("center_m".into(), 2.5e-12, "step 7 z".into())), Some(tol)), row(None, None)];
+        let rep = report("impl", Mode::Trajectory, &Policy::default(), rows, &[]);
+        let (html, md) = (render_html(&rep), render_md(&rep));
+        assert!(md.contains("| center_m 2.500e-12 at step 7 z | atol 1e-9, rtol 1e-6 | contact.touching |"), "{md}");
+        assert!(md.contains("| PASS |  |  |  | contact.touching |"), "{md}");
+        assert!(html.contains("center_m 2.500e-12 at step 7 z") && html.contains("atol 1e-9, rtol 1e-6"), "{html}");
+    }
 }
