@@ -435,10 +435,13 @@ impl<K: Kernel> Builder<'_, K> {
             r.pending.append(&mut fg.outside);
             fg.outside = Vec::new();
         }
-        // (the set-up only when some point other than the eye is to be placed)
-        r.rank.clear();
-        r.rank.extend(r.new.iter().map(|&nf| self.rank(nf as usize)));
-        let cones = self.center.filter(|_| r.pending.iter().any(|&q| q != eye));
+        // (ranking data and cone set-up only when some point other than the eye is to be placed)
+        let placing = r.pending.iter().any(|&q| q != eye);
+        let cones = self.center.filter(|_| placing);
+        if placing {
+            r.rank.clear();
+            r.rank.extend(r.new.iter().map(|&nf| self.rank(nf as usize)));
+        }
         if let Some(c) = cones {
             self.cones(&c, eye, r);
         }
