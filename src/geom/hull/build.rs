@@ -605,3 +605,101 @@ impl<K: Kernel> Builder<'_, K> {
         (faces, nb)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::predicates::Exact;
+    use crate::num::rng::SplitMix64;
+
+    /// Where `q` lies in the cone `conv(c, (u, v, e))` seen from `c`, by solving
+    /// `q - c = a (u - c) + b (v - c) + g (e - c)` (Cramer's rule in floats): `Some(true)` when all
+    /// three coefficients are clearly positive, `Some(false)` when one is clearly negative, None
+    /// when the float solve cannot tell.
+    fn in_cone_by_solve(c: &[f64; 3], [u, v, e]: [&[f64; 3]; 3], q: &[f64; 3]) -> Option<bool> {
+        let (m, x) = ([sub(u, c), sub(v, c), sub(e, c)], sub(q, c));
+        let det = |a: &[f64; 3], b: &[f64; 3], d: &[f64; 3]| dot(a, &cross(b, d));
+        let d = det(&m[0], &m[1], &m[2]);
+        let coef = [det(&x, &m[1], &m[2]) / d, det(&m[0], &x, &m[2]) / d, det(&m[0], &m[1], &x) / d];
+        if coef.iter().all(|&a| a > 1e-9) {
+            Some(true)
+        } else if coef.iter().any(|&a| a < -1e-9) {
+            Some(false)
+        } else {
+            None
+        }
+    }
+
+    /// `[hull.algorithm.cones]`: at every insertion of exact builds over random balls and flat
+    /// discs, cone location of each outside point of a visible face, walked from every wedge,
+    /// gives the face whose cone holds the point (Some(face) if the face sees it, Some(None) if
+    /// not), and None for a point in no new face's cone, as a float solve for the point's
+    /// coordinates in each cone finds where it can tell.
+    #[test]
+    fn cone_location_finds_the_cone_a_solve_finds() {
+        let (mut in_some_cone, mut in_none, mut dropped) = (0, 0, 0);
+        for seed in 1..=8u64 {
+            let flat = if seed % 2 == 0 { 0.05 } else { 1.0 };
+            let mut rng = SplitMix64::new(seed);
+            let p: Vec<[f64; 3]> = (0..300)
+                .map(|_| {
+                    loop {
+                        let x = [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)];
+                        if dot(&x, &x) < 1.0 {
+                            break [x[0], x[1], x[2] * flat];
+                        }
+                    }
+                })
+                .collect();
+            let cand: Vec<u32> = (0..p.len() as u32).collect();
+            let corners = steps_1_to_3_initial_points::<Exact>(&p, &cand).expect("a ball spans a volume");
+            let mut b = Builder::<Exact> {
+                p: &p,
+                faces: Vec::new(),
+                repairs: Repairs::default(),
+                inserted: 0,
+                center: None,
+                free: Vec::new(),
+                _k: PhantomData,
+            };
+            let mut stack = b.steps_1_to_3_initial_tetrahedron(corners, &cand);
+            let c = b.inner_center(corners).expect("the tetrahedron's centre is inside it");
+            b.center = Some(c);
+            let mut r = Round::default();
+            while let Some(f) = stack.pop() {
+                let fi = f as usize;
+                if !b.faces[fi].alive || b.faces[fi].outside.is_empty() {
+                    continue;
+                }
+                let eye = b.step_4_eye(fi);
+                b.step_4_visible_walk(f, eye, &mut r);
+                b.step_4_silhouette(eye, Repair::None, &mut r).expect("exact builds stay consistent");
+                b.step_4_cone(eye, &mut r);
+                b.cones(&c, eye, &mut r);
+                let outside: Vec<u32> = r.visible.iter().flat_map(|&g| b.faces[g as usize].outside.clone()).filter(|&q| q != eye).collect();
+                for q in outside {
+                    let pq = &p[q as usize];
+                    let solved: Vec<Option<bool>> =
+                        r.new.iter().map(|&nf| in_cone_by_solve(&c, b.faces[nf as usize].v.map(|i| &p[i as usize]), pq)).collect();
+                    if solved.contains(&None) {
+                        continue;
+                    }
+                    let holder = solved.iter().position(|&s| s == Some(true)).map(|j| r.new[j]);
+                    let expect = holder.map(|nf| (b.orient(nf as usize, q) == Orientation::Above).then_some(nf));
+                    match expect {
+                        None => in_none += 1,
+                        Some(None) => dropped += 1,
+                        Some(Some(_)) => in_some_cone += 1,
+                    }
+                    for k in 0..r.cycle.len() {
+                        assert_eq!(b.by_cone(q, eye, k, &r), expect, "seed {seed}: point {q} walked from wedge {k}");
+                    }
+                }
+                b.inserted += 1;
+                b.step_4_reassign(eye, &mut r, &mut stack);
+            }
+        }
+        // every kind of answer was checked, many times
+        assert!(in_some_cone > 100 && in_none > 100 && dropped > 100, "{in_some_cone} {in_none} {dropped}");
+    }
+}
