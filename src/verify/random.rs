@@ -493,6 +493,34 @@ mod tests {
         assert!(uniform && rings && started);
     }
 
+    /// `[conformance.random]` every candidate runs: on a tip-rings stick driven so hard that
+    /// half its mass would let the reach guard (`[num.stability]`) refuse it, the half-length
+    /// candidate is valid as a scene but is not offered, as it cannot run.
+    #[test]
+    fn shrink_candidates_leave_out_what_cannot_run() {
+        let rings = Scene::paper().edit(|s| s.chalk.representation = Representation::TipRings).expect("tip rings are valid");
+        let m = Simulation::new(&rings).expect("the paper's scene runs").stick().mass();
+        let t = rings.steps() as f64 * rings.run.timestep_s;
+        let g = norm(&Vec3::from(rings.motion.gravity_m_s2));
+        // the largest force, and the density whose mass gives it a reach of 0.7 of the guard's
+        // limit (no initial speed; the mass is the density's multiple)
+        let f = 1e9;
+        let mass = f / (0.7 * crate::model::limits::MAX_REACH_M / (crate::model::limits::LITERAL_REACH_FACTOR * t) / t - g);
+        let s = rings
+            .edit(|s| {
+                s.chalk.velocity_m_s = [0.0; 3];
+                s.chalk.density_kg_m3 *= mass / m;
+                s.motion.applied_force = vec![[0.0, 0.0, 0.0, -f], [1.0, 0.0, 0.0, -f]];
+            })
+            .expect("a light stick driven hard is a valid scene");
+        assert!(Simulation::new(&s).is_ok(), "the driven stick is within the guard");
+        let half = s.edit(|x| x.chalk.length_m /= 2.0).expect("half the length is a valid scene");
+        assert!(Simulation::new(&half).is_err(), "half the mass is beyond the guard");
+        let c = shrink_candidates(&s, s.steps() / 2 + 1);
+        assert!(!c.is_empty() && !c.contains(&half), "{} candidates", c.len());
+        assert!(c.iter().all(|x| Simulation::new(x).is_ok()));
+    }
+
     /// `[conformance.random]` a cut (a candidate that differs from the scene in its duration,
     /// and a start's step limit, only) ends before the scene's last step and after its start, wherever the divergence is.
     #[test]
