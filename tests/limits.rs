@@ -105,3 +105,37 @@ fn the_start_list_limit_is_inclusive() {
     assert!(ids_fit(0) && ids_fit(MAX_IDS));
     assert!(!ids_fit(MAX_IDS + 1));
 }
+
+/// `[num.stability]` `[hand.coupling]` the grip's warning: semi-implicit Euler keeps the spring
+/// stable only for `w dt < 2` (`w = 2 pi frequency_hz`), so the lowest frequency with `w dt`
+/// at least 2 at the paper's 20 ms is warned about, naming `hand.frequency_hz` and the
+/// timestep that keeps within the bound, and the frequency just below it is not.
+#[test]
+fn the_grip_is_warned_about_from_w_dt_of_two() {
+    let dt = 0.02;
+    let wdt = |f: f64| std::f64::consts::TAU * f * dt;
+    // the lowest float frequency whose w dt is at least 2 (bits are ordered like positive floats)
+    let mut f = 2.0 / (std::f64::consts::TAU * dt);
+    while wdt(f) >= 2.0 {
+        f = f64::from_bits(f.to_bits() - 1);
+    }
+    while wdt(f) < 2.0 {
+        f = f64::from_bits(f.to_bits() + 1);
+    }
+    let below = f64::from_bits(f.to_bits() - 1);
+    let grip = |hz: f64| {
+        let s = Scene::from_toml_str(&format!(
+            "[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\nfrequency_hz = {hz:?}\n[run]\ntimestep_s = {dt:?}\n"
+        ))
+        .unwrap();
+        let sim = chalk::Simulation::new(&s).unwrap();
+        chalk::model::limits::stability_warning(&s, sim.header().mass_kg).into_iter().find(|(k, _)| *k == "hand.frequency_hz")
+    };
+    let (_, msg) = grip(f).unwrap_or_else(|| panic!("w dt = {} at {f} Hz", wdt(f)));
+    assert!(
+        msg.contains("w dt = 2.000") && msg.contains(&format!("run.timestep_s < {:.3e} s", 2.0 / (std::f64::consts::TAU * f))),
+        "{msg}"
+    );
+    assert_eq!(grip(below), None, "{below} Hz: w dt = {}", wdt(below));
+    assert_eq!(grip(f / 2.0), None);
+}

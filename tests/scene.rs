@@ -55,6 +55,34 @@ fn contradictions_name_the_key() {
     one("[chalk]\nradius_m = 0.001\nparticle_radius_m = 0.002\n", "chalk.particle_radius_m", 3, 21, "less than chalk.radius_m");
     one("[chalk]\ntip_spacing_m = 0.000001\n", "chalk.tip_spacing_m", 2, 17, "at most 5000000");
     one("[run]\ntimestep_s = 0.00000001\nduration_s = 10000000.0\n", "run.duration_s", 3, 14, "at most 100000000 steps");
+    // a particle as wide as the stick is long (2 r = length exactly) is refused, a smaller one not
+    one(
+        "[chalk]\nlength_m = 0.002\nparticle_radius_m = 0.001\n",
+        "chalk.particle_radius_m",
+        3,
+        21,
+        "less than chalk.length_m / 2 = 0.001 m",
+    );
+    assert!(Scene::from_toml_str("[chalk]\nlength_m = 0.002\nparticle_radius_m = 0.00099\n").is_ok());
+}
+
+/// `[scene.contradictions]` a `[start]`'s lists and step limit: one work value per id, and the
+/// start's step plus its steps within the run (50 steps: 3 + 47 is allowed, 3 + 48 is not).
+#[test]
+fn start_contradictions_name_the_key() {
+    let start =
+        |extra: &str| format!("[start]\nstep = 3\ncenter_m = [0.0, 0.0, 0.04]\nvelocity_m_s = [0.0, 0.0, 0.0]\ncontacts = 0\n{extra}");
+    let key = |text: &str| errors(text).iter().map(|e| (e.key.clone(), e.to_string())).next().unwrap();
+    let (k, msg) = key(&start("work_ids = [1, 2]\nwork_j = [0.5]\n"));
+    assert_eq!(k, "start.work_j");
+    assert!(msg.contains("one value per id of start.work_ids (2); got 1"), "{msg}");
+    assert!(Scene::from_toml_str(&start("steps = 47\n")).is_ok());
+    let (k, msg) = key(&start("steps = 48\n"));
+    assert_eq!(k, "start.steps");
+    assert!(msg.contains("at most the run's steps, 50; got 3 + 48"), "{msg}");
+    let (k, _) = key(&start("").replace("step = 3", "step = 50"));
+    assert_eq!(k, "start.step");
+    assert!(Scene::from_toml_str(&start("").replace("step = 3", "step = 49")).is_ok());
 }
 
 /// `[scene.warnings]` `[run.steps]`
@@ -64,6 +92,12 @@ fn warnings_and_steps() {
     assert!(s.warnings().iter().any(|(k, _)| *k == "board.mu_static"));
     assert_eq!(s.steps(), 3, "round(2.5) = 3");
     assert_eq!(Scene::paper().steps(), 50);
+    // a run shorter than half a step has none, and says so; half a step rounds up to one
+    let w = Scene::from_toml_str("[run]\nduration_s = 0.009\ntimestep_s = 0.02\n").unwrap();
+    assert_eq!(w.steps(), 0);
+    assert_eq!(w.warnings(), vec![("run.duration_s", "the run has zero steps".to_string())]);
+    let one_step = Scene::from_toml_str("[run]\nduration_s = 0.01\ntimestep_s = 0.02\n").unwrap();
+    assert_eq!((one_step.steps(), one_step.warnings()), (1, vec![]));
 }
 
 /// `[trace.scene_hash]`: the hash depends on every value and on nothing else.
