@@ -386,6 +386,26 @@ fn view_data_replays_the_trace() {
     assert!(receded > 0 && pen_sets > 0 && touching_sets > 1, "the scene does all of it: {receded} {pen_sets} {touching_sets}");
 }
 
+/// `[view.data]` `[view.states]`: the state a trace starts from is the event of record -1: a
+/// run resumed from a `[start]` with a receded particle sends that id there, with the particles
+/// touching at the start (as many as its `contacts`), and record 0's event is its own.
+#[test]
+fn view_data_starts_from_the_initial_state() {
+    let text = format!(
+        "{WRITING}[start]\nstep = 2\ncenter_m = [0.0, 0.0, 0.03724]\nvelocity_m_s = [0.0, 0.0, 0.0]\ncontacts = 0\nreceded = [0]\n"
+    );
+    let s = chalk::Scene::from_toml_str(&text).unwrap();
+    let t = chalk::verify::conformance::trace_text(&s).unwrap();
+    let dec = chalk::trace::decode(&t).unwrap();
+    assert_eq!(dec.header.initial.receded, vec![0]);
+    let d = page_data(&view::html_from_text(("a.jsonl", &t), None, Some(&s), None).unwrap());
+    let events = d["traces"][0]["events"].as_array().unwrap();
+    assert_eq!(events[0]["i"], -1, "{}", events[0]);
+    assert_eq!(events[0]["r"], serde_json::json!([0]));
+    assert_eq!(events[0].get("t").map_or(0, |x| x.as_array().unwrap().len()), 0, "no particle touches at the start");
+    assert!(events.iter().skip(1).all(|e| e["i"].as_i64().unwrap() >= 0));
+}
+
 /// `[view.scene]`: a scene that did not make the trace is refused; no scene draws no particles
 /// and says so; a trace whose ids are not in the scene's field is an error.
 #[test]

@@ -58,11 +58,6 @@ impl Camera {
         Camera { right, up, forward, center, px_per_m, width, height }
     }
 
-    /// A camera with the same view and scale, centred on `center`, of another size.
-    pub fn resized(&self, center: Vec3, width: usize, height: usize) -> Camera {
-        Camera { center, width, height, ..*self }
-    }
-
     /// `[render.camera]` the pixel a world point falls on, and its depth along `forward`, m
     /// (larger is farther).
     pub fn project(&self, p: &Vec3) -> (Px, f64) {
