@@ -104,6 +104,64 @@ fn tolerance_formula_and_ulps() {
     assert_eq!(compare::ulps(1.0, 1.0f64.next_up()), 1);
     assert_eq!(compare::ulps(-0.0, 0.0), 0);
     assert_eq!(compare::ulps(-f64::from_bits(1), f64::from_bits(1)), 2);
+    assert_eq!(compare::ulps(f64::NAN, f64::NAN), 0);
+    assert_eq!((compare::ulps(f64::NAN, 1.0), compare::ulps(1.0, f64::NAN)), (u64::MAX, u64::MAX));
+}
+
+/// The text with its header's `key` set to `value`.
+fn with_header(text: &str, key: &str, value: Value) -> String {
+    let (header, rest) = text.split_once('\n').unwrap();
+    let mut h: Value = serde_json::from_str(header).unwrap();
+    h[key] = value;
+    serde_json::to_string(&h).unwrap() + "\n" + rest
+}
+
+/// `[compare.modes]` `[trace.field_hash]`: what the header cannot compare is a note, not a
+/// divergence: a trace without a field hash (the fields are then not compared directly), seeds
+/// that differ; a record only the other trace has is a divergence at its step.
+#[test]
+fn header_notes_and_a_record_only_the_other_has() {
+    let text = reference();
+    let r = decode(&text);
+    let c = compare::compare(&r, &decode(&with_header(&text, "field_hash", Value::from(""))), &Policy::default(), Mode::Trajectory);
+    assert!(c.passed() && c.notes == ["a trace has no field_hash: the particle fields were not compared directly"], "{:?}", c.notes);
+    assert!(compare::compare(&r, &r, &Policy::default(), Mode::Trajectory).notes.is_empty());
+    let seed = r.header.seed;
+    let c = compare::compare(&r, &decode(&with_header(&text, "seed", Value::from(seed + 1))), &Policy::default(), Mode::Trajectory);
+    assert!(c.notes.contains(&format!("seeds differ: {seed} vs {}", seed + 1)), "{:?}", c.notes);
+    // one more record, after the last
+    let last = text.lines().last().unwrap();
+    let mut extra: Value = serde_json::from_str(last).unwrap();
+    let end = extra["step"].as_u64().unwrap() + 1;
+    extra["step"] = Value::from(end);
+    let longer = text.clone() + &serde_json::to_string(&extra).unwrap() + "\n";
+    let c = compare::compare(&r, &decode(&longer), &Policy::default(), Mode::Trajectory);
+    let d = c.first.as_ref().expect("an extra record diverges");
+    assert_eq!(
+        (d.step, d.field.as_str(), d.reference.as_str(), d.other.as_str()),
+        (end, "records", "(missing)", &*format!("\"step {end}\"")),
+        "{d:?}"
+    );
+}
+
+/// `[compare.modes]` the step-mode report lists the first divergence and the next nine, one
+/// line each; the trajectory report only the first.
+#[test]
+fn the_step_report_lists_ten_divergences() {
+    let text = reference();
+    let mut bad = text.clone();
+    for step in 1..=12 {
+        bad = perturbed(&bad, step, "f_net", Some(0), |x| x * 1.01 + 1.0);
+    }
+    let (r, b) = (decode(&text), decode(&bad));
+    let out = compare::render(&compare::compare(&r, &b, &Policy::default(), Mode::Step));
+    assert!(out.contains("first divergence: step 1, f_net x:"), "{out}");
+    for step in 2..=10 {
+        assert!(out.contains(&format!("\n  step {step}: f_net x: reference ")), "step {step}: {out}");
+    }
+    assert!(!out.contains("\n  step 11: ") && out.contains("divergent steps: 12\n"), "{out}");
+    let out = compare::render(&compare::compare(&r, &b, &Policy::default(), Mode::Trajectory));
+    assert!(!out.contains("\n  step 2: "), "{out}");
 }
 
 /// `[compare.tolerance]` an infinite difference is never within tolerance, whatever `rtol`
