@@ -52,10 +52,7 @@ pub trait Kernel {
     /// The same decision as [`Kernel::orient`], given the triangle's float normal
     /// `n = (b - a) x (c - a)` and its error scale `e = |b - a| |c - a|`, both from
     /// [`Plane::new`]; a kernel may use them to decide faster, never differently.
-    fn orient_plane(plane: &Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
-        let _ = plane;
-        Self::orient(a, b, c, d)
-    }
+    fn orient_plane(plane: &Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation;
 
     /// The decision of [`Kernel::orient_plane`] when it needs no more than the float filter,
     /// None when it would need more (exact arithmetic); a kernel without a filter says None.
