@@ -93,7 +93,11 @@ fn uniform_literal_on_surface_physical_in_volume() {
     let base = "[chalk]\nrepresentation = \"uniform\"\nparticles = 2000\n";
     let lit = with_reading(base, "literal");
     let f = chalk::model::particles::generate(&lit.chalk, lit.run.reading, 7);
-    assert_eq!(f.len(), 2000);
+    assert_eq!((f.len(), f.is_empty()), (2000, false));
+    let none = chalk::model::particles::ParticleField { body: vec![], surface: vec![], kind: vec![] };
+    assert_eq!((none.len(), none.is_empty()), (0, true));
+    let sim = Simulation::new(&lit).unwrap();
+    assert_eq!((sim.stick().len(), sim.stick().is_empty()), (2000, false));
     for p in &f.body {
         assert_relative_eq!((p.x * p.x + p.y * p.y).sqrt(), 0.005, max_relative = 1e-14);
         assert!(p.z >= -0.04 && p.z < 0.04);

@@ -263,12 +263,6 @@ impl Stick {
         &self.c.wear
     }
 
-    /// `[wear.bond]` the frictional work particle `i` has carried since its last recession, J
-    /// (0 outside the wear reading).
-    pub fn work(&self, i: usize) -> f64 {
-        self.work.get(i).copied().unwrap_or(0.0)
-    }
-
     /// Offsets and heights of every particle from the body frame, then the height order.
     fn derive_all(&mut self) {
         let c = &self.c;
