@@ -601,6 +601,20 @@ mod tests {
     use crate::geom::hull::convex_hull;
     use crate::num::rng::SplitMix64;
 
+    /// `[hull.validate]` the reported distance above a face: the height over the unit normal
+    /// (3 above the plane z = 0 of a right triangle, -2 below it, either orientation's sign), and
+    /// 0 for a face with no area (its normal has length 0), never NaN.
+    #[test]
+    fn distance_is_the_height_and_zero_on_a_face_without_area() {
+        let (a, b, c) = ([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        let near = |d: f64, want: f64| assert!((d - want).abs() < 1e-12, "{d} for {want}");
+        near(distance(&a, &b, &c, &[0.3, 0.2, 3.0]), 3.0);
+        near(distance(&a, &c, &b, &[0.3, 0.2, 3.0]), -3.0);
+        near(distance(&a, &b, &c, &[5.0, -7.0, -2.0]), -2.0);
+        assert_eq!(distance(&a, &a, &a, &[0.0, 0.0, 1.0]), 0.0);
+        assert_eq!(distance(&a, &b, &[4.0, 0.0, 0.0], &[0.0, 0.0, 1.0]), 0.0);
+    }
+
     /// `[hull.validate]`: the walk-based point location agrees with the brute-force test on
     /// every point of a cloud around a hull (inside, on vertices, just outside, far outside).
     #[test]
