@@ -334,7 +334,12 @@ fn neighbours(faces: &[[u32; 3]], edges: &Edges) -> Vec<[u32; 3]> {
 
 /// Every (point, face) pair, with a float filter: exact orient only near a face's plane.
 fn points_outside_brute(all: &[[f64; 3]], n_input: usize, faces: &[[u32; 3]]) -> Option<Violation> {
-    if n_input.saturating_mul(faces.len()) > BRUTE_FORCE_PAIRS {
+    points_outside_within(all, n_input, faces, BRUTE_FORCE_PAIRS)
+}
+
+/// [`points_outside_brute`] with at most `max_pairs` point-face pairs, else not checked.
+fn points_outside_within(all: &[[f64; 3]], n_input: usize, faces: &[[u32; 3]], max_pairs: usize) -> Option<Violation> {
+    if n_input.saturating_mul(faces.len()) > max_pairs {
         return Some(Violation::PointsNotChecked { points: n_input, faces: faces.len() });
     }
     let pt = |v: u32| &all[v as usize];
@@ -600,6 +605,21 @@ mod tests {
     use super::*;
     use crate::geom::hull::convex_hull;
     use crate::num::rng::SplitMix64;
+
+    /// `[hull.validate]` the brute-force point test checks up to its pair limit and no further:
+    /// 4 points against a tetrahedron's 4 faces are 16 pairs, checked (all inside or on) with
+    /// a limit of 16, not checked with 15, which is a violation that says so.
+    #[test]
+    fn the_brute_force_test_stops_at_its_pair_limit() {
+        let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        assert!(validate(&p, &faces).is_empty(), "the faces are the tetrahedron's, outward");
+        assert_eq!(points_outside_within(&p, 4, &faces, 16), None);
+        let v = points_outside_within(&p, 4, &faces, 15).expect("16 pairs are beyond 15");
+        assert_eq!(v, Violation::PointsNotChecked { points: 4, faces: 4 });
+        assert_eq!(v.property(), "points-not-checked");
+        assert!(v.to_string().starts_with("points not checked: the mesh is not convex, and 4 points x 4 faces is beyond"), "{v}");
+    }
 
     /// `[hull.validate]` the reported distance above a face: the height over the unit normal
     /// (3 above the plane z = 0 of a right triangle, -2 below it, either orientation's sign), and
