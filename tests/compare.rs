@@ -580,3 +580,27 @@ fn an_exact_quantity_counts_one_value_a_record() {
         assert_eq!((c.stats[q].compared, c.stats[q].diverged), (a.records.len() as u64, 0), "{q}");
     }
 }
+
+/// `[conformance.impl]` `[compare.clauses]`: an output that is not a trace, or a golden that does
+/// not decode, is an ERROR row charged to the implementation clause, saying which; the status
+/// names are the reports' words.
+#[test]
+fn an_output_that_is_not_a_trace_is_an_error_row() {
+    let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
+    let reading = chalk::model::scene::Reading::Physical;
+    let text = reference();
+    let judge = |r: &str, o: &str| conformance::judge_trace(&case, reading, r, o, &Policy::default(), Mode::Trajectory);
+    let row = judge(&text, "not json\n");
+    assert_eq!((row.status, row.charged.clone()), (conformance::Status::Error, vec![conformance::IMPL_CLAUSE.to_string()]));
+    assert!(row.reason.starts_with("the implementation's output is not a trace: "), "{}", row.reason);
+    let row = judge("{}\n", &text);
+    assert_eq!(row.status, conformance::Status::Error);
+    assert!(row.reason.starts_with("the golden trace does not decode: "), "{}", row.reason);
+    assert_eq!(judge(&text, &text).status, conformance::Status::Pass);
+    use conformance::Status::*;
+    let names: Vec<&str> = [Pass, Fail, Error, Timeout, Skip].into_iter().map(conformance::Status::as_str).collect();
+    assert_eq!(names, ["PASS", "FAIL", "ERROR", "TIMEOUT", "SKIP"]);
+    for s in [Pass, Fail, Error, Timeout, Skip] {
+        assert_eq!(serde_json::to_value(s).unwrap(), Value::from(s.as_str()), "the JSON form is the name");
+    }
+}
