@@ -136,3 +136,26 @@ fn the_distance_outside_does_not_depend_on_the_faces_rotation() {
         }
     }
 }
+
+/// `[hull.kernel.float.everywhere]` `[hull.degenerate]`: four points off a plane by less than the
+/// float determinant can see (the fourth is a rounded point of the plane of the other three):
+/// the exact kernel builds their tetrahedron, the float kernel calls them coplanar, and the
+/// float-against-exact invariant accepts that (the float kernel may miss a spread, never
+/// invent one).
+#[test]
+fn a_float_coplanar_refusal_of_an_exact_tetrahedron_is_accepted() {
+    use chalk::geom::hull::{HullError, convex_hull};
+    use chalk::geom::predicates::{Exact, Float};
+    use chalk::verify::invariants::check_float_vs_exact;
+    let mut g = chalk::num::rng::SplitMix64::new(11);
+    let pts = (0..10_000)
+        .find_map(|_| {
+            let p: [[f64; 3]; 3] = std::array::from_fn(|_| std::array::from_fn(|_| g.uniform(-1.0, 1.0)));
+            let (s, t) = (g.uniform(0.2, 0.4), g.uniform(0.2, 0.4));
+            let d: [f64; 3] = std::array::from_fn(|k| p[0][k] + s * (p[1][k] - p[0][k]) + t * (p[2][k] - p[0][k]));
+            let pts = vec![p[0], p[1], p[2], d];
+            (convex_hull::<Exact>(&pts).is_ok() && convex_hull::<Float>(&pts) == Err(HullError::Coplanar)).then_some(pts)
+        })
+        .expect("a rounded point of a plane that the float kernel calls coplanar");
+    assert_eq!(check_float_vs_exact(&pts), Ok(0));
+}
