@@ -134,10 +134,46 @@ fn walk_cycles(e0: usize, ends: &[(u32, u32)], leaving: &mut HashMap<u32, Vec<us
         } else {
             at.insert(w, path.len());
         }
+        // (an empty path is back at the start, which returned above if no edge leaves it)
         match leaving.get_mut(&w).and_then(|l| l.pop()) {
             Some(n) => e = n,
-            None if path.is_empty() => return Some(()),
             None => return None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cycles as sorted lists of edge numbers, and their sizes by root.
+    fn cycles(ends: &[(u32, u32)]) -> Option<Vec<Vec<usize>>> {
+        let c = split_cycles(ends)?;
+        let mut out: Vec<Vec<usize>> = Vec::new();
+        for (&root, &n) in &c.size {
+            let members: Vec<usize> = (0..ends.len()).filter(|&e| c.roots[e] == root).collect();
+            assert_eq!(members.len(), n, "cluster {root}'s size");
+            assert!(members.contains(&root), "a root is one of its cycle's edges");
+            out.push(members);
+        }
+        assert!(c.roots.iter().all(|&r| r != usize::MAX), "every edge in a cycle");
+        out.sort();
+        Some(out)
+    }
+
+    /// `[hull.repair]` the paper's clusters: one cycle is one cluster; two disjoint triangles and
+    /// a figure eight (two cycles through one vertex) are two, whichever edge the walk starts
+    /// from; a cycle with a detour back through one of its vertices splits off the detour; an
+    /// open chain, or a cycle with a dangling edge, is no boundary (None).
+    #[test]
+    fn split_cycles_finds_the_papers_clusters() {
+        assert_eq!(cycles(&[(0, 1), (1, 2), (2, 0)]), Some(vec![vec![0, 1, 2]]));
+        assert_eq!(cycles(&[(0, 1), (3, 4), (1, 2), (4, 5), (2, 0), (5, 3)]), Some(vec![vec![0, 2, 4], vec![1, 3, 5]]));
+        assert_eq!(cycles(&[(0, 1), (1, 2), (2, 0), (0, 3), (3, 4), (4, 0)]), Some(vec![vec![0, 1, 2], vec![3, 4, 5]]));
+        assert_eq!(cycles(&[(0, 3), (3, 4), (4, 0), (0, 1), (1, 2), (2, 0)]), Some(vec![vec![0, 1, 2], vec![3, 4, 5]]));
+        // 0 -> 1 -> 2 -> 1 -> 3 -> 0: the loop 1 -> 2 -> 1 comes off, 0 -> 1 -> 3 -> 0 stays
+        assert_eq!(cycles(&[(0, 1), (1, 2), (2, 1), (1, 3), (3, 0)]), Some(vec![vec![0, 3, 4], vec![1, 2]]));
+        assert_eq!(cycles(&[(0, 1), (1, 2)]), None);
+        assert_eq!(cycles(&[(0, 1), (1, 2), (2, 0), (2, 5)]), None);
     }
 }
