@@ -435,6 +435,9 @@ struct Locator<'a> {
     /// A face to start each walk from, per cell of [`BINS`] x [`BINS`] on each of the six
     /// faces of a cube about `o` (`u32::MAX`: none).
     bins: Vec<u32>,
+    /// Steps a walk may take before the point is tested against every face instead (a
+    /// generous budget: a walk ends in far fewer steps on any mesh it can end on).
+    walk_limit: usize,
 }
 
 /// Cells per side of each cube face of the walk's start table (a count): a speed choice; the
@@ -496,7 +499,7 @@ impl<'a> Locator<'a> {
     fn new(all: &'a [[f64; 3]], faces: &'a [[u32; 3]], nb: &'a [[u32; 3]]) -> Option<Self> {
         let o = vertex_centroid(all, faces);
         let r_in = inner_radius(all, faces, &o)?;
-        let mut l = Locator { all, faces, nb, o, r_in, bins: vec![u32::MAX; 6 * BINS * BINS] };
+        let mut l = Locator { all, faces, nb, o, r_in, bins: vec![u32::MAX; 6 * BINS * BINS], walk_limit: 4 * faces.len() + 16 };
         for (fi, t) in faces.iter().enumerate() {
             let mut c = [0.0; 3];
             for &v in t {
@@ -532,9 +535,7 @@ impl<'a> Locator<'a> {
     fn locate(&self, q: &[f64; 3], start: u32, salt: &mut u64) -> Option<u32> {
         let pt = |v: u32| &self.all[v as usize];
         let mut f = start;
-        // a generous step budget (a walk ends in far fewer steps on any mesh it can end on)
-        let limit = 4 * self.faces.len() + 16;
-        for _ in 0..limit {
+        for _ in 0..self.walk_limit {
             let t = self.faces[f as usize];
             // stochastic walk: try the edges from a varying first one (terminates with
             // probability 1 on any triangulation)
@@ -672,6 +673,16 @@ mod tests {
         let a = loc.points_outside(probes.len());
         let b = points_outside_brute(&probes, probes.len(), &h.faces);
         assert_eq!(a.map(|v| v.to_string()), b.map(|v| v.to_string()));
+        // when every walk gives up at once, each point is tested against every face: as many
+        // outside, and the worst reported above a face that sees it, by its distance to that face
+        let no_walk = Locator { walk_limit: 0, ..loc };
+        let Some(Violation::PointOutside { point, face, distance: d, count }) = no_walk.points_outside(probes.len()) else {
+            panic!("points outside")
+        };
+        let t = h.faces[face].map(|v| &probes[v as usize]);
+        assert_eq!(count, outside);
+        assert_eq!(Exact::orient(t[0], t[1], t[2], &probes[point]), Orientation::Above);
+        assert_eq!(d, distance(t[0], t[1], t[2], &probes[point]));
     }
 
     /// `det[a - o, b - o, c - o]` in double-double arithmetic (error about `u^2` of the terms):
