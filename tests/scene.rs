@@ -454,3 +454,64 @@ fn a_batch_is_one_scene_per_start() {
     let e = Scene::batch_from_toml_str(&bad).unwrap_err().to_string();
     assert!(e.contains("start"), "{e}");
 }
+
+/// `[scene.ranges]` the rarer shapes of a bad value, each named: a boolean where a number goes
+/// (shown as itself), a choice that is not a string, an id that is not an integer, a list item
+/// out of its range (from TOML and from code), a keyframe row and a stroke that are invalid
+/// when a scene is built in code, no strokes at all, and a direction component too large.
+#[test]
+fn rarer_bad_values_name_the_item() {
+    let start = "[start]\nstep = 1\ncenter_m = [0.0, 0.0, 0.04]\nvelocity_m_s = [0.0, 0.0, 0.0]\ncontacts = 0\n";
+    let hand = "[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\n";
+    let first = |toml: &str, key: &str| {
+        let errs = errors(toml);
+        errs.iter().find(|e| e.key == key).unwrap_or_else(|| panic!("no error for {key}: {errs:?}")).to_string()
+    };
+    let e = first("[chalk]\nradius_m = true\n", "chalk.radius_m");
+    assert!(e.contains("got true"), "{e}");
+    let e = first("[chalk]\nrepresentation = 3\n", "chalk.representation");
+    assert!(e.contains("got 3") && e.contains("tip-rings"), "{e}");
+    let e = first(&format!("{start}receded = [0, 1.5]\n"), "start.receded");
+    assert!(e.contains("item 1 (1.5) is not an id"), "{e}");
+    let e = first(&format!("[run]\nreading = \"wear\"\n{start}work_ids = [0, 1]\nwork_j = [0.5, -1.0]\n"), "start.work_j");
+    assert!(e.contains("item 1 (-1.0) is out of range"), "{e}");
+    let code = |change: &dyn Fn(&mut chalk::Scene)| match Scene::paper().edit(change) {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e.to_string(),
+    };
+    let e = code(&|s| s.motion.applied_force = vec![[0.0, 0.0, 0.0, 0.0], [1.0, f64::NAN, 0.0, 0.0]]);
+    assert!(e.contains("motion.applied_force") && e.contains("row 1 is invalid"), "{e}");
+    let with_hand = Scene::from_toml_str(hand).unwrap();
+    let e = match with_hand.edit(|s| s.hand.as_mut().unwrap().strokes = vec![vec![[0.0, 0.0]], vec![[f64::INFINITY, 0.0]]]) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("an infinite stroke point"),
+    };
+    assert!(e.contains("hand.strokes") && e.contains("stroke 1 is invalid"), "{e}");
+    let e = match with_hand.edit(|s| s.hand.as_mut().unwrap().strokes.clear()) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("no strokes"),
+    };
+    assert!(e.contains("hand.strokes") && e.contains("0 strokes"), "{e}");
+    let st = with_start_work(&[0.5, -1.0]);
+    let e = code(&|s| {
+        s.run.reading = chalk::model::scene::Reading::Wear;
+        s.start = Some(st.clone());
+    });
+    assert!(e.contains("start.work_j") && e.contains("item 1 (-1) is out of range"), "{e}");
+    assert!(chalk::model::scene::Direction::new([2e6, 0.0, 0.0]).is_err());
+    assert!(chalk::model::scene::Direction::new([1e6, 0.0, 0.0]).is_ok());
+}
+
+fn with_start_work(work: &[f64]) -> chalk::model::scene::Start {
+    chalk::model::scene::Start {
+        step: 1,
+        center_m: [0.0, 0.0, 0.04],
+        velocity_m_s: [0.0; 3],
+        contacts: 0,
+        flagged: vec![],
+        receded: vec![],
+        steps: None,
+        work_ids: (0..work.len() as u32).collect(),
+        work_j: work.to_vec(),
+    }
+}
