@@ -329,3 +329,91 @@ mod spread_tests {
         assert_eq!(spread(&[]), None);
     }
 }
+
+#[cfg(test)]
+mod render_tests {
+    use super::*;
+
+    fn row(sweep: &'static str, value: f64, reading: &str, vol: f64, dist: f64, normal: f64) -> WearRow {
+        WearRow {
+            sweep,
+            value,
+            reading: reading.to_string(),
+            worn_volume_m3: vol,
+            sliding_distance_m: dist,
+            mean_normal_n: normal,
+            friction_work_j: 0.5,
+            receded: 3,
+            coverage: Some(0.25),
+            mean_speed_m_s: 0.1,
+            steps: 10,
+            timestep_s: 0.001,
+        }
+    }
+
+    /// Rows on Archard's law for the wear reading (volume proportional to load and to distance,
+    /// twice the distance twice the volume), a radius sweep 20 % apart, nothing else.
+    fn rows() -> Vec<WearRow> {
+        vec![
+            row("load", 1.0, "wear", 1e-9, 0.1, 1.0),
+            row("load", 2.0, "wear", 2e-9, 0.1, 2.0),
+            row("load", 4.0, "wear", 4e-9, 0.1, 4.0),
+            row("distance", 0.1, "wear", 1e-9, 0.1, 1.0),
+            row("distance", 0.2, "wear", 2e-9, 0.2, 1.0),
+            row("twice-distance", 0.1, "wear", 1e-9, 0.1, 1.0),
+            row("twice-distance", 0.2, "wear", 2e-9, 0.2, 1.0),
+            row("radius", 2e-4, "wear", 1e-9, 0.1, 1.0),
+            row("radius", 1e-4, "wear", 1e-9, 0.1, 1.0),
+            row("radius", 5e-5, "wear", 0.8e-9, 0.1, 1.0),
+        ]
+    }
+
+    /// `[study.wear]` the verdicts of rows worked out by hand: exponents 1 with R^2 1, a ratio of
+    /// 2, a spread of 20 % over all radii and over the two finest; a reading without rows has
+    /// none of them.
+    #[test]
+    fn verdicts_of_rows_on_archards_law() {
+        let v = verdicts(&rows());
+        assert_eq!(v.iter().map(|v| v.reading.as_str()).collect::<Vec<_>>(), ["literal", "physical", "wear"]);
+        assert!(v[0].load.is_none() && v[1].distance.is_none() && v[0].radius_spread.is_none() && v[1].twice_distance_ratio.is_none());
+        let w = &v[2];
+        for f in [w.load, w.press, w.distance] {
+            let f = f.expect("a fit");
+            assert!((f.exponent - 1.0).abs() < 1e-12 && (f.r2 - 1.0).abs() < 1e-12, "{f:?}");
+        }
+        assert_eq!((w.load.unwrap().points, w.distance.unwrap().points), (3, 2));
+        assert!((w.twice_distance_ratio.unwrap() - 2.0).abs() < 1e-12);
+        assert!((w.radius_spread.unwrap() - 0.2).abs() < 1e-12 && (w.radius_fine_spread.unwrap() - 0.2).abs() < 1e-12);
+        assert_eq!(w.azimuth_spread, None);
+    }
+
+    /// `[study.wear]` `wear.csv`, `wear.md` and `wear.json` of those rows: the header and a row
+    /// written out by hand, the verdict line and a table row, dashes for what has no value.
+    #[test]
+    fn the_wear_files_of_known_rows() {
+        let (rows, v) = (rows(), verdicts(&rows()));
+        let csv = render_csv(&rows);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 11);
+        assert_eq!(
+            lines[0],
+            "sweep,value,reading,worn_volume_m3,sliding_distance_m,mean_normal_n,friction_work_j,receded,coverage,mean_speed_m_s,steps,timestep_s"
+        );
+        assert_eq!(lines[2], "load,2e0,wear,2e-9,1e-1,2e0,5e-1,3,0.2500,1e-1,10,1e-3");
+        let mut unmeasured = row("azimuth", 0.0, "physical", 1e-9, 0.1, 1.0);
+        unmeasured.coverage = None;
+        assert!(render_csv(&[unmeasured.clone()]).ends_with("\nazimuth,0e0,physical,1e-9,1e-1,1e0,5e-1,3,,1e-1,10,1e-3\n"));
+        assert!(
+            render_md("b", &[unmeasured], &[]).ends_with("| azimuth | 0e0 | physical | 1.000e-9 | 0.1000 | 1.000 | 3 | - | 0.100 | 10 |\n")
+        );
+        let md = render_md("base.toml", &rows, &v);
+        assert!(md.starts_with("# Wear study (") && md.contains("Base: base.toml."), "{md}");
+        assert!(md.contains("\n| wear | 1.00 (R^2 1.000) | 1.00 (R^2 1.000) | 1.00 (R^2 1.000) | 2.000 | 20.0 % | 20.0 % | - |\n"), "{md}");
+        assert!(md.contains("\n| literal | - | - | - | - | - | - | - |\n"), "{md}");
+        assert!(md.contains("\n| radius | 5e-5 | wear | 8.000e-10 | 0.1000 | 1.000 | 3 | 0.250 | 0.100 | 10 |\n"), "{md}");
+        let j = render_json("base.toml", &rows, &v);
+        assert_eq!((j["scene"].as_str(), j["rows"].as_array().map(Vec::len)), (Some("base.toml"), Some(10)));
+        assert_eq!(j["generator"], super::super::convergence::MARK);
+        assert_eq!(j["verdicts"][2]["twice_distance_ratio"].as_f64().map(|x| (x - 2.0).abs() < 1e-12), Some(true));
+    }
+}
