@@ -254,3 +254,38 @@ fn the_reversing_strokes_reverse_every_period() {
         approx::assert_relative_eq!(c.scene.run.duration_s, 10.0 * period, max_relative = 1e-12);
     }
 }
+
+/// `[study.wear]` `chalk study wear`: its four reports (54 runs: 18 for each of 3 readings; the
+/// plot with both panels), the verdicts on stdout without the table of runs; a file of the
+/// user's named like a report is refused before anything runs, and left as it was.
+#[test]
+fn study_wear_writes_its_reports() {
+    let dir = std::env::temp_dir().join(format!("chalk-study-wear-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let chalk = || Command::new(env!("CARGO_BIN_EXE_chalk"));
+    let o = chalk().args(["study", "wear", "--out", "w"]).current_dir(&dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for reading in ["literal", "physical", "wear"] {
+        assert!(out.contains(&format!("\n| {reading} | ")), "{out}");
+    }
+    assert!(!out.contains("| sweep |") && out.trim_end().ends_with("wear.{csv,json,md,svg}"), "{out}");
+    let csv = std::fs::read_to_string(dir.join("w/wear.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[0].starts_with("# ") && lines[0].ends_with(" wear") && lines[1].starts_with("sweep,value,reading,"), "{csv}");
+    assert_eq!(lines.len(), 2 + 54);
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("w/wear.json")).unwrap()).unwrap();
+    assert_eq!((j["rows"].as_array().unwrap().len(), j["verdicts"].as_array().unwrap().len()), (54, 3));
+    assert_eq!(j["scene"], "the built-in scene");
+    let md = std::fs::read_to_string(dir.join("w/wear.md")).unwrap();
+    assert!(md.starts_with("# Wear study (") && md.lines().filter(|l| l.starts_with("| load |")).count() == 3 * 5, "{md}");
+    let svg = std::fs::read_to_string(dir.join("w/wear.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("worn volume against load") && svg.contains("worn volume against distance"));
+    assert!(svg.contains("mean normal force (N)") && svg.contains("sliding distance (m)"));
+    std::fs::write(dir.join("w/wear.svg"), "mine\n").unwrap();
+    let o = chalk().args(["study", "wear", "--out", "w"]).current_dir(&dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(dir.join("w/wear.svg")).unwrap(), "mine\n");
+    let _ = std::fs::remove_dir_all(&dir);
+}
