@@ -241,3 +241,79 @@ fn hull_compare_rows_are_the_library_hulls() {
     // the corpus has a set where the paper's repairs fire, so the last column is tested
     assert!(rows.iter().any(|r| r[2] == "float+paper" && r[6] != "0"));
 }
+
+/// `[cli.hull]` the hull commands' rarer failures and options: a file that is not UTF-8 (exit
+/// 2), a float hull that fails (exit 1, named, no mesh written), an `-o` that cannot be
+/// written (exit 2); `hull-compare`'s `--scale` range, its DIR of sets (with `--add`ed files,
+/// rewritten on a second run, never over a file of the user's); `points --list` and its N range.
+#[test]
+fn hull_commands_rarer_paths() {
+    use chalk::geom::hull::{HullError, convex_hull};
+    use chalk::geom::predicates::Float;
+    let d = tmp("rarer");
+    std::fs::write(d.join("latin1.txt"), b"0 0 0\n1 0 0\n0 1 0\n0 0 1 \xe9\n").unwrap();
+    let (code, _, err) = chalk(&["hull", "latin1.txt"], &d, None);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("latin1.txt: not UTF-8 text"), "{err}");
+    // a corpus set the float kernel fails on
+    let failing = chalk::verify::corpus::corpus(0.05)
+        .into_iter()
+        .find(|s| matches!(convex_hull::<Float>(&s.points), Err(HullError::Inconsistent { .. })))
+        .expect("the corpus has a set the float hull fails on");
+    let text: String = failing.points.iter().map(|q| format!("{:?} {:?} {:?}\n", q[0], q[1], q[2])).collect();
+    std::fs::write(d.join("hard.txt"), text).unwrap();
+    let (code, _, err) = chalk(&["hull", "hard.txt", "--kernel", "float", "-o", "hard.obj"], &d, None);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("hard.txt: float kernel failed: ") && err.contains("no mesh written"), "{err}");
+    assert!(!d.join("hard.obj").exists());
+    let (code, _, err) = chalk(&["hull", "-", "-o", "no/such/dir/out.obj"], &d, Some(CUBE));
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("-o no/such/dir/out.obj: cannot write"), "{err}");
+    assert!(!d.join("no").exists());
+
+    let (code, _, err) = chalk(&["hull-compare", "--scale", "1000"], &d, None);
+    assert_eq!(code, 2);
+    assert!(err.contains("--scale 1000: allowed range 0.001 to 100"), "{err}");
+    std::fs::write(d.join("mine.txt"), CUBE).unwrap();
+    for _ in 0..2 {
+        let (code, out, err) = chalk(&["hull-compare", "sets", "--scale", "0.05", "--add", "mine.txt"], &d, None);
+        assert_eq!(code, 0, "{err}");
+        assert!(out.contains("| mine | 10 | exact | valid | 8 | 12 |"), "{out}");
+    }
+    let n = chalk::verify::corpus::corpus(0.05).len();
+    let written: Vec<String> =
+        std::fs::read_dir(d.join("sets")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(written.iter().filter(|f| f.ends_with(".txt")).count(), n + 1, "{written:?}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("sets/compare.json")).unwrap()).unwrap();
+    assert_eq!((report["generator"].as_str(), report["rows"].as_array().map(Vec::len)), (Some("chalk hull-compare"), Some(3 * (n + 1))));
+    // a compare.json of the user's is not overwritten either
+    std::fs::create_dir_all(d.join("theirs")).unwrap();
+    std::fs::write(d.join("theirs/compare.json"), "{}\n").unwrap();
+    let (code, _, err) = chalk(&["hull-compare", "theirs", "--scale", "0.05"], &d, None);
+    assert_eq!(code, 2);
+    assert!(err.contains("compare.json: exists and was not written by chalk hull-compare"), "{err}");
+    assert_eq!(std::fs::read_to_string(d.join("theirs/compare.json")).unwrap(), "{}\n");
+    assert_eq!(std::fs::read_dir(d.join("theirs")).unwrap().count(), 1, "no set written beside it");
+    let mine = std::fs::read_to_string(d.join("sets/mine.txt")).unwrap();
+    assert!(mine.starts_with("3 chalk hull-compare mine: from mine.txt\n10\n"), "{mine}");
+    std::fs::write(d.join("sets/mine.txt"), "my own notes\n").unwrap();
+    let (code, _, err) = chalk(&["hull-compare", "sets", "--scale", "0.05", "--add", "mine.txt"], &d, None);
+    assert_eq!(code, 2);
+    assert!(err.contains("mine.txt: exists and was not written by chalk hull-compare"), "{err}");
+    assert_eq!(std::fs::read_to_string(d.join("sets/mine.txt")).unwrap(), "my own notes\n");
+    // refused before any set is written: the sets before it in the list are as they were
+    assert!(std::fs::read_to_string(d.join("sets/ball.txt")).unwrap().starts_with("3 chalk hull-compare ball: "));
+    std::fs::write(d.join("sets/ball.txt"), "3 chalk hull-compare ball: left\n").unwrap();
+    let (code, _, _) = chalk(&["hull-compare", "sets", "--scale", "0.05", "--add", "mine.txt"], &d, None);
+    assert_eq!(code, 2);
+    assert_eq!(std::fs::read_to_string(d.join("sets/ball.txt")).unwrap(), "3 chalk hull-compare ball: left\n");
+
+    let (code, out, _) = chalk(&["points", "--list"], &d, None);
+    assert_eq!(code, 0);
+    assert_eq!(out.lines().count(), chalk::verify::corpus::KINDS.len());
+    assert!(out.lines().next().unwrap().starts_with("ball ") && out.contains("uniform in the unit ball"), "{out}");
+    let (code, _, err) = chalk(&["points", "ball", "0"], &d, None);
+    assert_eq!(code, 2);
+    assert!(err.contains("N = 0: allowed range 1 to 50000000"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}

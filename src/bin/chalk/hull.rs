@@ -321,11 +321,15 @@ fn compare_sets(a: &HullCompareArgs) -> Result<Vec<chalk::verify::corpus::PointS
 /// Write each set in rbox format into DIR (never over a file of someone else's).
 fn write_sets(d: &Path, sets: &[chalk::verify::corpus::PointSet]) -> Outcome {
     std::fs::create_dir_all(d).map_err(|e| Failure::input(format!("{}: cannot create: {e}", d.display())))?;
+    let report = d.join("compare.json");
+    if report.exists() && !std::fs::read_to_string(&report).is_ok_and(|t| t.contains(COMPARE_JSON_MARK)) {
+        return Err(Failure::input(format!("{}: exists and was not written by chalk hull-compare; pick another DIR", report.display())));
+    }
+    if let Some(p) = sets.iter().map(|s| d.join(format!("{}.txt", s.name))).find(|p| p.exists() && !is_ours(p)) {
+        return Err(Failure::input(format!("{}: exists and was not written by chalk hull-compare; pick another DIR", p.display())));
+    }
     for s in sets {
         let p = d.join(format!("{}.txt", s.name));
-        if p.exists() && !is_ours(&p) {
-            return Err(Failure::input(format!("{}: exists and was not written by chalk hull-compare; pick another DIR", p.display())));
-        }
         let mut text = format!("3 chalk hull-compare {}: {}\n{}\n", s.name, s.about, s.points.len());
         for q in &s.points {
             text.push_str(&format!("{:?} {:?} {:?}\n", q[0], q[1], q[2]));
@@ -401,13 +405,18 @@ pub fn cmd_hull_compare(a: &HullCompareArgs) -> Outcome {
         }
     }
     if let Some(d) = &a.dir {
-        let text = serde_json::to_string_pretty(&serde_json::json!({"scale": a.scale, "rows": rows})).expect("json") + "\n";
+        let text = serde_json::to_string_pretty(&serde_json::json!({"generator": "chalk hull-compare", "scale": a.scale, "rows": rows}))
+            .expect("json")
+            + "\n";
         std::fs::write(d.join("compare.json"), text)
             .map_err(|e| Failure::input(format!("{}: cannot write: {e}", d.join("compare.json").display())))?;
     }
     println!("{} sets; exact hull invalid on {exact_invalid}", sets.len());
     if exact_invalid > 0 { Err(Failure::verdict(Vec::new())) } else { Ok(()) }
 }
+
+/// What marks `compare.json` as written by `chalk hull-compare` (its `generator` field).
+const COMPARE_JSON_MARK: &str = "\"generator\": \"chalk hull-compare\"";
 
 fn is_ours(p: &Path) -> bool {
     std::fs::read_to_string(p).map(|t| t.starts_with("3 chalk hull-compare")).unwrap_or(false)
