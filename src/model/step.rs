@@ -265,10 +265,10 @@ impl Stick {
             return;
         }
         let Some(&low) = self.lowest_id() else { return };
+        // touching nothing: the lowest particle is above level + slack, so the gap is positive
         let gap = self.distance(self.base(), low as usize) - self.c.level;
-        if gap > 0.0 {
-            self.center -= self.c.normal * gap;
-        }
+        debug_assert!(gap > 0.0, "touching nothing leaves a gap");
+        self.center -= self.c.normal * gap;
     }
 
     /// Phase 3 (`[step.evaluate]`, `[step.bond]`, `[step.pushout]`, `[step.recount]`,
