@@ -447,3 +447,40 @@ fn random_scenes_find_and_shrink_a_divergence() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("was not written by chalk conformance --random"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `[conformance.impl]` `[cli.exit]`: bad harness arguments are exit 2 with the allowed range
+/// (`--timeout`, an empty `--impl`, `--random` with `--scene`), before any directory is made;
+/// an implementation that exits non-zero on a valid scene is an ERROR row naming its exit code
+/// and the end of its stderr.
+#[cfg(unix)]
+#[test]
+fn harness_arguments_and_a_failing_implementation() {
+    let dir = tmp("args");
+    for (args, needle) in [
+        (&["--timeout", "0"][..], "--timeout must be a number of seconds in (0, 86400]; got 0"),
+        (&["--timeout", "86401"][..], "--timeout must be a number of seconds in (0, 86400]; got 86401"),
+        (&["--impl", " "][..], "--impl: empty command"),
+        (&["--random", "3", "--scene", "resting"][..], "--random generates its own scenes in trajectory mode"),
+    ] {
+        let out = dir.join("never");
+        let o = conformance(&out, args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(needle), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(!out.exists(), "{args:?}");
+    }
+    let broken = script(&dir, "broken.sh", "echo 'first line' >&2; echo 'out of memory' >&2; exit 3");
+    let out = dir.join("broken");
+    let o = conformance(&out, &["--impl", &broken, "--scene", "resting"]);
+    assert_eq!(o.status.code(), Some(1));
+    let rows = report_rows(&out);
+    assert!(!rows.is_empty());
+    for r in &rows {
+        assert_eq!(r["status"], "ERROR", "{r}");
+        let reason = r["reason"].as_str().unwrap();
+        assert!(reason.starts_with("exit 3: ") && reason.contains("out of memory"), "{reason}");
+    }
+    // the longest timeout allowed is taken
+    let o = conformance(&dir.join("long"), &["--impl", &broken, "--scene", "resting", "--timeout", "86400"]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}
