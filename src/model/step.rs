@@ -495,7 +495,37 @@ fn nearest_end<'a>(ends: impl Iterator<Item = &'a [f64; 2]>, own: [f64; 2], radi
 
 #[cfg(test)]
 mod tests {
-    use super::nearest_end;
+    use super::{StepExtra, nearest_end};
+    use crate::model::particles::generate;
+    use crate::model::scene::{Reading, Scene};
+    use crate::model::stick::Stick;
+
+    /// `[wear.trail]` `[wear.deposit]` in the wear reading a contact that carried no work (the
+    /// step it lands) lays nothing and the trail goes on; one that carried work becomes the
+    /// trail; in the other readings every touching step does.
+    #[test]
+    fn a_contact_without_work_leaves_the_trail() {
+        for reading in [Reading::Wear, Reading::Physical] {
+            let s = Scene::paper().with_reading(reading);
+            let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
+            let before = st.center;
+            let old = (vec![(7u32, [0.01, 0.0])], st.steps_taken());
+            st.trail = old.clone();
+            let mut extra = StepExtra::default();
+            st.lay_strips(&[1], &before, 0.0, &mut extra);
+            assert_eq!(extra.swept.len(), 1);
+            if reading == Reading::Wear {
+                assert_eq!(st.trail, old, "no work: the trail goes on");
+                assert_eq!(extra.deposits.iter().map(|d| d.volume_m3).collect::<Vec<_>>(), [0.0]);
+            } else {
+                assert_eq!((st.trail.0[0].0, st.trail.1), (1, st.steps_taken() + 1), "{reading:?}");
+                assert!(extra.deposits.is_empty());
+            }
+            st.lay_strips(&[1, 2], &before, 1e-3, &mut extra);
+            assert_eq!(st.trail.0.iter().map(|e| e.0).collect::<Vec<_>>(), [1, 2], "{reading:?}");
+            assert_eq!(st.trail.1, st.steps_taken() + 1);
+        }
+    }
 
     /// `[wear.trail]` a new strip continues the nearest end within the radius (not the first
     /// listed), the first of two at the same distance, an end exactly at the radius, and its
