@@ -630,6 +630,36 @@ mod tests {
         }
     }
 
+    /// `[hull.algorithm]` E20, the silhouette check, on the faces of an octahedron: one face's
+    /// three edges are one cycle (each vertex mapped to the edge leaving it); two of them, an edge
+    /// listed twice, more edges than the visible faces allow (V + 2), fewer than 3, and the edges
+    /// of two opposite faces (two cycles) are not.
+    #[test]
+    fn one_cycle_accepts_a_single_simple_cycle_only() {
+        let p: Vec<[f64; 3]> =
+            vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+        let b = build::<Exact>(&p, &[0, 1, 2, 3, 4, 5], Repair::None).expect("an octahedron");
+        let live: Vec<u32> = (0..b.faces.len() as u32).filter(|&f| b.faces[f as usize].alive).collect();
+        assert_eq!(live.len(), 8);
+        let f0 = live[0];
+        let v0 = b.faces[f0 as usize].v;
+        let opposite = *live.iter().find(|&&g| b.faces[g as usize].v.iter().all(|v| !v0.contains(v))).expect("an opposite face");
+        let edges = |f: u32| (0..3).map(move |k| (f, k));
+        let mut start = FxMap::default();
+        let one: Vec<(u32, usize)> = edges(f0).collect();
+        assert!(b.one_cycle(&one, 1, &mut start));
+        for (j, &(g, k)) in one.iter().enumerate() {
+            assert_eq!(start[&b.faces[g as usize].v[k]], j);
+        }
+        assert!(!b.one_cycle(&one[..2], 1, &mut start), "an open chain");
+        assert!(!b.one_cycle(&one, 0, &mut start), "3 edges > 0 + 2");
+        assert!(!b.one_cycle(&[one[0], one[1], one[1]], 1, &mut start), "an edge twice");
+        assert!(!b.one_cycle(&one[..0], 0, &mut start));
+        let two: Vec<(u32, usize)> = edges(f0).chain(edges(opposite)).collect();
+        assert!(!b.one_cycle(&two, 4, &mut start), "two cycles");
+        assert!(!b.one_cycle(&two, 3, &mut start), "6 edges > 3 + 2");
+    }
+
     /// `[hull.algorithm.cones]`: at every insertion of exact builds over random balls and flat
     /// discs, cone location of each outside point of a visible face, walked from every wedge,
     /// gives the face whose cone holds the point (Some(face) if the face sees it, Some(None) if
