@@ -181,3 +181,52 @@ fn a_closed_stdout_ends_quietly() {
     assert_eq!(o.status.code(), Some(141), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// `[cli.exit]` `[trace.scene_hash]` `[scene.format]` the smaller commands and options no other
+/// test reaches: `validate --hash` (the hash and the bytes it hashes), `schema` in both forms,
+/// `run --reading` (the summary says which), `run --out` onto a file (exit 2, the file kept),
+/// `write` with neither text nor drawing (exit 2, nothing made), `trace --teacher` (our own trace forced on
+/// itself gives it back).
+#[test]
+fn smaller_commands_and_options() {
+    let d = tmp("smaller");
+    std::fs::write(d.join("s.toml"), "[run]\nduration_s = 0.1\n").unwrap();
+    let o = chalk(&["validate", "s.toml", "--hash"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    let s = chalk::Scene::from_toml_str("[run]\nduration_s = 0.1\n").unwrap();
+    assert!(out.starts_with(&format!("scene_hash {}\n{}\n", s.hash(), s.hash_input())), "{out}");
+    assert!(out.contains("s.toml: valid; "), "{out}");
+
+    let o = chalk(&["schema"], &d);
+    let schema: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(schema, chalk::Scene::json_schema());
+    let o = chalk(&["schema", "--markdown"], &d);
+    assert_eq!(String::from_utf8_lossy(&o.stdout), chalk::Scene::keys_markdown());
+
+    let o = chalk(&["run", "s.toml", "--reading", "wear", "--out", "w"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = std::fs::read_to_string(d.join("w/trace.jsonl")).unwrap();
+    let header: serde_json::Value = serde_json::from_str(t.lines().next().unwrap()).unwrap();
+    assert_eq!(header["reading"], "wear");
+    assert_eq!(header["scene_hash"].as_str().unwrap(), s.with_reading(chalk::model::scene::Reading::Wear).hash());
+
+    std::fs::write(d.join("taken"), "mine\n").unwrap();
+    let o = chalk(&["run", "s.toml", "--out", "taken"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--out taken: exists and is not a directory"));
+    assert_eq!(std::fs::read_to_string(d.join("taken")).unwrap(), "mine\n");
+
+    let o = chalk(&["write", "--out", "nothing"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("required arguments were not provided"));
+    assert!(!d.join("nothing").exists());
+
+    let o = chalk(&["trace", "s.toml"], &d);
+    assert!(o.status.success());
+    std::fs::write(d.join("ref.jsonl"), &o.stdout).unwrap();
+    let forced = chalk(&["trace", "s.toml", "--teacher", "ref.jsonl"], &d);
+    assert!(forced.status.success(), "{}", String::from_utf8_lossy(&forced.stderr));
+    assert_eq!(forced.stdout, o.stdout);
+    let _ = std::fs::remove_dir_all(&d);
+}
