@@ -395,3 +395,29 @@ pub fn field_hash(field: &ParticleField) -> String {
     }
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::num::vec::Vec3;
+
+    /// `[num.stability]` a run stops at the first step that leaves the stick's state (or a force)
+    /// non-finite: that step is recorded, the summary says `finite: false`, and there is no next
+    /// step. A stick placed at NaN (the state no valid scene reaches: the reach guard refuses
+    /// those) feels only finite forces (no contact is found), so the state alone decides.
+    #[test]
+    fn a_non_finite_state_ends_the_run() {
+        let scene = crate::model::scene::Scene::paper();
+        let mut sim = Simulation::new(&scene).unwrap();
+        assert!(sim.step().is_some() && sim.summary().finite);
+        sim.stick.center = Vec3::new(f64::NAN, 0.0, 0.0);
+        let rec = sim.step().expect("the step that goes non-finite is taken");
+        assert!(rec.f_net.iter().chain(&rec.f_friction).chain(&rec.f_normal).all(|x| x.is_finite()), "{rec:?}");
+        assert_eq!((rec.step, sim.summary().finite, sim.summary().steps), (2, false, 2));
+        assert!(sim.done() && sim.step().is_none());
+        // and a finite run stays so to its end
+        let mut fine = Simulation::new(&scene).unwrap();
+        assert_eq!(fine.run_to_end().len() as u64, scene.steps());
+        assert!(fine.summary().finite);
+    }
+}
