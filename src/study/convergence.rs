@@ -289,3 +289,72 @@ pub fn render_json(h: &ReportHeader<'_>, rungs: &[Rung], fits: &[FitRow]) -> ser
         "fits": fits,
     })
 }
+
+#[cfg(test)]
+mod note_tests {
+    use super::*;
+
+    fn metrics(worn: f64, marks: u64, center: [f64; 3], displacement: f64) -> crate::study::Metrics {
+        crate::study::Metrics {
+            steps: 10,
+            steps_taken: 10,
+            finite: true,
+            max_corrections: 0,
+            bound_hits: 0,
+            crossing_mean: 0.0,
+            crossing_max: 0,
+            ke_growth: 0.0,
+            marks,
+            receded: 0,
+            worn_volume_m3: worn,
+            marked_length_m: 0.0,
+            final_center: center,
+            displacement_m: displacement,
+            final_height_m: 0.0,
+            particles: 100,
+        }
+    }
+
+    /// `[study.convergence]` the relative errors: |a - b| / |b|; against a reference of 0, 0 where
+    /// the run has none either and undefined otherwise; the final position over the reference's
+    /// displacement (undefined when it did not move).
+    #[test]
+    fn relative_errors_against_a_reference() {
+        let reference = metrics(2.0, 4, [1.0, 0.0, 0.0], 0.5);
+        let e = rel_errors(&metrics(2.5, 3, [1.0, 0.1, 0.0], 0.4), &reference);
+        let get = |k: &str| e.iter().find(|(q, _)| *q == k).unwrap().1;
+        assert_eq!(e.iter().map(|x| x.0).collect::<Vec<_>>(), ["final_position", "worn_volume", "marked_length", "mark_count"]);
+        assert!((get("final_position").unwrap() - 0.2).abs() < 1e-12);
+        assert_eq!((get("worn_volume"), get("mark_count"), get("marked_length")), (Some(0.25), Some(0.25), Some(0.0)));
+        let still = metrics(0.0, 0, [1.0, 0.0, 0.0], 0.0);
+        let e = rel_errors(&metrics(1e-9, 0, [1.0, 0.0, 0.0], 0.0), &still);
+        let get = |k: &str| e.iter().find(|(q, _)| *q == k).unwrap().1;
+        assert_eq!((get("final_position"), get("worn_volume"), get("mark_count")), (None, None, Some(0.0)));
+    }
+
+    fn fit(order: f64, residual: f64) -> Fit {
+        Fit { order, intercept: 0.0, residual, points: 3 }
+    }
+
+    /// `[study.convergence]` each verdict of a ladder's errors, at its boundaries: a reference with
+    /// none of the quantity; every rung exact; every error below the rounding level (not at it);
+    /// too few errors to fit; discrete events; an order at or below the non-convergent order
+    /// (not above it); a residual above the scatter level (not at it); an observed order.
+    #[test]
+    fn fit_notes_at_their_boundaries() {
+        let (e, f1) = ([0.1, 0.05], fit(1.0, 0.1));
+        assert!(fit_note(false, 0.0, &e, Some(&f1)).starts_with("the reference has none of it"));
+        assert_eq!(fit_note(false, 1.0, &[0.0, 0.0], Some(&f1)), "every rung equals the reference exactly");
+        let n = fit_note(false, 1.0, &[0.0, 0.5e-9, 0.9e-9], None);
+        assert!(n.starts_with("converged to rounding: every error is below 1e-9 (largest 9.0e-10)"), "{n}");
+        assert_eq!(fit_note(false, 1.0, &[ROUNDING_ERROR, 0.0], None), "too few rungs with a nonzero error to fit");
+        assert!(
+            fit_note(true, 1.0, &e, Some(&fit(1.234, 0.25)))
+                .starts_with("discrete events (marks and recessions happen whole): the order 1.23 (rms log residual 0.25)")
+        );
+        assert_eq!(fit_note(false, 1.0, &e, Some(&fit(NOT_CONVERGENT_ORDER, 0.1))), "not convergent on this ladder (order 0.10)");
+        assert_eq!(fit_note(false, 1.0, &e, Some(&fit(0.11, 0.1))), "observed order 0.11");
+        assert_eq!(fit_note(false, 1.0, &e, Some(&fit(2.0, 0.51))), "order 2.00, but the errors scatter (rms log residual 0.51)");
+        assert_eq!(fit_note(false, 1.0, &e, Some(&fit(2.0, SCATTERED_RESIDUAL))), "observed order 2.00");
+    }
+}
