@@ -479,6 +479,14 @@ fn harness_arguments_and_a_failing_implementation() {
         let reason = r["reason"].as_str().unwrap();
         assert!(reason.starts_with("exit 3: ") && reason.contains("out of memory"), "{reason}");
     }
+    // a command that does not exist: every row an ERROR saying it cannot start
+    let out = dir.join("missing");
+    let o = conformance(&out, &["--impl", "/no/such/implementation", "--scene", "resting"]);
+    assert_eq!(o.status.code(), Some(1));
+    for r in &report_rows(&out) {
+        assert_eq!(r["status"], "ERROR", "{r}");
+        assert!(r["reason"].as_str().unwrap().starts_with("cannot start \"/no/such/implementation\": "), "{r}");
+    }
     // the longest timeout allowed is taken
     let o = conformance(&dir.join("long"), &["--impl", &broken, "--scene", "resting", "--timeout", "86400"]);
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
