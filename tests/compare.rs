@@ -604,3 +604,47 @@ fn an_output_that_is_not_a_trace_is_an_error_row() {
         assert_eq!(serde_json::to_value(s).unwrap(), Value::from(s.as_str()), "the JSON form is the name");
     }
 }
+
+/// The paper's scene in the wear reading for 150 steps: every record but the first carries work.
+fn long_wear_trace() -> String {
+    let s = chalk::Scene::from_toml_str("[run]\nreading = \"wear\"\nduration_s = 3.0\n").unwrap();
+    conformance::trace_text(&s).unwrap()
+}
+
+/// `[compare.clauses]` `[wear.bond]` a record whose work list lacks a pair diverges on the pairs
+/// (not only on the pairs both lists have).
+#[test]
+fn a_missing_work_pair_diverges() {
+    let text = long_wear_trace();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut r: Value = serde_json::from_str(&lines[20]).unwrap();
+    let n = r["work"].as_array().unwrap().len();
+    assert!(n > 1);
+    r["work"].as_array_mut().unwrap().pop();
+    lines[20] = serde_json::to_string(&r).unwrap();
+    let short = lines.join("\n") + "\n";
+    let c = compare::compare(&decode(&text), &decode(&short), &Policy::default(), Mode::Trajectory);
+    let d = c.first.as_ref().expect("a pair fewer diverges");
+    assert_eq!((d.step, d.field.as_str(), d.entity.as_str()), (20, "work", "pairs"), "{d:?}");
+}
+
+/// `[compare.modes]` step mode keeps the first `KEEP` divergent steps' divergences (one each)
+/// and counts them all; the report's ulps column is the count of units in the last place.
+#[test]
+fn step_mode_keeps_the_first_hundred_divergences() {
+    let text = long_wear_trace();
+    let r = decode(&text);
+    let steps = r.records.len() as u64;
+    assert!(steps > compare::KEEP as u64);
+    let mut bad = text.clone();
+    for step in 1..=steps {
+        bad = perturbed(&bad, step, "velocity", Some(0), |x| x + 1.0);
+    }
+    let c = compare::compare(&r, &decode(&bad), &Policy::default(), Mode::Step);
+    assert_eq!((c.divergent_steps, c.divergences.len()), (steps, compare::KEEP));
+    assert_eq!(c.divergences.last().unwrap().step, compare::KEEP as u64);
+    let out = compare::render(&c);
+    let row = out.lines().find(|l| l.starts_with("velocity ")).expect("a velocity row");
+    let ulps = row.split_whitespace().nth(4).unwrap();
+    assert!(ulps.parse::<u64>().is_ok_and(|u| u > 0), "{row}");
+}
