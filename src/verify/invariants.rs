@@ -243,3 +243,31 @@ pub fn check_parser(data: &[u8]) -> Result<(), InvariantError> {
         Err(e) => Err(InvariantError::RoundTripUnparsed(e)),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The float-against-exact invariant compares vertex sets by coordinates: the points the faces
+    /// use (each once, unused points left out, -0 as +0), and faces as coordinate triples rotated
+    /// to start at their smallest corner, sorted, so that the same surface over points listed
+    /// in another order compares equal.
+    #[test]
+    fn vertex_and_face_coordinates() {
+        let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-0.0, 0.0, 1.0], [9.0, 9.0, 9.0]];
+        let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        let v = vertex_coords(&p, &faces);
+        assert_eq!(v.len(), 4);
+        assert!(v.contains(&coord_key(&[0.0, 0.0, 1.0])) && !v.contains(&coord_key(&p[4])));
+        // the same tetrahedron over the points in reverse order, its faces listed backwards and
+        // each starting at another corner
+        let q: Vec<[f64; 3]> = p.iter().rev().copied().collect();
+        let re = |f: [u32; 3]| f.map(|i| 4 - i);
+        let faces_q: Vec<[u32; 3]> = faces.iter().rev().map(|&f| re([f[1], f[2], f[0]])).collect();
+        assert_eq!(vertex_coords(&q, &faces_q), v);
+        assert_eq!(face_coords(&q, &faces_q), face_coords(&p, &faces));
+        // turned the other way round, a face is another face
+        let flipped: Vec<[u32; 3]> = faces.iter().map(|f| [f[0], f[2], f[1]]).collect();
+        assert_ne!(face_coords(&p, &flipped), face_coords(&p, &faces));
+    }
+}
