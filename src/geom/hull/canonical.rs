@@ -196,3 +196,49 @@ fn triangulate(p: &[[f64; 3]], faces: &[[u32; 3]], facet: &Facet, corner: &[u8],
         out.push([kept[s], kept[(s + i) % m], kept[(s + i + 1) % m]].map(rename));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[hull.canonical]` a facet's boundary: two faces sharing an edge have the four-vertex cycle
+    /// from the smallest vertex; two faces of one facet that touch only at a vertex (only in a
+    /// broken float hull) have a boundary through that vertex twice, not one simple cycle, even
+    /// when the edges kept last close a cycle through every vertex.
+    #[test]
+    fn a_boundary_through_a_vertex_twice_is_not_simple() {
+        // face 2 stands for the rest of the hull (another facet)
+        let faces = [[0, 1, 2], [0, 2, 3], [7, 8, 9]];
+        let nb = [[2, 2, 1], [0, 2, 2], [0, 0, 0]];
+        assert_eq!(boundary_cycle(&faces, &nb, &[0, 0, 2], &[0, 1]), Some(vec![0, 1, 2, 3]));
+        let pinched = [[0, 1, 2], [2, 3, 4], [7, 8, 9]];
+        let nb = [[2, 2, 2], [2, 2, 2], [0, 0, 0]];
+        assert_eq!(boundary_cycle(&pinched, &nb, &[0, 0, 2], &[0, 1]), None);
+        // boundary edges 1-0, then 0-1, 1-2, 2-0, then 0-3, 3-1 (the others inside the facet):
+        // vertices 0 and 1 each start two, and the last of each happen to close a cycle through
+        // every vertex (0, 3, 1, 2), which is still not the boundary
+        let faces = [[1, 0, 5], [0, 1, 2], [0, 3, 1], [7, 8, 9]];
+        let nb = [[3, 1, 1], [3, 3, 3], [3, 3, 0], [0, 0, 0]];
+        assert_eq!(boundary_cycle(&faces, &nb, &[0, 0, 0, 3], &[0, 1, 2]), None);
+    }
+
+    /// `[hull.canonical]` names: each kept vertex by the smallest candidate index with its
+    /// coordinates; a rename is reported when a kept vertex has a duplicate among the candidates
+    /// before it, or shares its coordinates with another kept vertex, and not otherwise.
+    #[test]
+    fn names_are_the_smallest_index_with_the_coordinates() {
+        let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
+        let corner = [CORNER, CORNER, NOT_CORNER, ABSENT];
+        let (name, renames) = smallest_names(&p, &[0, 1, 2, 3], &corner);
+        assert!(!renames);
+        assert_eq!((name[&coord_key(&p[0])], name[&coord_key(&p[1])]), (0, 1));
+        // vertex 2 kept, its duplicate 0 a candidate before it
+        let (name, renames) = smallest_names(&p, &[0, 1, 2, 3], &[ABSENT, CORNER, CORNER, ABSENT]);
+        assert!(renames);
+        assert_eq!(name[&coord_key(&p[2])], 0);
+        // two kept vertices with one point's coordinates (a broken float hull)
+        let (name, renames) = smallest_names(&p, &[1, 3], &[ABSENT, CORNER, ABSENT, CORNER]);
+        assert!(renames);
+        assert_eq!(name[&coord_key(&p[3])], 1);
+    }
+}

@@ -273,6 +273,54 @@ mod tests {
         (inner_planes(&small, &sub_pts, diam).unwrap(), sub_pts)
     }
 
+    /// `[hull.prefilter]` the second pass's 50 directions: the 26 of `{-1, 0, 1}^3` first, in
+    /// ascending loops, then the 24 orderings of `(+-1, +-2, 0)`, all different.
+    #[test]
+    fn the_second_pass_has_the_specs_fifty_directions() {
+        let d = second_pass_dirs();
+        assert_eq!(d.len(), 50);
+        assert_eq!((d[0], d[12], d[25]), ([-1.0, -1.0, -1.0], [0.0, 0.0, -1.0], [1.0, 1.0, 1.0]));
+        assert!(d[..26].iter().all(|v| v.iter().all(|c| c.abs() <= 1.0)));
+        let mut rest: Vec<[i32; 3]> = d[26..].iter().map(|v| v.map(|c| c as i32)).collect();
+        assert_eq!((rest[0], rest[23]), ([-2, -1, 0], [2, 1, 0]));
+        for v in &rest {
+            let mut a = v.map(i32::abs);
+            a.sort_unstable();
+            assert_eq!(a, [0, 1, 2], "{v:?}");
+        }
+        rest.sort_unstable();
+        rest.dedup();
+        assert_eq!(rest.len(), 24);
+    }
+
+    /// `[hull.prefilter]` the prefilter runs from `PREFILTER_MIN_POINTS` points on: 14 points at
+    /// the axes' and diagonals' ends around 50 near the centre lose those 50; one point fewer and
+    /// every point is kept.
+    #[test]
+    fn the_prefilter_runs_from_its_fewest_points() {
+        let mut p: Vec<[f64; 3]> = Vec::new();
+        for k in 0..3 {
+            for s in [-1.0, 1.0] {
+                let mut q = [0.0; 3];
+                q[k] = s;
+                p.push(q);
+            }
+        }
+        for x in [-0.6, 0.6] {
+            for y in [-0.6, 0.6] {
+                for z in [-0.6, 0.6] {
+                    p.push([x, y, z]);
+                }
+            }
+        }
+        let mut g = SplitMix64::new(9);
+        while p.len() < PREFILTER_MIN_POINTS {
+            p.push([g.uniform(-0.1, 0.1), g.uniform(-0.1, 0.1), g.uniform(-0.1, 0.1)]);
+        }
+        assert_eq!(prefilter::<Exact>(&p), (0..14).collect::<Vec<u32>>());
+        assert_eq!(prefilter::<Exact>(&p[..PREFILTER_MIN_POINTS - 1]).len(), PREFILTER_MIN_POINTS - 1);
+    }
+
     /// `[hull.prefilter]`'s quick ball: on a ball of points offset from the origin, the ball
     /// holds a good share of the points (it is used), and every point it holds is one the face
     /// test drops with either kernel (it decides nothing the face test would not); the points

@@ -164,7 +164,7 @@ mod tests {
     /// `[hull.repair]` the paper's clusters: one cycle is one cluster; two disjoint triangles and
     /// a figure eight (two cycles through one vertex) are two, whichever edge the walk starts
     /// from; a cycle with a detour back through one of its vertices splits off the detour; an
-    /// open chain, or a cycle with a dangling edge, is no boundary (None).
+    /// open chain, a cycle with a dangling edge, or a tail into a cycle, is no boundary (None).
     #[test]
     fn split_cycles_finds_the_papers_clusters() {
         assert_eq!(cycles(&[(0, 1), (1, 2), (2, 0)]), Some(vec![vec![0, 1, 2]]));
@@ -175,5 +175,7 @@ mod tests {
         assert_eq!(cycles(&[(0, 1), (1, 2), (2, 1), (1, 3), (3, 0)]), Some(vec![vec![0, 3, 4], vec![1, 2]]));
         assert_eq!(cycles(&[(0, 1), (1, 2)]), None);
         assert_eq!(cycles(&[(0, 1), (1, 2), (2, 0), (2, 5)]), None);
+        // a tail into a cycle: the cycle 1 -> 2 -> 1 closes, the edge 0 -> 1 does not
+        assert_eq!(cycles(&[(0, 1), (1, 2), (2, 1)]), None);
     }
 }
