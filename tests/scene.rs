@@ -43,6 +43,14 @@ fn unknown_keys_and_bad_syntax() {
     assert_eq!(e.key, "chalk.radius_m");
     assert_eq!(e.line, Some(2));
     assert!(e.message.contains("not valid TOML"));
+    // the key of a bad line among others, in its section, with lines after it
+    let e = &errors("[chalk]\nradius_m = 0.005\n[board]\nmu_static = = 3 # a note\nmu_kinetic = 0.2\n[run]\nseed = 1\n")[0];
+    assert_eq!((e.key.as_str(), e.line), ("board.mu_static", Some(4)), "{e}");
+    // a section written as an array of tables: only [[start]] may be one (a batch), and not here
+    let e = errors("[[chalk]]\nradius_m = 0.005\n");
+    assert!(e.iter().any(|e| e.key == "chalk" && e.message == "must be a table"), "{e:?}");
+    let e = errors("[[start]]\nstep = 1\n");
+    assert!(e.iter().any(|e| e.key == "start" && e.message.contains("is a batch ([conformance.batch])")), "{e:?}");
     // every error is reported, not just the first
     assert_eq!(errors("[chalk]\nradius_m = -1.0\nlength_m = -1.0\n").len(), 2);
     // integers are accepted where floats are expected
