@@ -144,6 +144,18 @@ mod tests {
         assert!(md.contains("\n- shrunk to <1 step> in R/shrunk\n\n"), "{md}");
     }
 
+    /// `[conformance.report]` the summary line: the counts, and the errors among the failures
+    /// only when there are some; it heads the Markdown report.
+    #[test]
+    fn the_summary_line_counts_rows() {
+        let mut rep = report("impl", Mode::Trajectory, &Policy::default(), Vec::new(), &[]);
+        (rep.passed, rep.failed, rep.errored) = (7, 2, 0);
+        assert_eq!(summary_line(&rep), "7 passed, 2 failed");
+        rep.errored = 1;
+        assert_eq!(summary_line(&rep), "7 passed, 2 failed (1 of them errors or timeouts: nothing compared)");
+        assert!(render_md(&rep).contains("\n**7 passed, 2 failed (1 of them errors or timeouts: nothing compared)**\n"));
+    }
+
     /// `[conformance.report]` a row's largest error (quantity, size to three decimals, where) and
     /// the tolerance applied to it are in its line of both renderings; a row without them leaves
     /// both cells empty.
