@@ -144,6 +144,44 @@ mod tests {
         assert!(md.contains("\n- shrunk to <1 step> in R/shrunk\n\n"), "{md}");
     }
 
+    /// `[conformance.report]` `[compare.clauses]` the clause roll-up lists the spec's clauses in
+    /// order, then each other clause a row names or is charged to, once: a clause a row is
+    /// charged to fails, one a passing row exercises passes, and one exercised only by a row
+    /// that compared nothing (an ERROR), or by no row, is skipped.
+    #[test]
+    fn the_roll_up_lists_each_clause_once() {
+        let row = |scene: &str, status: Status, clauses: &[&str], charged: &[&str]| Row {
+            scene: scene.into(),
+            reading: "physical".into(),
+            expect: crate::verify::conformance::cases::Expect::Trace,
+            clauses: clauses.iter().map(|c| c.to_string()).collect(),
+            status,
+            reason: String::new(),
+            first_divergence: None,
+            max_error: None,
+            tolerance: None,
+            charged: charged.iter().map(|c| c.to_string()).collect(),
+        };
+        let rows = vec![
+            row("a", Status::Pass, &["step.normal", "board.mark"], &[]),
+            row("b", Status::Error, &["board.mark", "wear.bond"], &["conformance.impl"]),
+        ];
+        let spec = ["step.normal".to_string(), "step.bond".to_string()];
+        let rep = report("impl", Mode::Trajectory, &Policy::default(), rows, &spec);
+        let roll: Vec<(&str, Status)> = rep.clauses.iter().map(|c| (c.clause.as_str(), c.status)).collect();
+        assert_eq!(
+            roll,
+            [
+                ("step.normal", Status::Pass),
+                ("step.bond", Status::Skip),
+                ("board.mark", Status::Pass),
+                ("wear.bond", Status::Skip),
+                ("conformance.impl", Status::Fail)
+            ]
+        );
+        assert_eq!((rep.passed, rep.failed, rep.errored, rep.skipped), (1, 1, 1, 0));
+    }
+
     /// `[conformance.report]` the summary line: the counts, and the errors among the failures
     /// only when there are some; it heads the Markdown report.
     #[test]
