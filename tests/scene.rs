@@ -264,17 +264,7 @@ fn a_scene_built_in_code_is_validated() {
     assert!(bad(|s| s.motion.applied_force = vec![[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]]).contains("strictly increase"));
     assert!(bad(|s| s.chalk.particle_radius_m = 0.01).contains("must be less than chalk.radius_m"));
     // a hostile [start]: steps that overflow are an error, not a panic
-    let st = chalk::model::scene::Start {
-        step: 1,
-        center_m: [0.0, 0.0, 0.04],
-        velocity_m_s: [0.0; 3],
-        contacts: 0,
-        flagged: vec![],
-        receded: vec![],
-        steps: Some(u64::MAX),
-        work_ids: vec![],
-        work_j: vec![],
-    };
+    let st = chalk::model::scene::Start { steps: Some(u64::MAX), ..with_start_work(&[]) };
     let e = Scene::paper().edit(|s| s.start = Some(st)).expect_err("overflowing steps").to_string();
     assert!(e.contains("start.steps"), "{e}");
     // a valid change passes, and directions stay unit vectors (they can only be made so)
