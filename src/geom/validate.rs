@@ -622,6 +622,30 @@ mod tests {
         assert!(v.to_string().starts_with("points not checked: the mesh is not convex, and 4 points x 4 faces is beyond"), "{v}");
     }
 
+    /// `[hull.validate]` the worst offender on ties: of two points equally far outside (one point
+    /// listed twice), the first; of two faces a point is equally far above, the first (brute force and walk alike).
+    #[test]
+    fn the_worst_offender_is_the_first_on_ties() {
+        let mut p = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        // one point twice below z = 0 (face 0), by 1
+        p.extend([[0.2, 0.2, -1.0], [0.2, 0.2, -1.0]]);
+        let edges = directed_edges(&faces);
+        let nb = neighbours(&faces, &edges);
+        let walk = Locator::new(&p, &faces, &nb).expect("a tetrahedron has an inside").points_outside(p.len());
+        for v in [points_outside_within(&p, p.len(), &faces, usize::MAX), walk] {
+            let Some(Violation::PointOutside { point, face, distance: d, count }) = v else { panic!("{v:?}") };
+            assert_eq!((point, face, count), (4, 0, 2));
+            assert!((d - 1.0).abs() < 1e-12, "{d}");
+        }
+        // beyond x = 0 (face 2) and y = 0 (face 1) by 1 each
+        let q = vec![p[0], p[1], p[2], p[3], [-1.0, -1.0, 0.2]];
+        let Some(Violation::PointOutside { point, face, .. }) = points_outside_within(&q, q.len(), &faces, usize::MAX) else {
+            panic!("outside")
+        };
+        assert_eq!((point, face), (4, 1));
+    }
+
     /// `[hull.validate]` the reported distance above a face: the height over the unit normal
     /// (3 above the plane z = 0 of a right triangle, -2 below it, either orientation's sign), and
     /// 0 for a face with no area (its normal has length 0), never NaN.
