@@ -321,11 +321,8 @@ fn compare_sets(a: &HullCompareArgs) -> Result<Vec<chalk::verify::corpus::PointS
 /// Write each set in rbox format into DIR (never over a file of someone else's).
 fn write_sets(d: &Path, sets: &[chalk::verify::corpus::PointSet]) -> Outcome {
     std::fs::create_dir_all(d).map_err(|e| Failure::input(format!("{}: cannot create: {e}", d.display())))?;
-    let report = d.join("compare.json");
-    if report.exists() && !std::fs::read_to_string(&report).is_ok_and(|t| t.contains(COMPARE_JSON_MARK)) {
-        return Err(Failure::input(format!("{}: exists and was not written by chalk hull-compare; pick another DIR", report.display())));
-    }
-    if let Some(p) = sets.iter().map(|s| d.join(format!("{}.txt", s.name))).find(|p| p.exists() && !is_ours(p)) {
+    let names = std::iter::once("compare.json".to_string()).chain(sets.iter().map(|s| format!("{}.txt", s.name)));
+    if let Some(p) = names.map(|n| d.join(n)).find(|p| p.exists() && !is_ours(p)) {
         return Err(Failure::input(format!("{}: exists and was not written by chalk hull-compare; pick another DIR", p.display())));
     }
     for s in sets {
@@ -418,8 +415,11 @@ pub fn cmd_hull_compare(a: &HullCompareArgs) -> Outcome {
 /// What marks `compare.json` as written by `chalk hull-compare` (its `generator` field).
 const COMPARE_JSON_MARK: &str = "\"generator\": \"chalk hull-compare\"";
 
+/// Whether `p` was written by `chalk hull-compare`: a set file by its first line, the report by
+/// its `generator`.
 fn is_ours(p: &Path) -> bool {
-    std::fs::read_to_string(p).map(|t| t.starts_with("3 chalk hull-compare")).unwrap_or(false)
+    let json = p.extension().is_some_and(|e| e == "json");
+    std::fs::read_to_string(p).is_ok_and(|t| if json { t.contains(COMPARE_JSON_MARK) } else { t.starts_with("3 chalk hull-compare") })
 }
 
 /// Most points `chalk points` writes.

@@ -96,8 +96,7 @@ impl Rank {
 /// the face last given a non-empty outside set, until no face has one.
 pub(super) fn build<'a, K: Kernel>(p: &'a [[f64; 3]], cand: &[u32], repair: Repair) -> Result<Builder<'a, K>, HullError> {
     let corners = steps_1_to_3_initial_points::<K>(p, cand)?;
-    let mut b =
-        Builder::<K> { p, faces: Vec::new(), repairs: Repairs::default(), inserted: 0, center: None, free: Vec::new(), _k: PhantomData };
+    let mut b = Builder::<K>::new(p);
     let mut stack = b.steps_1_to_3_initial_tetrahedron(corners, cand);
     if K::LOCATE_BY_CONES {
         b.center = b.inner_center(corners);
@@ -194,6 +193,13 @@ fn link_all(faces: &mut [Face], ids: &[u32]) {
             let (g, _) = edge[&(v[(k + 1) % 3], v[k])];
             faces[f as usize].nb[k] = g;
         }
+    }
+}
+
+impl<'a, K: Kernel> Builder<'a, K> {
+    /// A builder over `p` with no faces yet.
+    fn new(p: &'a [[f64; 3]]) -> Self {
+        Builder { p, faces: Vec::new(), repairs: Repairs::default(), inserted: 0, center: None, free: Vec::new(), _k: PhantomData }
     }
 }
 
@@ -683,15 +689,7 @@ mod tests {
                 .collect();
             let cand: Vec<u32> = (0..p.len() as u32).collect();
             let corners = steps_1_to_3_initial_points::<Exact>(&p, &cand).expect("a ball spans a volume");
-            let mut b = Builder::<Exact> {
-                p: &p,
-                faces: Vec::new(),
-                repairs: Repairs::default(),
-                inserted: 0,
-                center: None,
-                free: Vec::new(),
-                _k: PhantomData,
-            };
+            let mut b = Builder::<Exact>::new(&p);
             let mut stack = b.steps_1_to_3_initial_tetrahedron(corners, &cand);
             let c = b.inner_center(corners).expect("the tetrahedron's centre is inside it");
             b.center = Some(c);
