@@ -61,6 +61,27 @@ fn a_hostile_initial_step_is_an_error() {
     assert!(e.to_string().contains("record 1"), "{e}");
 }
 
+/// `[compare.modes]`: a reference whose state before a step is not one the scene can run from
+/// is refused naming that step (the one after the state's): a start at or past the run's end
+/// (`[scene.start]`), and a start with more contacts than the field has particles.
+#[test]
+fn a_reference_state_the_scene_cannot_run_from_names_the_step() {
+    let n = Scene::paper().steps();
+    let record = |step: u64| {
+        format!("{{\"step\":{step},\"center\":[0.0,0.0,0.04],\"velocity\":[0.0,0.0,0.0],\"contacts\":0,\"broken\":[],\"receded\":[]}}")
+    };
+    let r = trace_with_initial_step(&n.to_string(), &[&record(n + 1)]);
+    let e = chalk::verify::teacher::teacher_forced(&Scene::paper(), &r).expect_err("past the end");
+    assert!(matches!(e, chalk::verify::teacher::TeacherError::Scene { step, .. } if step == n + 1), "{e}");
+    assert!(e.to_string().starts_with(&format!("before step {}: ", n + 1)) && e.to_string().contains("start.step"), "{e}");
+    let r = trace_with_initial_step("7", &[&record(8)]);
+    let mut r = r;
+    r.header.initial.contacts = 4_000_000;
+    let e = chalk::verify::teacher::teacher_forced(&Scene::paper(), &r).expect_err("too many contacts");
+    assert!(matches!(e, chalk::verify::teacher::TeacherError::Start { step: 8, .. }), "{e}");
+    assert!(e.to_string().starts_with("before step 8: "), "{e}");
+}
+
 /// `[trace.format]`: an unreadable trace is an error naming the line.
 #[test]
 fn an_unreadable_trace_names_the_line() {
@@ -73,11 +94,12 @@ fn an_unreadable_trace_names_the_line() {
 }
 
 /// `[num.stability]` the reach of the spec's formula, written from its words: `T`, `v0`, `F`,
-/// `reach = (4 * (v0 + (F / m + |g|) * T)) * T`, and the physical mass `density * pi * R * R * L`.
-fn spec_reach(density: f64, hand: bool) -> f64 {
+/// `reach = (4 * (v0 + (F / m + |g|) * T)) * T`, and the physical mass `density * pi * R * R * L`;
+/// `T` is the run's `steps * dt` (`duration_s / 0.02` steps).
+fn spec_reach(density: f64, hand: bool, steps: u32) -> f64 {
     let (r_stick, l, g) = (0.005f64, 0.08f64, 9.81f64);
     let m = density * std::f64::consts::PI * r_stick * r_stick * l;
-    let t = 50.0 * 0.02;
+    let t = f64::from(steps) * 0.02;
     let (v0, f) = if hand {
         let (press, mu_s, speed, w) = (1e3, 0.7, 10.0, std::f64::consts::TAU * 1e4);
         (speed, (press + mu_s * (press + m * g)) + (m * w) * speed)
@@ -89,10 +111,11 @@ fn spec_reach(density: f64, hand: bool) -> f64 {
 
 /// `[num.stability]` the overflow refusal decides by the spec's formula exactly: densities one
 /// step either side of where the formula crosses 1e150 are refused and accepted as it says, with
-/// keyframes and with a hand (the drive bound), in the physical reading.
+/// keyframes and with a hand (the drive bound), in the physical reading, for runs of 1 s and
+/// of 2.5 s (at 1 s, `T` and `1 / T` are the same).
 #[test]
 fn the_reach_guard_is_the_spec_formula() {
-    for hand in [false, true] {
+    for (hand, steps) in [(false, 50), (true, 50), (false, 125), (true, 125)] {
         let driver = if hand {
             "[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\nspeed_m_s = 10.0\npress_n = 1000.0\nfrequency_hz = 10000.0\n"
         } else {
@@ -100,16 +123,17 @@ fn the_reach_guard_is_the_spec_formula() {
         };
         // bisect on the density (reach falls as the mass grows)
         let (mut lo, mut hi) = (1e-300f64, 1.0f64);
-        assert!(spec_reach(lo, hand) > 1e150 && spec_reach(hi, hand) <= 1e150);
+        assert!(spec_reach(lo, hand, steps) > 1e150 && spec_reach(hi, hand, steps) <= 1e150);
         for _ in 0..2000 {
             let mid = (lo * hi).sqrt();
             if mid <= lo || mid >= hi {
                 break;
             }
-            if spec_reach(mid, hand) > 1e150 { lo = mid } else { hi = mid }
+            if spec_reach(mid, hand, steps) > 1e150 { lo = mid } else { hi = mid }
         }
         for (density, refused) in [(lo / (1.0 + 1e-12), true), (hi * (1.0 + 1e-12), false)] {
-            let text = format!("{driver}\n[run]\nreading = \"physical\"\n");
+            let duration = f64::from(steps) * 0.02;
+            let text = format!("{driver}\n[run]\nreading = \"physical\"\nduration_s = {duration:?}\n");
             let text = if text.starts_with("[chalk]") {
                 text.replacen("[chalk]\n", &format!("[chalk]\ndensity_kg_m3 = {density:?}\n"), 1)
             } else {
@@ -120,8 +144,8 @@ fn the_reach_guard_is_the_spec_formula() {
             assert_eq!(
                 matches!(r, Err(chalk::sim::RunError::Unreachable(_))),
                 refused,
-                "hand {hand}, density {density:e}: reach {:e}",
-                spec_reach(density, hand)
+                "hand {hand}, {steps} steps, density {density:e}: reach {:e}",
+                spec_reach(density, hand, steps)
             );
         }
     }

@@ -123,12 +123,15 @@ pub fn teacher_forced(scene: &ValidScene, reference: &Decoded) -> Result<Vec<Ste
     let field = generate(&scene.chalk, scene.run.reading, scene.run.seed);
     let mut out = Vec::new();
     for st in reference_starts(reference)? {
-        let step = st.step;
-        let s = scene.with_start(st).map_err(|e| TeacherError::Scene { step: step + 1, message: e.to_string() })?;
-        let mut sim = Simulation::with_field(&s, field.clone()).map_err(|source| TeacherError::Start { step: step + 1, source })?;
+        // the step this state comes before (every error names it)
+        let step = st.step + 1;
+        let s = scene.with_start(st).map_err(|e| TeacherError::Scene { step, message: e.to_string() })?;
+        let mut sim = Simulation::with_field(&s, field.clone()).map_err(|source| TeacherError::Start { step, source })?;
+        // a start the scene accepts lies within the run, so its one step is always taken;
+        // the arm keeps that an error value rather than a panic
         match sim.step() {
             Some(r) => out.push(r),
-            None => return Err(TeacherError::PastEnd(step + 1)),
+            None => return Err(TeacherError::PastEnd(step)),
         }
     }
     Ok(out)
