@@ -97,6 +97,29 @@ fn the_travel_limit_without_acceleration_is_the_diameter_over_the_speed() {
     assert!(msg.contains("1.000e-2 m"), "{msg}");
 }
 
+/// `[num.stability]` the warning: outside the limit it names the largest timestep within it,
+/// and a scene at that timestep is not warned about.
+#[test]
+fn the_travel_limit_with_acceleration_is_where_a_dt2_over_2_is_the_diameter() {
+    let s = Scene::from_toml_str("[run]\nreading = \"physical\"\n").unwrap();
+    let sim = chalk::Simulation::new(&s).unwrap();
+    let w = chalk::model::limits::stability_warning(&s, sim.header().mass_kg);
+    let (key, msg) = w.first().expect("the paper's 0.02 s is outside the limit");
+    assert_eq!(*key, "run.timestep_s");
+    let limit: f64 = msg.rsplit("run.timestep_s <= ").next().unwrap().split(' ').next().unwrap().parse().unwrap();
+    // at the limit the travel is the particle diameter: a = F/m + g, d = a dt^2 / 2
+    let a = (0.5f64.hypot(1.0)) / sim.header().mass_kg + 9.81;
+    approx::assert_relative_eq!(a * limit * limit / 2.0, 2.0 * s.chalk.particle_radius_m, max_relative = 1e-3);
+    let ok = s
+        .edit(|ok| {
+            ok.run.timestep_s = limit * 0.99;
+            ok.run.duration_s = ok.run.timestep_s * 10.0;
+        })
+        .unwrap();
+    assert!(chalk::model::limits::stability_warning(&ok, sim.header().mass_kg).is_empty());
+    assert!(chalk::Simulation::new(&ok).unwrap().warnings().is_empty());
+}
+
 /// `[scene.ranges]` a `[start]` list (ids or works) of up to `MAX_IDS` items is accepted, one
 /// more is not (the limit is inclusive; checked on the count, so no list that long is built).
 #[test]

@@ -102,29 +102,6 @@ fn metrics_match_the_trace() {
     assert!(study::rel_errors(&m, &m).iter().all(|(_, e)| *e == Some(0.0)));
 }
 
-/// `[num.stability]` the warning: outside the limit it names the largest timestep within it,
-/// and a scene at that timestep is not warned about.
-#[test]
-fn timestep_limit_warning() {
-    let s = scene("[run]\nreading = \"physical\"\n");
-    let sim = chalk::Simulation::new(&s).unwrap();
-    let w = chalk::model::limits::stability_warning(&s, sim.header().mass_kg);
-    let (key, msg) = w.first().expect("the paper's 0.02 s is outside the limit");
-    assert_eq!(*key, "run.timestep_s");
-    let limit: f64 = msg.rsplit("run.timestep_s <= ").next().unwrap().split(' ').next().unwrap().parse().unwrap();
-    // at the limit the travel is the particle diameter: a = F/m + g, d = a dt^2 / 2
-    let a = (0.5f64.hypot(1.0)) / sim.header().mass_kg + 9.81;
-    approx::assert_relative_eq!(a * limit * limit / 2.0, 2.0 * s.chalk.particle_radius_m, max_relative = 1e-3);
-    let ok = s
-        .edit(|ok| {
-            ok.run.timestep_s = limit * 0.99;
-            ok.run.duration_s = ok.run.timestep_s * 10.0;
-        })
-        .unwrap();
-    assert!(chalk::model::limits::stability_warning(&ok, sim.header().mass_kg).is_empty());
-    assert!(chalk::Simulation::new(&ok).unwrap().warnings().is_empty());
-}
-
 /// `[num.stability]` regression from the stability study: a mass so small that the trajectory
 /// overflows is refused with an error naming the key, not run into NaN.
 #[test]

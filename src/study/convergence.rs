@@ -332,6 +332,19 @@ mod note_tests {
         assert_eq!((get("final_position"), get("worn_volume"), get("mark_count")), (None, None, Some(0.0)));
     }
 
+    /// `[study.convergence]` which quantities count whole events: marks always, the worn volume
+    /// in the paper's readings (whole recessions) but not in the wear reading (work over w),
+    /// the final position never.
+    #[test]
+    fn discrete_quantities_by_reading() {
+        use crate::model::scene::Reading;
+        for r in [Reading::Literal, Reading::Physical, Reading::Wear] {
+            assert!(is_discrete("mark_count", r) && is_discrete("marked_length", r));
+            assert!(!is_discrete("final_position", r));
+            assert_eq!(is_discrete("worn_volume", r), r != Reading::Wear, "{r:?}");
+        }
+    }
+
     fn fit(order: f64, residual: f64) -> Fit {
         Fit { order, intercept: 0.0, residual, points: 3 }
     }
