@@ -118,6 +118,12 @@ fn the_travel_limit_with_acceleration_is_where_a_dt2_over_2_is_the_diameter() {
         .unwrap();
     assert!(chalk::model::limits::stability_warning(&ok, sim.header().mass_kg).is_empty());
     assert!(chalk::Simulation::new(&ok).unwrap().warnings().is_empty());
+    // the limit the warning names is `travel_limit_s`, where a dt^2 / 2 is the diameter (the
+    // stick starts at rest); without a hand the grip has no limit
+    let exact = chalk::model::limits::travel_limit_s(&s, sim.header().mass_kg);
+    approx::assert_relative_eq!(a * exact * exact / 2.0, 2.0 * s.chalk.particle_radius_m, max_relative = 1e-12);
+    approx::assert_relative_eq!(exact, limit, max_relative = 1e-3);
+    assert_eq!(chalk::model::limits::grip_limit_s(&s), f64::INFINITY);
 }
 
 /// `[scene.ranges]` a `[start]` list (ids or works) of up to `MAX_IDS` items is accepted, one
@@ -160,5 +166,7 @@ fn the_grip_is_warned_about_from_w_dt_of_two() {
         "{msg}"
     );
     assert_eq!(grip(below), None, "{below} Hz: w dt = {}", wdt(below));
+    let s = Scene::from_toml_str(&format!("[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\nfrequency_hz = {f:?}\n")).unwrap();
+    assert_eq!(chalk::model::limits::grip_limit_s(&s), 2.0 / (std::f64::consts::TAU * f));
     assert_eq!(grip(f / 2.0), None);
 }

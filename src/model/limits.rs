@@ -130,18 +130,36 @@ pub fn drive_bound_n(scene: &Scene, mass: f64) -> f64 {
     }
 }
 
+/// `[num.stability]` the largest acceleration that drives the stick, m/s^2: `max |F| / m + |g|`.
+fn drive_acceleration(scene: &Scene, mass: f64) -> f64 {
+    drive_bound_n(scene, mass) / mass + norm(&Vec3::from(scene.motion.gravity_m_s2))
+}
+
+/// `[num.stability]` the largest timestep whose travel `|v0| dt + a dt^2 / 2` is at most a
+/// particle diameter `2r` (infinite for a stick neither moving nor driven).
+pub fn travel_limit_s(scene: &Scene, mass: f64) -> f64 {
+    let (v0, a) = (start_speed(scene), drive_acceleration(scene, mass));
+    let d = 2.0 * scene.chalk.particle_radius_m;
+    if a > 0.0 { (-v0 + (v0 * v0 + 2.0 * a * d).sqrt()) / a } else { d / v0 }
+}
+
+/// `[num.stability]` `[hand.coupling]` the timestep at which the grip's `w dt` reaches
+/// [`GRIP_STABILITY_LIMIT`] (infinite without a hand).
+pub fn grip_limit_s(scene: &Scene) -> f64 {
+    scene.hand.as_ref().map_or(f64::INFINITY, |h| GRIP_STABILITY_LIMIT / (std::f64::consts::TAU * h.frequency_hz))
+}
+
 /// `[num.stability]` one step's travel against a particle diameter.
 fn travel_warning(scene: &Scene, mass: f64) -> Option<(&'static str, String)> {
     let dt = scene.run.timestep_s;
     let v0 = start_speed(scene);
-    let a = drive_bound_n(scene, mass) / mass + norm(&Vec3::from(scene.motion.gravity_m_s2));
+    let a = drive_acceleration(scene, mass);
     let travel = v0 * dt + 0.5 * a * dt * dt;
     let d = 2.0 * scene.chalk.particle_radius_m;
     if travel.is_nan() || travel <= d {
         return None;
     }
-    // largest dt with v0 dt + a dt^2 / 2 = d
-    let limit = if a > 0.0 { (-v0 + (v0 * v0 + 2.0 * a * d).sqrt()) / a } else { d / v0 };
+    let limit = travel_limit_s(scene, mass);
     Some((
         "run.timestep_s",
         format!(
@@ -163,7 +181,7 @@ fn grip_warning(scene: &Scene) -> Option<(&'static str, String)> {
                 "the grip's w dt = {wdt:.3} (w = 2 pi {} Hz, dt = {} s) is at least {GRIP_STABILITY_LIMIT}: the hand's spring is unstable at this timestep ([num.stability]); run.timestep_s < {:.3e} s keeps within it",
                 h.frequency_hz,
                 scene.run.timestep_s,
-                GRIP_STABILITY_LIMIT / w
+                grip_limit_s(scene)
             ),
         )
     })

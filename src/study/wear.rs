@@ -6,9 +6,8 @@
 use serde::Serialize;
 
 use super::StudyError;
-use crate::model::limits::{GRIP_STABILITY_LIMIT, drive_bound_n, start_speed};
+use crate::model::limits::{grip_limit_s, travel_limit_s};
 use crate::model::scene::{Direction, Reading, Scene, ValidScene};
-use crate::num::vec::norm;
 use crate::sim::Simulation;
 use crate::write;
 
@@ -69,12 +68,7 @@ pub struct WearRow {
 
 /// `[num.stability]` the largest timestep inside both limits, times [`TIMESTEP_MARGIN`].
 fn safe_timestep(s: &Scene, mass: f64) -> f64 {
-    let v0 = start_speed(s);
-    let a = drive_bound_n(s, mass) / mass + norm(&crate::num::vec::Vec3::from(s.motion.gravity_m_s2));
-    let d = 2.0 * s.chalk.particle_radius_m;
-    let travel = if a > 0.0 { (-v0 + (v0 * v0 + 2.0 * a * d).sqrt()) / a } else { d / v0 };
-    let grip = s.hand.as_ref().map_or(f64::INFINITY, |h| GRIP_STABILITY_LIMIT / (std::f64::consts::TAU * h.frequency_hz));
-    TIMESTEP_MARGIN * travel.min(grip)
+    TIMESTEP_MARGIN * travel_limit_s(s, mass).min(grip_limit_s(s))
 }
 
 /// A straight stroke of length `d` along u, on `base` changed by `change`, at a timestep inside
@@ -318,6 +312,24 @@ pub fn render_json(scene_name: &str, rows: &[WearRow], verdicts: &[WearVerdict])
 #[cfg(test)]
 mod spread_tests {
     use super::spread;
+
+    /// `[study.wear]` `[num.stability]` a stroke's timestep is [`super::TIMESTEP_MARGIN`] times
+    /// the tighter of the travel and grip limits: the travel's for the writing hand at 1 Hz, the
+    /// grip's (`2 / (2 pi f)` s) at 10 kHz.
+    #[test]
+    fn the_study_timestep_is_the_margin_times_the_tighter_limit() {
+        use crate::model::limits::{grip_limit_s, travel_limit_s};
+        let base = crate::model::scene::Scene::from_toml_str(crate::write::BASE_SCENE).expect("the base scene");
+        for hz in [1.0, 1e4] {
+            let s = super::stroke_scene(&base, 0.01, |s| s.hand.as_mut().expect("hand").frequency_hz = hz).expect("a stroke");
+            let particles = crate::model::particles::generate(&s.chalk, s.run.reading, s.run.seed).len();
+            let mass = crate::model::stick::chalk_mass(&s, particles);
+            let (travel, grip) = (travel_limit_s(&s, mass), grip_limit_s(&s));
+            assert_eq!(grip, 2.0 / (std::f64::consts::TAU * hz));
+            assert_eq!(s.run.timestep_s, super::TIMESTEP_MARGIN * travel.min(grip), "{hz} Hz");
+            assert_eq!(hz == 1e4, grip < travel, "{hz} Hz: grip {grip:e} s, travel {travel:e} s");
+        }
+    }
 
     /// `[study.wear]` a sweep's spread is (largest - smallest) / largest; one value, or no
     /// volume worn at all, has none (nothing to compare, not a spread of 0 or NaN).
