@@ -49,8 +49,9 @@ fn unknown_keys_and_bad_syntax() {
     // a section written as an array of tables: only [[start]] may be one (a batch), and not here
     let e = errors("[[chalk]]\nradius_m = 0.005\n");
     assert!(e.iter().any(|e| e.key == "chalk" && e.message == "must be a table"), "{e:?}");
-    let e = errors("[[start]]\nstep = 1\n");
-    assert!(e.iter().any(|e| e.key == "start" && e.message.contains("is a batch ([conformance.batch])")), "{e:?}");
+    // (and its tables are not read: the bad step is not reported as well)
+    let e = errors("[[start]]\nstep = -1\n");
+    assert!(e.len() == 1 && e[0].key == "start" && e[0].message.contains("is a batch ([conformance.batch])"), "{e:?}");
     // every error is reported, not just the first
     assert_eq!(errors("[chalk]\nradius_m = -1.0\nlength_m = -1.0\n").len(), 2);
     // integers are accepted where floats are expected
