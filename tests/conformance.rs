@@ -149,10 +149,16 @@ fn black_box_implementations_are_judged_by_clause() {
 }
 
 /// `[conformance.report]`: a report directory holding someone else's report.json is not
-/// overwritten.
+/// overwritten; one holding our own reports is.
 #[test]
 fn foreign_report_files_are_not_overwritten() {
     let out = tmp("foreign");
+    // our own reports are recognised (report.json by its key, report.md and report.html by
+    // their words) and written over
+    for _ in 0..2 {
+        let o = conformance(&out, &["--scene", "resting"]);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    }
     std::fs::write(out.join("report.json"), "{\"mine\": true}\n").unwrap();
     let o = conformance(&out, &["--scene", "resting"]);
     assert_eq!(o.status.code(), Some(2));

@@ -512,3 +512,36 @@ fn foreign_dir_problem(exe: &Path, scene: &Path, foreign: &Path) -> Vec<String> 
     }
     problems
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{BATCH_IDS, batches};
+    use chalk::model::scene::Start;
+
+    fn start(receded: usize, flagged: usize, work: usize) -> Start {
+        Start {
+            step: 0,
+            center_m: [0.0; 3],
+            velocity_m_s: [0.0; 3],
+            contacts: 0,
+            flagged: vec![1; flagged],
+            receded: vec![2; receded],
+            steps: Some(1),
+            work_ids: vec![3; work],
+            work_j: vec![0.5; work],
+        }
+    }
+
+    /// `[conformance.batch]` consecutive starts go in groups of at most [`BATCH_IDS`] ids, counting
+    /// receded, flagged and work ids; a start bigger than that goes alone; none is left out.
+    #[test]
+    fn batches_hold_at_most_the_id_limit() {
+        let half = BATCH_IDS / 2;
+        let starts = [start(half, 0, 0), start(0, half, 0), start(0, 0, 1), start(BATCH_IDS + 1, 0, 0), start(1, 1, 1)];
+        let sizes: Vec<usize> = batches(&starts).iter().map(|b| b.len()).collect();
+        assert_eq!(sizes, [2, 1, 1, 1]);
+        let small = [start(1, 0, 0), start(0, 1, 0), start(0, 0, 1)];
+        assert_eq!(batches(&small).iter().map(|b| b.len()).collect::<Vec<_>>(), [3]);
+        assert!(batches(&[]).is_empty());
+    }
+}
