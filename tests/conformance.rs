@@ -436,7 +436,10 @@ fn random_scenes_find_and_shrink_a_divergence() {
     }
     let scene = std::fs::read_to_string(shrunk.join("scene.toml")).unwrap();
     assert!(scene.starts_with("# shrunk by chalk conformance --random from random-7-"), "{scene}");
-    assert!(rep["notes"][0].as_str().unwrap().contains("shrunk in"));
+    // the shrinking loop tried candidates (not only the resumed start at the end)
+    let note = rep["notes"][0].as_str().unwrap();
+    let tries: usize = note.split("shrunk in ").nth(1).and_then(|t| t.split(' ').next()).and_then(|t| t.parse().ok()).expect(note);
+    assert!(tries > 1, "{note}");
     let records = std::fs::read_to_string(shrunk.join("reference.jsonl")).unwrap().lines().count() - 1;
     assert!((1..=2).contains(&records), "{records} steps left");
     let v = Command::new(exe).args(["validate"]).arg(shrunk.join("scene.toml")).output().unwrap();
