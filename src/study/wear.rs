@@ -310,9 +310,7 @@ pub fn render_json(scene_name: &str, rows: &[WearRow], verdicts: &[WearVerdict])
 }
 
 #[cfg(test)]
-mod spread_tests {
-    use super::spread;
-
+mod timestep_tests {
     /// `[study.wear]` `[num.stability]` a stroke's timestep is [`super::TIMESTEP_MARGIN`] times
     /// the tighter of the travel and grip limits: the travel's for the writing hand at 1 Hz, the
     /// grip's (`2 / (2 pi f)` s) at 10 kHz.
@@ -330,6 +328,11 @@ mod spread_tests {
             assert_eq!(hz == 1e4, grip < travel, "{hz} Hz: grip {grip:e} s, travel {travel:e} s");
         }
     }
+}
+
+#[cfg(test)]
+mod spread_tests {
+    use super::spread;
 
     /// `[study.wear]` a sweep's spread is (largest - smallest) / largest; one value, or no
     /// volume worn at all, has none (nothing to compare, not a spread of 0 or NaN).
