@@ -210,9 +210,7 @@ fn plot(rungs: &[Rung], quantities: &[&str]) -> String {
             .iter()
             .flat_map(|r| r.errors.iter().filter_map(move |(_, e)| e.filter(|x| *x > 0.0).map(|x| (r.wall_s_median.max(1e-6), x))))
             .collect();
-        let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-        let (y0, y1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
-        let (x0, x1, y0, y1) = if pts.is_empty() { (1e-3, 1.0, 1e-6, 1.0) } else { (x0 / 2.0, x1 * 2.0, y0 / 2.0, y1 * 2.0) };
+        let (x0, x1, y0, y1) = plot_range(&pts);
         let chart = ChartBuilder::on(&root)
             .caption("chalk study convergence: relative error against wall time", ("sans-serif", 20))
             .margin(15)
@@ -355,9 +353,29 @@ fn wear_plot(rows: &[wear::WearRow]) -> String {
     svg
 }
 
+/// The convergence plot's axes, `(x0, x1, y0, y1)`: from half the smallest to twice the largest
+/// of the points' wall times and errors (a factor of 2 of room on each log axis), or a fixed
+/// frame when there are none.
+fn plot_range(pts: &[(f64, f64)]) -> (f64, f64, f64, f64) {
+    if pts.is_empty() {
+        return (1e-3, 1.0, 1e-6, 1.0);
+    }
+    let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (y0, y1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    (x0 / 2.0, x1 * 2.0, y0 / 2.0, y1 * 2.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `[study.convergence]` the plot's axes: a factor of 2 beyond the points each way, on
+    /// both axes; a fixed frame without points.
+    #[test]
+    fn the_plot_range_has_a_factor_of_two_of_room() {
+        assert_eq!(plot_range(&[(0.5, 0.01), (4.0, 0.2), (1.0, 0.001)]), (0.25, 8.0, 0.0005, 0.4));
+        assert_eq!(plot_range(&[]), (1e-3, 1.0, 1e-6, 1.0));
+    }
 
     /// `[study.convergence]` a plot line takes the rungs of its own ladder only, as (wall time,
     /// error) of its quantity, leaving out rungs whose error is zero or missing.
