@@ -194,6 +194,13 @@ fn wear_power_fit() {
     approx::assert_relative_eq!(f.exponent, 1.5, max_relative = 1e-12);
     approx::assert_relative_eq!(f.r2, 1.0, max_relative = 1e-12);
     assert_eq!(f.points, 5);
+    // x whose logs do not centre on 0 (the mean is subtracted), and a point left out (y = 0)
+    let x = [1.0, 2.0, 4.0, 8.0, 16.0, 3.0];
+    let y: Vec<f64> = x.iter().map(|v: &f64| if *v == 3.0 { 0.0 } else { 2.0 * v.powf(-0.75) }).collect();
+    let g = chalk::study::wear::power_fit(&x, &y).unwrap();
+    approx::assert_relative_eq!(g.exponent, -0.75, max_relative = 1e-12);
+    approx::assert_relative_eq!(g.r2, 1.0, max_relative = 1e-12);
+    assert_eq!(g.points, 5);
     let noisy: Vec<f64> = y.iter().enumerate().map(|(i, v)| v * if i % 2 == 0 { 1.3 } else { 0.8 }).collect();
     assert!(chalk::study::wear::power_fit(&x, &noisy).unwrap().r2 < 0.99);
     assert!(chalk::study::wear::power_fit(&[1.0, 1.0], &[1.0, 2.0]).is_none());
