@@ -400,6 +400,10 @@ mod render_tests {
         assert!((w.twice_distance_ratio.unwrap() - 2.0).abs() < 1e-12);
         assert!((w.radius_spread.unwrap() - 0.2).abs() < 1e-12 && (w.radius_fine_spread.unwrap() - 0.2).abs() < 1e-12);
         assert_eq!(w.azimuth_spread, None);
+        // a shorter stroke that wore nothing gives no ratio (not an infinite one)
+        let mut r = rows();
+        r[5].worn_volume_m3 = 0.0;
+        assert_eq!(verdicts(&r)[2].twice_distance_ratio, None);
     }
 
     /// `[study.wear]` `wear.csv`, `wear.md` and `wear.json` of those rows: the header and a row
