@@ -104,12 +104,14 @@ fn metrics_match_the_trace() {
 
 /// `[study.stability]` the kinetic-energy ratio is `(|v| / v_bound)^2` with
 /// `v_bound = |v0| + (F / m + |g|) t`: in free flight far from the board it is 1, coasting at
-/// the start speed without forces and falling from rest under gravity alike.
+/// the start speed without forces, falling from rest under gravity and pushed from rest by a
+/// constant force without gravity alike.
 #[test]
 fn free_flight_meets_the_speed_bound() {
     let coast = "[chalk]\ncenter_m = [0.0, 0.0, 10.0]\nvelocity_m_s = [0.3, 0.0, 0.4]\n[motion]\ngravity_m_s2 = [0.0, 0.0, 0.0]\napplied_force = [[0.0, 0.0, 0.0, 0.0]]\n[run]\nduration_s = 0.1\n";
     let fall = "[chalk]\ncenter_m = [0.0, 0.0, 10.0]\n[motion]\napplied_force = [[0.0, 0.0, 0.0, 0.0]]\n[run]\nduration_s = 0.1\n";
-    for toml in [coast, fall] {
+    let push = "[chalk]\ncenter_m = [0.0, 0.0, 10.0]\n[motion]\ngravity_m_s2 = [0.0, 0.0, 0.0]\napplied_force = [[0.0, 0.05, 0.0, 0.0]]\n[run]\nduration_s = 0.1\n";
+    for toml in [coast, fall, push] {
         let m = study::run_metrics(&scene(toml)).unwrap();
         approx::assert_relative_eq!(m.ke_growth, 1.0, max_relative = 1e-9);
     }

@@ -345,6 +345,42 @@ mod note_tests {
         }
     }
 
+    /// `[study.convergence]` `convergence.csv`: the header, then one row per rung with as many
+    /// fields; the last rung of each ladder is its reference; an undefined error is an empty
+    /// field.
+    #[test]
+    fn the_csv_has_a_row_per_rung_with_the_headers_fields() {
+        let rung = |ladder: &'static str, rung: usize, h: f64, errors: Vec<(String, Option<f64>)>| Rung {
+            ladder,
+            rung,
+            h,
+            timestep_s: 1e-5,
+            particles: 100,
+            steps: 10,
+            wall_s_median: 0.25,
+            metrics: metrics(2.0, 4, [1.0, 0.5, 0.25], 0.5),
+            errors,
+        };
+        let errs = |e: [Option<f64>; 4]| QUANTITIES.iter().zip(e).map(|(q, e)| (q.to_string(), e)).collect::<Vec<_>>();
+        let rungs = [
+            rung("timestep", 0, 1e-4, errs([Some(0.5), None, Some(0.0), Some(0.25)])),
+            rung("timestep", 1, 5e-5, errs([Some(0.0); 4])),
+            rung("resolution", 0, 2e-3, errs([Some(0.0); 4])),
+        ];
+        let csv = render_csv(&rungs);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 4, "{csv}");
+        assert_eq!(
+            lines[0],
+            "ladder,rung,h,timestep_s,particles,steps,wall_s_median,is_reference,final_position_rel_error,worn_volume_rel_error,marked_length_rel_error,mark_count_rel_error,final_x_m,final_y_m,final_z_m,worn_volume_m3,marked_length_m,marks,receded"
+        );
+        assert_eq!(lines[1], "timestep,0,1e-4,1e-5,100,10,0.250000,false,5e-1,,0e0,2.5e-1,1.0,0.5,0.25,2e0,0e0,4,0");
+        assert!(lines[2].starts_with("timestep,1,5e-5,1e-5,100,10,0.250000,true,"), "{}", lines[2]);
+        assert!(lines[3].starts_with("resolution,0,2e-3,1e-5,100,10,0.250000,true,"), "{}", lines[3]);
+        assert!(lines.iter().all(|l| l.split(',').count() == 19));
+        assert!(csv.ends_with('\n'));
+    }
+
     fn fit(order: f64, residual: f64) -> Fit {
         Fit { order, intercept: 0.0, residual, points: 3 }
     }

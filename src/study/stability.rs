@@ -394,3 +394,39 @@ pub fn render_md(rows: &[CaseRow], grids: &[&str]) -> String {
 pub fn render_json(rows: &[CaseRow]) -> serde_json::Value {
     serde_json::json!({ "generator": super::convergence::MARK, "summary": summary(rows), "ke_slack": KE_SLACK, "ke_runaway": KE_RUNAWAY, "cases": rows })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[study.stability]` a tilted case's stick starts with its lowest point 0.1 mm above the
+    /// board: the lowest of many points sampled on its two end rims, found without the closed
+    /// form `tilt` uses.
+    #[test]
+    fn a_tilted_stick_starts_a_tenth_of_a_millimetre_above_the_board() {
+        for axis in [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 1.0], [1.0, 2.0, -3.0]] {
+            let mut s = base();
+            tilt(&mut s, axis);
+            let (c, r, half) = (s.chalk.center_m, s.chalk.radius_m, s.chalk.length_m / 2.0);
+            let a = s.chalk.axis.get();
+            // two unit vectors perpendicular to the axis
+            let t = if a[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+            let cross = |x: [f64; 3], y: [f64; 3]| [x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]];
+            let unit = |x: [f64; 3]| {
+                let n = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+                [x[0] / n, x[1] / n, x[2] / n]
+            };
+            let u = unit(cross(a, t));
+            let v = cross(a, u);
+            let mut low = f64::INFINITY;
+            for end in [-half, half] {
+                for k in 0..100_000 {
+                    let th = k as f64 * std::f64::consts::TAU / 100_000.0;
+                    let z = c[2] + end * a[2] + r * (th.cos() * u[2] + th.sin() * v[2]);
+                    low = low.min(z);
+                }
+            }
+            assert!((low - 1e-4).abs() < 1e-9, "axis {axis:?}: lowest point {low}");
+        }
+    }
+}

@@ -474,10 +474,9 @@ fn output_problems(scene: &ValidScene, out: &Path) -> Vec<String> {
     if !ply.starts_with("ply\n") {
         problems.push("chalk.ply is not a PLY file".into());
     }
-    let pts: Vec<[f64; 3]> = ply
+    let body = ply.split_once("\nend_header\n").map_or("", |(_, body)| body);
+    let pts: Vec<[f64; 3]> = body
         .lines()
-        .skip_while(|l| *l != "end_header")
-        .skip(1)
         .filter_map(|l| {
             let v: Vec<f64> = l.split_whitespace().filter_map(|t| t.parse().ok()).collect();
             (v.len() >= 3).then(|| [v[0], v[1], v[2]])

@@ -150,7 +150,31 @@ fn main() -> ExitCode {
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command))) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(f)) => f.report(),
-        Err(payload) if is_broken_pipe(payload.as_ref()) => ExitCode::from(EXIT_BROKEN_PIPE),
-        Err(payload) => std::panic::resume_unwind(payload),
+        Err(payload) => broken_pipe_exit(payload).unwrap_or_else(|p| std::panic::resume_unwind(p)),
+    }
+}
+
+/// A panic's exit: [`EXIT_BROKEN_PIPE`] for a broken stdout; any other panic is handed back,
+/// to go on unwinding.
+fn broken_pipe_exit(payload: Box<dyn std::any::Any + Send>) -> Result<ExitCode, Box<dyn std::any::Any + Send>> {
+    if is_broken_pipe(payload.as_ref()) { Ok(ExitCode::from(EXIT_BROKEN_PIPE)) } else { Err(payload) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[cli.exit]` a broken stdout's panic exits with 141, whether its message is a `String` or
+    /// a `&str`; any other panic, even one about stdout, goes on unwinding with its payload.
+    #[test]
+    fn only_a_broken_stdout_exits_quietly() {
+        let broken = "failed printing to stdout: Broken pipe (os error 32)";
+        assert_eq!(broken_pipe_exit(Box::new(broken.to_string())).ok(), Some(ExitCode::from(141)));
+        assert_eq!(broken_pipe_exit(Box::new(broken)).ok(), Some(ExitCode::from(141)));
+        for other in ["index out of bounds", "failed printing to stdout: Permission denied", "Broken pipe"] {
+            let back = broken_pipe_exit(Box::new(other)).expect_err("not a broken pipe");
+            assert_eq!(back.downcast_ref::<&str>(), Some(&other));
+        }
+        assert!(broken_pipe_exit(Box::new(7_u32)).is_err(), "a payload that is not a message");
     }
 }

@@ -325,9 +325,8 @@ fn wear_plot(rows: &[wear::WearRow]) -> String {
                 .map(|r| (if sweep == "load" { r.mean_normal_n } else { r.sliding_distance_m }, r.worn_volume_m3, r.reading.as_str()))
                 .filter(|p| p.0 > 0.0)
                 .collect();
-            let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-            let (y0, y1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
-            let (x0, x1, y0, y1) = if pts.is_empty() { (0.1, 10.0, 1e-12, 1e-6) } else { (x0 / 1.5, x1 * 1.5, y0 / 3.0, y1 * 3.0) };
+            let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
+            let (x0, x1, y0, y1) = log_frame(&xy, (1.5, 3.0), (0.1, 10.0, 1e-12, 1e-6));
             let chart = ChartBuilder::on(&area)
                 .caption(format!("{MARK} wear: worn volume against {sweep}"), ("sans-serif", 16))
                 .margin(12)
@@ -357,12 +356,18 @@ fn wear_plot(rows: &[wear::WearRow]) -> String {
 /// of the points' wall times and errors (a factor of 2 of room on each log axis), or a fixed
 /// frame when there are none.
 fn plot_range(pts: &[(f64, f64)]) -> (f64, f64, f64, f64) {
+    log_frame(pts, (2.0, 2.0), (1e-3, 1.0, 1e-6, 1.0))
+}
+
+/// A log plot's axes `(x0, x1, y0, y1)` around positive points: each axis from its smallest
+/// over the axis' factor of `room` to its largest times it, or `empty` without points.
+fn log_frame(pts: &[(f64, f64)], (rx, ry): (f64, f64), empty: (f64, f64, f64, f64)) -> (f64, f64, f64, f64) {
     if pts.is_empty() {
-        return (1e-3, 1.0, 1e-6, 1.0);
+        return empty;
     }
     let (x0, x1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
     let (y0, y1) = pts.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    (x0 / 2.0, x1 * 2.0, y0 / 2.0, y1 * 2.0)
+    (x0 / rx, x1 * rx, y0 / ry, y1 * ry)
 }
 
 #[cfg(test)]
@@ -375,6 +380,16 @@ mod tests {
     fn the_plot_range_has_a_factor_of_two_of_room() {
         assert_eq!(plot_range(&[(0.5, 0.01), (4.0, 0.2), (1.0, 0.001)]), (0.25, 8.0, 0.0005, 0.4));
         assert_eq!(plot_range(&[]), (1e-3, 1.0, 1e-6, 1.0));
+    }
+
+    /// `[study.wear]` the wear plot's axes: a factor of 1.5 of room on the load or distance axis
+    /// and 3 on the volume axis (tiny volumes, so that `/` as `%` would show); a fixed frame
+    /// without points.
+    #[test]
+    fn the_wear_plots_frame_has_room_on_each_axis() {
+        let f = log_frame(&[(0.3, 3e-12), (1.2, 6e-10)], (1.5, 3.0), (0.1, 10.0, 1e-12, 1e-6));
+        assert_eq!(f, (0.3 / 1.5, 1.2 * 1.5, 3e-12 / 3.0, 6e-10 * 3.0));
+        assert_eq!(log_frame(&[], (1.5, 3.0), (0.1, 10.0, 1e-12, 1e-6)), (0.1, 10.0, 1e-12, 1e-6));
     }
 
     /// `[study.convergence]` a plot line takes the rungs of its own ladder only, as (wall time,
