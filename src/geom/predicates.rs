@@ -109,9 +109,10 @@ impl Plane {
     }
 }
 
-/// `[hull.kernel.exact]` Shewchuk's adaptive exact `orient3d` (the `robust` crate): the sign is
-/// exact for every finite input whose products do not overflow or underflow
-/// (`[hull.input.range]`).
+/// `[hull.kernel.exact]` the exact sign: a float filter, then integer arithmetic when the
+/// coordinates fit one fixed-point frame (`[hull.kernel.exact.fixed]`), else Shewchuk's adaptive
+/// exact `orient3d` (the `robust` crate), exact for every finite input whose products do not
+/// overflow or underflow (`[hull.input.range]`).
 #[derive(Debug, Clone, Copy)]
 pub struct Exact;
 
@@ -150,8 +151,10 @@ impl Kernel for Exact {
     fn below_by_margin(height: f64, margin: f64) -> bool {
         height < -margin
     }
+    /// `[hull.kernel.exact.fixed]` in integers when the coordinates fit one frame, else
+    /// Shewchuk's adaptive `orient3d`.
     fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
-        sign(robust::orient3d(c3(a), c3(b), c3(c), c3(d)))
+        super::fixed::orient3d_fixed(a, b, c, d).unwrap_or_else(|| sign(robust::orient3d(c3(a), c3(b), c3(c), c3(d))))
     }
 
     /// A float filter in front of orient3d: `det[b - a, c - a, d - a] = n . (d - a)` exactly, and
