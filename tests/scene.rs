@@ -46,6 +46,12 @@ fn unknown_keys_and_bad_syntax() {
     // the key of a bad line among others, in its section, with lines after it
     let e = &errors("[chalk]\nradius_m = 0.005\n[board]\nmu_static = = 3 # a note\nmu_kinetic = 0.2\n[run]\nseed = 1\n")[0];
     assert_eq!((e.key.as_str(), e.line), ("board.mu_static", Some(4)), "{e}");
+    // a value line that ends with ']' (an array) is not a section header; a header with a
+    // comment after it is one
+    let e = &errors("[run]\nduration_s = 1.0\n[chalk]\ncenter_m = [0.0, 0.0, 0.05]\nradius_m = = 1\n")[0];
+    assert_eq!((e.key.as_str(), e.line), ("chalk.radius_m", Some(5)), "{e}");
+    let e = &errors("[chalk]\nradius_m = 0.005\n[run] # a note\nduration_s = = 1\n")[0];
+    assert_eq!((e.key.as_str(), e.line), ("run.duration_s", Some(4)), "{e}");
     // a section written as an array of tables: only [[start]] may be one (a batch), and not here
     let e = errors("[[chalk]]\nradius_m = 0.005\n");
     assert!(e.iter().any(|e| e.key == "chalk" && e.message == "must be a table"), "{e:?}");

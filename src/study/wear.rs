@@ -367,7 +367,8 @@ mod render_tests {
     }
 
     /// Rows on Archard's law for the wear reading (volume proportional to load and to distance,
-    /// twice the distance twice the volume), a radius sweep 20 % apart, nothing else.
+    /// twice the distance twice the volume), a radius sweep 60 % apart over all three radii and
+    /// 20 % over the two finest (at most 0.1 mm), nothing else.
     fn rows() -> Vec<WearRow> {
         vec![
             row("load", 1.0, "wear", 1e-9, 0.1, 1.0),
@@ -377,15 +378,15 @@ mod render_tests {
             row("distance", 0.2, "wear", 2e-9, 0.2, 1.0),
             row("twice-distance", 0.1, "wear", 1e-9, 0.1, 1.0),
             row("twice-distance", 0.2, "wear", 2e-9, 0.2, 1.0),
-            row("radius", 2e-4, "wear", 1e-9, 0.1, 1.0),
+            row("radius", 2e-4, "wear", 2e-9, 0.1, 1.0),
             row("radius", 1e-4, "wear", 1e-9, 0.1, 1.0),
             row("radius", 5e-5, "wear", 0.8e-9, 0.1, 1.0),
         ]
     }
 
     /// `[study.wear]` the verdicts of rows worked out by hand: exponents 1 with R^2 1, a ratio of
-    /// 2, a spread of 20 % over all radii and over the two finest; a reading without rows has
-    /// none of them.
+    /// 2, a spread of 60 % over all radii ((2 - 0.8) / 2) and 20 % over the two finest; a reading
+    /// without rows has none of them.
     #[test]
     fn verdicts_of_rows_on_archards_law() {
         let v = verdicts(&rows());
@@ -398,7 +399,7 @@ mod render_tests {
         }
         assert_eq!((w.load.unwrap().points, w.distance.unwrap().points), (3, 2));
         assert!((w.twice_distance_ratio.unwrap() - 2.0).abs() < 1e-12);
-        assert!((w.radius_spread.unwrap() - 0.2).abs() < 1e-12 && (w.radius_fine_spread.unwrap() - 0.2).abs() < 1e-12);
+        assert!((w.radius_spread.unwrap() - 0.6).abs() < 1e-12 && (w.radius_fine_spread.unwrap() - 0.2).abs() < 1e-12);
         assert_eq!(w.azimuth_spread, None);
         // a shorter stroke that wore nothing gives no ratio (not an infinite one)
         let mut r = rows();
@@ -427,7 +428,7 @@ mod render_tests {
         );
         let md = render_md("base.toml", &rows, &v);
         assert!(md.starts_with("# Wear study (") && md.contains("Base: base.toml."), "{md}");
-        assert!(md.contains("\n| wear | 1.00 (R^2 1.000) | 1.00 (R^2 1.000) | 1.00 (R^2 1.000) | 2.000 | 20.0 % | 20.0 % | - |\n"), "{md}");
+        assert!(md.contains("\n| wear | 1.00 (R^2 1.000) | 1.00 (R^2 1.000) | 1.00 (R^2 1.000) | 2.000 | 60.0 % | 20.0 % | - |\n"), "{md}");
         assert!(md.contains("\n| literal | - | - | - | - | - | - | - |\n"), "{md}");
         assert!(md.contains("\n| radius | 5e-5 | wear | 8.000e-10 | 0.1000 | 1.000 | 3 | 0.250 | 0.100 | 10 |\n"), "{md}");
         let j = render_json("base.toml", &rows, &v);

@@ -102,6 +102,13 @@ fn same_kind(a: Status, b: Status) -> bool {
     a == b && matches!(a, Status::Fail | Status::Error)
 }
 
+/// Where the shrunk scene resumes for its last try: from our own state after the step before
+/// the failing step `first`, when that is later than the scene's own start `from` (a scene
+/// failing at the first step it runs has nothing to leave out).
+fn resume_at(first: u64, from: u64) -> Option<u64> {
+    (first > from + 1).then(|| first - 1)
+}
+
 /// The step a failure is at: the first divergent step, or for an error the scene's last.
 fn failing_step(g: &Generated, row: &Row) -> u64 {
     row.first_divergence.as_ref().map_or(g.scene.steps(), |d| d.step.max(1))
@@ -137,10 +144,9 @@ fn shrink_and_write(ctx: &Ctx, g: &Generated, o: &Outcome, dir: &Path) -> Result
         break;
     }
     // resume from our own state just before the failing step
-    let first = failing_step(&best, &best_out.row);
     let from = best.scene.start.as_ref().map_or(0, |st| st.step);
-    if first > from + 1
-        && let Some(s) = start_before(&best.scene, first - 1, Some(1))
+    if let Some(at) = resume_at(failing_step(&best, &best_out.row), from)
+        && let Some(s) = start_before(&best.scene, at, Some(1))
     {
         tries += 1;
         let c = generated(&g.name, &g.about, s);
@@ -170,4 +176,21 @@ fn write_shrunk(dir: &Path, g: &Generated, best: &Generated, o: &Outcome, tries:
         if runs == 1 { "" } else { "s" },
         dir.display()
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[conformance.random]` the shrunk scene's last try resumes just before its failing step,
+    /// and only when that leaves steps out: not for a failure at the first step it runs.
+    #[test]
+    fn the_last_try_resumes_only_when_it_leaves_steps_out() {
+        assert_eq!(resume_at(1, 0), None);
+        assert_eq!(resume_at(2, 0), Some(1));
+        assert_eq!(resume_at(9, 0), Some(8));
+        assert_eq!(resume_at(4, 3), None);
+        assert_eq!(resume_at(5, 3), Some(4));
+        assert_eq!(resume_at(3, 3), None);
+    }
 }

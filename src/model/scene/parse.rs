@@ -201,7 +201,8 @@ fn key_at(src: &str, offset: usize) -> String {
     let line = &src[line_start..line_end];
     let mut section = String::new();
     for l in src[..line_start].lines() {
-        let t = l.trim();
+        // (a comment may follow a section header)
+        let t = l.split('#').next().unwrap_or_default().trim();
         if t.starts_with('[') && t.ends_with(']') {
             section = t.trim_matches(|c| c == '[' || c == ']').trim().to_string();
         }
