@@ -131,7 +131,7 @@ pub fn drive_bound_n(scene: &Scene, mass: f64) -> f64 {
 }
 
 /// `[num.stability]` the largest acceleration that drives the stick, m/s^2: `max |F| / m + |g|`.
-fn drive_acceleration(scene: &Scene, mass: f64) -> f64 {
+pub fn drive_acceleration(scene: &Scene, mass: f64) -> f64 {
     drive_bound_n(scene, mass) / mass + norm(&Vec3::from(scene.motion.gravity_m_s2))
 }
 
@@ -172,8 +172,7 @@ fn travel_warning(scene: &Scene, mass: f64) -> Option<(&'static str, String)> {
 /// for `w dt < 2`, `w = 2 pi frequency_hz`.
 fn grip_warning(scene: &Scene) -> Option<(&'static str, String)> {
     let h = scene.hand.as_ref()?;
-    let w = std::f64::consts::TAU * h.frequency_hz;
-    let wdt = w * scene.run.timestep_s;
+    let wdt = std::f64::consts::TAU * h.frequency_hz * scene.run.timestep_s;
     (wdt >= GRIP_STABILITY_LIMIT).then(|| {
         (
             "hand.frequency_hz",

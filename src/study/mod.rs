@@ -75,8 +75,7 @@ pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
     let hand_speed = scene.hand.as_ref().map_or(0.0, |h| h.speed_m_s);
     let v0 = norm(&Vec3::from(sim.header().initial.velocity)).max(hand_speed);
     let mass = sim.header().mass_kg;
-    let g = norm(&Vec3::from(scene.motion.gravity_m_s2));
-    let f_max = crate::model::limits::drive_bound_n(scene, mass);
+    let drive = crate::model::limits::drive_acceleration(scene, mass);
     let mut ke_growth: f64 = 0.0;
     let ratio = |v: f64, bound: f64| {
         if bound > 0.0 {
@@ -93,7 +92,7 @@ pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
     while let Some(r) = sim.step() {
         let t = r.t;
         // the fastest the external forces alone could make the stick move by time t
-        let v_bound = v0 + (f_max / mass + g) * t;
+        let v_bound = v0 + drive * t;
         let v = norm(&Vec3::from(r.velocity));
         ke_growth = worst(ke_growth, ratio(v, v_bound));
         if !r.marks.is_empty() {
