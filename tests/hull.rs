@@ -240,8 +240,8 @@ fn float_seed_decides_in_float() {
 }
 
 /// The exact kernel with none of its speed choices: one prefilter pass, the largest-height rule
-/// for every outside point, ranking by `n . (q - a)`. Its hulls are the reference the choices
-/// must reproduce.
+/// for every outside point, ranking by `n . (q - a)`, the face last given points first. Its
+/// hulls are the reference the choices must reproduce.
 struct ExactPlain;
 
 impl Kernel for ExactPlain {
@@ -261,10 +261,11 @@ impl Kernel for ExactPlain {
     }
 }
 
-/// `[hull.algorithm.cones]` `[hull.algorithm]` `[hull.prefilter]`: cone location, ranking by
-/// offset, the compact copy, the quick ball, the strided second pass and the names looked up
-/// among the candidates give the canonical faces of the plain exact build, on every corpus kind
-/// at several sizes (degenerate-heavy ones included), and the result is valid.
+/// `[hull.algorithm.cones]` `[hull.algorithm]` `[hull.algorithm.order]` `[hull.prefilter]`: cone
+/// location, ranking by offset, the compact copy, the quick ball, the strided second pass, the
+/// names looked up among the candidates and the first-in-first-out order give the canonical
+/// faces of the plain exact build, on every corpus kind at several sizes (degenerate-heavy ones
+/// included), and the result is valid.
 #[test]
 fn speed_choices_give_the_plain_exact_hull() {
     for &(kind, _) in chalk::verify::corpus::KINDS {

@@ -237,6 +237,10 @@ mod tests {
             let mut d = q(&mut rng);
             d[2] = [d[2], d[2].next_up(), d[2].next_down()][(rng.next_u64() % 3) as usize];
             check([q(&mut rng), q(&mut rng), q(&mut rng), d]);
+            // huge coordinates k 2^e, e from 60 to 110 each: every last bit at least 2^8, a span
+            // too wide for the quick frame and narrow enough for the exact bit ranges
+            let huge = |rng: &mut SplitMix64| [0, 1, 2].map(|_| (1 + rng.next_u64() % 7) as f64 * 2f64.powi(60 + (rng.next_u64() % 51) as i32));
+            check([huge(&mut rng), huge(&mut rng), huge(&mut rng), huge(&mut rng)]);
         }
         // the frame's limit: 2^0 and 2^-60 span 61 bits (decided), 2^0 and 2^-61 span 62 (not)
         let t = |z: f64| orient3d_fixed(&[0.0, 0.0, 0.0], &[1.0, 0.0, 0.0], &[0.0, 1.0, 0.0], &[0.5, 0.5, z]);
@@ -252,7 +256,7 @@ mod tests {
         check(big);
         check([[m, m, m], [-m, m, m], [m, -m, m], [-m, -m, m - 256.0]]);
         check([[m, m, m], [-m, m, m], [m, -m, m], [1.0, 3.0, m]]);
-        assert!(decided > 55_000 && on > 1_000, "{decided} decided, {on} on");
+        assert!(decided > 75_000 && on > 1_000, "{decided} decided, {on} on");
         assert_eq!(orient3d_fixed(&[0.0; 3], &[0.0; 3], &[0.0; 3], &[0.0; 3]), Some(Orientation::On));
         assert_eq!(orient3d_fixed(&[0.0; 3], &[1.0, 0.0, 0.0], &[0.0, 1.0, 0.0], &[f64::NAN, 0.0, 1.0]), None);
         assert_eq!(orient3d_fixed(&[0.0; 3], &[1.0, 0.0, 0.0], &[0.0, f64::INFINITY, 0.0], &[0.0, 0.0, 1.0]), None);

@@ -46,6 +46,12 @@ pub trait Kernel {
     /// the faces in creation order, the order its decisions follow.
     const REUSE_FACES: bool = false;
 
+    /// Whether step 4 takes the faces with outside points in the order they were given them
+    /// (first in, first out) rather than the last given first (`[hull.algorithm.order]`): the
+    /// exact kernel only, as the order of insertions never decides its canonical hull; the float
+    /// kernel keeps the spec's order, the order its decisions follow.
+    const FIRST_IN_FIRST_OUT: bool = false;
+
     /// Orientation of `d` against the triangle `(a, b, c)`.
     fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation;
 
@@ -143,6 +149,7 @@ impl Kernel for Exact {
     const LOCATE_BY_CONES: bool = true;
     const RANK_BY_OFFSET: bool = true;
     const REUSE_FACES: bool = true;
+    const FIRST_IN_FIRST_OUT: bool = true;
     fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
         collinear(a, b, c)
     }
@@ -151,16 +158,16 @@ impl Kernel for Exact {
     fn below_by_margin(height: f64, margin: f64) -> bool {
         height < -margin
     }
-    /// `[hull.kernel.exact.fixed]` in integers when the coordinates fit one frame, else
-    /// Shewchuk's adaptive `orient3d`.
+    /// The float filter on the triangle's plane, then [`exact_sign`].
     fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
-        super::fixed::orient3d_fixed(a, b, c, d).unwrap_or_else(|| sign(robust::orient3d(c3(a), c3(b), c3(c), c3(d))))
+        Self::orient_plane(&Plane::new(a, b, c), a, b, c, d)
     }
 
-    /// A float filter in front of orient3d: `det[b - a, c - a, d - a] = n . (d - a)` exactly, and
-    /// the float value has the exact sign when it exceeds the error bound; otherwise orient3d.
+    /// A float filter in front of the exact sign: `det[b - a, c - a, d - a] = n . (d - a)`
+    /// exactly, and the float value has the exact sign when it exceeds the error bound;
+    /// otherwise [`exact_sign`].
     fn orient_plane(plane: &Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
-        Self::orient_filtered(plane, a, d).unwrap_or_else(|| Self::orient(a, b, c, d))
+        Self::orient_filtered(plane, a, d).unwrap_or_else(|| exact_sign(a, b, c, d))
     }
 
     /// The float filter alone: the sign of `n . (d - a)` when it exceeds the error bound.
@@ -176,6 +183,13 @@ impl Kernel for Exact {
             None
         }
     }
+}
+
+/// `[hull.kernel.exact]` the exact sign of `det[b - a, c - a, d - a]`, with no filter in front:
+/// in integers when the coordinates fit one frame (`[hull.kernel.exact.fixed]`), else
+/// Shewchuk's adaptive `orient3d`.
+fn exact_sign(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+    super::fixed::orient3d_fixed(a, b, c, d).unwrap_or_else(|| sign(robust::orient3d(c3(a), c3(b), c3(c), c3(d))))
 }
 
 /// The determinant in Shewchuk's `orient3dfast` order (used to rank candidate points only).

@@ -93,7 +93,8 @@ impl Rank {
 }
 
 /// Build the hull of the candidates `cand` (indices into `p`): steps 1 to 3, then step 4 for
-/// the face last given a non-empty outside set, until no face has one.
+/// the face last given a non-empty outside set (with [`Kernel::FIRST_IN_FIRST_OUT`], the first
+/// given one not yet taken), until no face has one.
 pub(super) fn build<'a, K: Kernel>(p: &'a [[f64; 3]], cand: &[u32], repair: Repair) -> Result<Builder<'a, K>, HullError> {
     let corners = steps_1_to_3_initial_points::<K>(p, cand)?;
     let mut b = Builder::<K>::new(p);
@@ -102,8 +103,16 @@ pub(super) fn build<'a, K: Kernel>(p: &'a [[f64; 3]], cand: &[u32], repair: Repa
         b.center = b.inner_center(corners);
     }
     let mut round = Round::default();
-    while let Some(f) = stack.pop() {
-        b.step_4_insert(f, repair, &mut round, &mut stack)?;
+    if K::FIRST_IN_FIRST_OUT {
+        let (mut queue, mut given) = (std::collections::VecDeque::from(stack), Vec::new());
+        while let Some(f) = queue.pop_front() {
+            b.step_4_insert(f, repair, &mut round, &mut given)?;
+            queue.extend(given.drain(..));
+        }
+    } else {
+        while let Some(f) = stack.pop() {
+            b.step_4_insert(f, repair, &mut round, &mut stack)?;
+        }
     }
     Ok(b)
 }
