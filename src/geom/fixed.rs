@@ -239,7 +239,8 @@ mod tests {
             check([q(&mut rng), q(&mut rng), q(&mut rng), d]);
             // huge coordinates k 2^e, e from 60 to 110 each: every last bit at least 2^8, a span
             // too wide for the quick frame and narrow enough for the exact bit ranges
-            let huge = |rng: &mut SplitMix64| [0, 1, 2].map(|_| (1 + rng.next_u64() % 7) as f64 * 2f64.powi(60 + (rng.next_u64() % 51) as i32));
+            let huge =
+                |rng: &mut SplitMix64| [0, 1, 2].map(|_| (1 + rng.next_u64() % 7) as f64 * 2f64.powi(60 + (rng.next_u64() % 51) as i32));
             check([huge(&mut rng), huge(&mut rng), huge(&mut rng), huge(&mut rng)]);
         }
         // the frame's limit: 2^0 and 2^-60 span 61 bits (decided), 2^0 and 2^-61 span 62 (not)
