@@ -410,14 +410,7 @@ mod tests {
             let (c, r, half) = (s.chalk.center_m, s.chalk.radius_m, s.chalk.length_m / 2.0);
             let a = s.chalk.axis.get();
             // two unit vectors perpendicular to the axis
-            let t = if a[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-            let cross = |x: [f64; 3], y: [f64; 3]| [x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]];
-            let unit = |x: [f64; 3]| {
-                let n = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
-                [x[0] / n, x[1] / n, x[2] / n]
-            };
-            let u = unit(cross(a, t));
-            let v = cross(a, u);
+            let (u, v) = crate::num::vec::orthonormal_basis(&crate::num::vec::Vec3::from(a));
             let mut low = f64::INFINITY;
             for end in [-half, half] {
                 for k in 0..100_000 {
