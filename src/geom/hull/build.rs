@@ -10,6 +10,11 @@ use crate::geom::predicates::{Kernel, Orientation, Plane, orient3d_float};
 use crate::num::arr::{cross, dot, sub};
 use crate::num::hash::FxMap;
 
+/// The largest outside set (its capacity, in points) kept for a later face when its face dies:
+/// most sets are a few points, and a large one handed to a face that gets a few would hold its
+/// memory to the end (peak memory grew by a tenth on the 1e6-point ball with every set kept).
+const SPARE_MAX: usize = 32;
+
 /// One triangle of the hull under construction, counter-clockwise seen from outside.
 #[derive(Debug, Clone)]
 pub(super) struct Face {
@@ -43,6 +48,9 @@ pub(super) struct Builder<'a, K: Kernel> {
     center: Option<[f64; 3]>,
     /// Dead faces whose slots new faces take ([`Kernel::REUSE_FACES`]).
     free: Vec<u32>,
+    /// Emptied outside sets of dead faces, whose memory the next faces given points take (an
+    /// allocation saved per face; what a set holds, and so every decision, is the same).
+    spare: Vec<Vec<u32>>,
     _k: PhantomData<K>,
 }
 
@@ -208,7 +216,16 @@ fn link_all(faces: &mut [Face], ids: &[u32]) {
 impl<'a, K: Kernel> Builder<'a, K> {
     /// A builder over `p` with no faces yet.
     fn new(p: &'a [[f64; 3]]) -> Self {
-        Builder { p, faces: Vec::new(), repairs: Repairs::default(), inserted: 0, center: None, free: Vec::new(), _k: PhantomData }
+        Builder {
+            p,
+            faces: Vec::new(),
+            repairs: Repairs::default(),
+            inserted: 0,
+            center: None,
+            free: Vec::new(),
+            spare: Vec::new(),
+            _k: PhantomData,
+        }
     }
 }
 
@@ -448,7 +465,9 @@ impl<K: Kernel> Builder<'_, K> {
             let fg = &mut self.faces[g as usize];
             fg.alive = false;
             r.pending.append(&mut fg.outside);
-            fg.outside = Vec::new();
+            if (1..=SPARE_MAX).contains(&fg.outside.capacity()) {
+                self.spare.push(std::mem::take(&mut fg.outside));
+            }
         }
         // (ranking data and cone set-up only when some point other than the eye is to be placed)
         let placing = r.pending.iter().any(|&q| q != eye);
@@ -465,7 +484,13 @@ impl<K: Kernel> Builder<'_, K> {
                 continue;
             }
             if let Some(nf) = self.new_face_seeing(q, eye, &r.new, &r.rank, cones.map(|_| &*r)) {
-                self.faces[nf as usize].outside.push(q);
+                let outside = &mut self.faces[nf as usize].outside;
+                if outside.capacity() == 0
+                    && let Some(spare) = self.spare.pop()
+                {
+                    *outside = spare;
+                }
+                outside.push(q);
             }
         }
         for &nf in r.new.iter().rev() {

@@ -18,10 +18,13 @@ const NOT_CORNER: u8 = 1;
 const CORNER: u8 = 2;
 
 /// One facet: its faces (ascending) and its boundary cycle, None when that is not one simple
-/// cycle of at least 3 vertices.
-struct Facet {
-    faces: Vec<usize>,
-    boundary: Option<Vec<u32>>,
+/// cycle of at least 3 vertices. A facet of one face when every face spans a triangle
+/// ([`Kernel::FACES_SPAN_TRIANGLES`]) is [`Facet::One`]: its boundary is the face's own cycle
+/// and its three vertices are corners, so it needs no maps, tests or lists of its own (on a
+/// sphere every facet is one face, and those lists were most of canonicalisation's time).
+enum Facet<'o> {
+    One([u32; 3]),
+    Many { faces: &'o [usize], boundary: Option<Vec<u32>> },
 }
 
 /// `[hull.canonical]` the canonical faces of the hull `faces` (with neighbour links `nb`) over
@@ -39,13 +42,12 @@ pub(super) fn canonicalize<K: Kernel>(p: &[[f64; 3]], cand: &[u32], faces: &[[u3
     let facets: Vec<Facet> = order
         .chunk_by(|&f, &g| facet_of[f] == facet_of[g])
         .map(|fs| {
-            let fs = fs.to_vec();
             if K::FACES_SPAN_TRIANGLES && fs.len() == 1 {
-                return one_face_facet(faces[fs[0]], fs, &mut corner);
+                return one_face_facet(faces[fs[0]], &mut corner);
             }
-            let boundary = boundary_cycle(faces, nb, &facet_of, &fs);
-            mark_corners::<K>(p, faces, &fs, boundary.as_deref(), &mut corner);
-            Facet { faces: fs, boundary }
+            let boundary = boundary_cycle(faces, nb, &facet_of, fs);
+            mark_corners::<K>(p, faces, fs, boundary.as_deref(), &mut corner);
+            Facet::Many { faces: fs, boundary }
         })
         .collect();
     let (name, renames) = smallest_names(p, cand, &corner);
@@ -123,16 +125,14 @@ fn boundary_cycle(faces: &[[u32; 3]], nb: &[[u32; 3]], facet_of: &[usize], fs: &
     (simple && cycle.len() >= 3).then_some(cycle)
 }
 
-/// A facet of one face `t` (`fs`) when every face spans a triangle (the exact kernel's, see
-/// [`Kernel::FACES_SPAN_TRIANGLES`]): what [`boundary_cycle`] and [`mark_corners`] give it, without
-/// their maps and collinearity tests. Its boundary is the face's own cycle from its smallest
-/// vertex, and its three vertices are corners.
-fn one_face_facet(t: [u32; 3], fs: Vec<usize>, corner: &mut [u8]) -> Facet {
-    let k = (0..3).min_by_key(|&i| t[i]).expect("3");
+/// A facet of one face `t` when every face spans a triangle (the exact kernel's, see
+/// [`Kernel::FACES_SPAN_TRIANGLES`]): what [`boundary_cycle`] and [`mark_corners`] would give
+/// it, without their maps and collinearity tests: its three vertices are corners.
+fn one_face_facet<'o>(t: [u32; 3], corner: &mut [u8]) -> Facet<'o> {
     for v in t {
         corner[v as usize] = CORNER;
     }
-    Facet { faces: fs, boundary: Some(vec![t[k], t[(k + 1) % 3], t[(k + 2) % 3]]) }
+    Facet::One(t)
 }
 
 /// Record in `corner` which vertices of a facet are corners: on a simple `boundary`, those not
@@ -183,14 +183,23 @@ fn smallest_names(p: &[[f64; 3]], cand: &[u32], corner: &[u8]) -> (FxMap<[u64; 3
 /// lexicographically smallest, in boundary order; its own faces when it has no simple boundary
 /// or fewer than 3 corners. Vertices renamed by `rename`.
 fn triangulate(p: &[[f64; 3]], faces: &[[u32; 3]], facet: &Facet, corner: &[u8], rename: &impl Fn(u32) -> u32, out: &mut Vec<[u32; 3]>) {
-    let own = || facet.faces.iter().map(|&f| faces[f].map(rename));
-    let Some(cycle) = &facet.boundary else { return out.extend(own()) };
+    let pt = |v: u32| &p[v as usize];
+    let smallest = |kept: &[u32]| (0..kept.len()).min_by(|&a, &b| pt(kept[a]).partial_cmp(pt(kept[b])).expect("finite")).expect("corners");
+    let (fs, cycle) = match facet {
+        // the fan of three corners is the one triangle from its lexicographically smallest
+        Facet::One(t) => {
+            let s = smallest(t);
+            return out.push([t[s], t[(s + 1) % 3], t[(s + 2) % 3]].map(rename));
+        }
+        Facet::Many { faces: fs, boundary } => (fs, boundary),
+    };
+    let own = || fs.iter().map(|&f| faces[f].map(rename));
+    let Some(cycle) = cycle else { return out.extend(own()) };
     let kept: Vec<u32> = cycle.iter().copied().filter(|&v| corner[v as usize] == CORNER).collect();
     if kept.len() < 3 {
         return out.extend(own());
     }
-    let pt = |v: u32| &p[v as usize];
-    let s = (0..kept.len()).min_by(|&a, &b| pt(kept[a]).partial_cmp(pt(kept[b])).expect("finite")).expect("corners");
+    let s = smallest(&kept);
     let m = kept.len();
     for i in 1..m - 1 {
         out.push([kept[s], kept[(s + i) % m], kept[(s + i + 1) % m]].map(rename));
