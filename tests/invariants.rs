@@ -99,6 +99,14 @@ fn each_violation_is_named_and_described() {
     let v = validate(&pts, &bad);
     assert_eq!(names(&v)[0], "bad-face");
     assert_eq!(v[0].to_string(), "bad face: 1 faces refer to a missing vertex or repeat one; first: face 4");
+    // a vertex repeated in any two of the three places is a bad face too
+    for (k, repeat) in [[1, 1, 2], [1, 2, 2], [2, 1, 2]].into_iter().enumerate() {
+        let mut bad = tet.clone();
+        bad[k] = repeat;
+        let v = validate(&pts, &bad);
+        assert_eq!(names(&v)[0], "bad-face", "{repeat:?}");
+        assert!(v[0].to_string().ends_with(&format!("first: face {}", k + 1)), "{}", v[0]);
+    }
     let mut outside = pts.to_vec();
     outside.push([1.0, 1.0, 1.0]);
     let v = validate(&outside, &tet);

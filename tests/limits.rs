@@ -79,6 +79,19 @@ fn the_point_limit_is_inclusive() {
     assert!(!at.message.contains("at most"), "{at}");
 }
 
+/// `[scene.ranges]` a run may have at most MAX_STEPS steps (`round(duration / timestep)`,
+/// `[run.steps]`): with a timestep of 2^-4 s, 6,250,000 s is exactly MAX_STEPS steps and is
+/// valid; 1/16 s more is one step over and is refused, naming run.duration_s.
+#[test]
+fn the_step_limit_is_inclusive() {
+    use chalk::model::limits::MAX_STEPS;
+    let run = |duration: f64| Scene::from_toml_str(&format!("[run]\ntimestep_s = 0.0625\nduration_s = {duration:?}\n"));
+    let at = run(MAX_STEPS as f64 / 16.0).unwrap();
+    assert_eq!(at.steps(), MAX_STEPS);
+    let e = run((MAX_STEPS + 1) as f64 / 16.0).unwrap_err().to_string();
+    assert!(e.contains("run.duration_s") && e.contains(&format!("at most {MAX_STEPS} steps")), "{e}");
+}
+
 /// `[num.stability]` with no acceleration at all (no gravity, no applied force) the travel is
 /// `|v0| dt`, and the largest timestep within a particle diameter is `2 r / |v0|`: with
 /// r = 0.2 mm and v0 = 0.5 m/s, 0.8 ms; the paper's 20 ms carries the stick 10 mm.

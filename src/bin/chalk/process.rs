@@ -157,3 +157,31 @@ pub fn par_map<T: Sync, R: Send>(jobs: usize, items: &[T], f: impl Fn(&T) -> R +
 pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::mpsc;
+
+    /// `--jobs` of more than one runs items at the same time: item 0 waits for item 1 to start,
+    /// which one thread taking the items in turn could never give (it would wait the full 30 s);
+    /// one job, or one item, runs on the calling thread. Results keep the items' order.
+    #[test]
+    fn par_map_runs_items_at_once_with_jobs_and_in_order() {
+        let here = std::thread::current().id();
+        let on = |jobs: usize, items: &[u32]| par_map(jobs, items, |&i| (i * 2, std::thread::current().id() == here));
+        assert_eq!(on(1, &[1, 2, 3]), [(2, true), (4, true), (6, true)]);
+        assert_eq!(on(4, &[5]), [(10, true)]);
+        assert!(on(3, &[1, 2, 3]).iter().all(|&(_, main)| !main), "several items run on the workers");
+        let (tx, rx) = mpsc::channel::<()>();
+        let (tx, rx) = (Mutex::new(tx), Mutex::new(rx));
+        let out = par_map(2, &[0, 1], |&i| {
+            if i == 1 {
+                tx.lock().unwrap().send(()).unwrap();
+                return 10;
+            }
+            rx.lock().unwrap().recv_timeout(Duration::from_secs(30)).map_or(-1, |()| 0)
+        });
+        assert_eq!(out, [0, 10], "item 0 saw item 1 start (0), or timed out (-1)");
+    }
+}
