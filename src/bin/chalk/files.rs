@@ -181,13 +181,24 @@ pub fn create_dir(dir: &Path) -> Outcome {
     std::fs::create_dir_all(dir).map_err(|e| Failure::input(format!("--out {}: cannot create: {e}", dir.display())))
 }
 
-/// A progress bar on stderr when it is a terminal (hidden otherwise).
+/// `[cli.progress]` a progress bar of `len` items on stderr when it is a terminal (hidden otherwise).
 pub fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
-    let b = if std::io::stderr().is_terminal() { indicatif::ProgressBar::new(len) } else { indicatif::ProgressBar::hidden() };
+    // a hidden bar still counts, so that `finish_progress` can check the count
+    let target =
+        if std::io::stderr().is_terminal() { indicatif::ProgressDrawTarget::stderr() } else { indicatif::ProgressDrawTarget::hidden() };
+    let b = indicatif::ProgressBar::with_draw_target(Some(len), target);
     b.set_style(
         indicatif::ProgressStyle::with_template(&format!("{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {what} ({{eta}} left)"))
             .expect("template")
             .progress_chars("=> "),
     );
     b
+}
+
+/// Clear a finished [`progress_bar`]. Debug builds (the tests') check that it counted exactly the
+/// items its length promised: a length that disagrees with the work shows a wrong bar and a
+/// wrong time left.
+pub fn finish_progress(pb: indicatif::ProgressBar) {
+    debug_assert_eq!(Some(pb.position()), pb.length(), "a progress bar's length is the number of items it counts");
+    pb.finish_and_clear();
 }

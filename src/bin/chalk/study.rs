@@ -9,7 +9,7 @@ use chalk::model::scene::{Scene, ValidScene};
 use chalk::study::convergence::{self, MARK, QUANTITIES, ReportHeader};
 use chalk::study::{self, Metrics, Rung, stability, wear};
 
-use crate::files::{self, Failure, Outcome, ReadingArg, failure, load_scene_in, progress_bar};
+use crate::files::{self, Failure, Outcome, ReadingArg, failure, finish_progress, load_scene_in, progress_bar};
 
 /// `chalk study`.
 #[derive(clap::Subcommand)]
@@ -167,7 +167,7 @@ pub fn cmd_convergence(a: &ConvergenceArgs) -> Outcome {
     for (ladder, l) in &ladders {
         rungs.extend(run_ladder(ladder, l, a.repeats, &pb)?);
     }
-    pb.finish_and_clear();
+    finish_progress(pb);
     let fits = convergence::fit_rows(&rungs, scene.run.reading);
     let scene_name = a.scene.as_deref().map_or("the built-in default scene".to_string(), |p| p.display().to_string());
     let header = ReportHeader { scene_name: &scene_name, scene: &scene, repeats: a.repeats };
@@ -262,7 +262,7 @@ pub fn cmd_stability(a: &StabilityArgs) -> Outcome {
         rows.push(row);
         pb.inc(1);
     }
-    pb.finish_and_clear();
+    finish_progress(pb);
     let summary = stability::summary(&rows);
     write_reports(
         &a.out,
@@ -292,7 +292,7 @@ pub fn cmd_wear(a: &WearArgs) -> Outcome {
         rows.push(wear::run_wear_case(c).map_err(|e| Failure::input(format!("{} {:e}: {e}", c.sweep, c.value)))?);
         pb.inc(1);
     }
-    pb.finish_and_clear();
+    finish_progress(pb);
     let verdicts = wear::verdicts(&rows);
     let md = wear::render_md(&scene_name, &rows, &verdicts);
     write_reports(
