@@ -189,6 +189,9 @@ fn paper_repairs_fire_and_are_counted() {
     let h = convex_hull_with::<Float>(&pts, &HullOptions { repair: Repair::Paper, ..HullOptions::default() }).unwrap();
     assert!(h.repairs.checks_failed > 0 && h.repairs.clusters_dropped > 0 && h.repairs.holes_filled > 0, "{:?}", h.repairs);
     assert_eq!(h.repairs.fired(), h.repairs.clusters_dropped + h.repairs.holes_filled);
+    // a build that completes had every repair succeed, and repair B fills one hole for each
+    // cluster repair A drops (E21)
+    assert_eq!(h.repairs.clusters_dropped, h.repairs.holes_filled, "{:?}", h.repairs);
     assert!(!validate(&pts, &h.faces).is_empty(), "repaired float hull happens to be valid");
 }
 

@@ -139,6 +139,22 @@ fn the_travel_limit_with_acceleration_is_where_a_dt2_over_2_is_the_diameter() {
     assert_eq!(chalk::model::limits::grip_limit_s(&s), f64::INFINITY);
 }
 
+/// `[scene.ranges]` `motion.applied_force` takes 1 to MAX_KEYFRAMES rows: an empty list and
+/// one row more than the limit are refused, naming the key; exactly the limit is read.
+#[test]
+fn the_keyframe_list_limit_is_inclusive() {
+    use chalk::model::limits::MAX_KEYFRAMES;
+    let rows = |n: usize| {
+        let r: Vec<String> = (0..n).map(|k| format!("[{k}.0, 0.0, 0.0, -1.0]")).collect();
+        Scene::from_toml_str(&format!("[motion]\napplied_force = [{}]\n", r.join(", ")))
+    };
+    for n in [0, MAX_KEYFRAMES + 1] {
+        let e = rows(n).unwrap_err().to_string();
+        assert!(e.contains("motion.applied_force") && e.contains(&format!("1 to {MAX_KEYFRAMES} arrays")), "{n} rows: {e}");
+    }
+    assert_eq!(rows(MAX_KEYFRAMES).unwrap().motion.applied_force.len(), MAX_KEYFRAMES);
+}
+
 /// `[scene.ranges]` a `[start]` list (ids or works) of up to `MAX_IDS` items is accepted, one
 /// more is not (the limit is inclusive; checked on the count, so no list that long is built).
 #[test]
