@@ -646,6 +646,41 @@ mod tests {
         assert_eq!((point, face), (4, 1));
     }
 
+    /// `[hull.validate]` the reflex edge reported is the worst: an octahedron with its top vertex
+    /// pushed below its four neighbours' plane, off centre, has several reflex edges at
+    /// different depths; the one reported is the deepest (by a cross-product height computed
+    /// here), which is not the first in edge order, with the count of all.
+    #[test]
+    fn the_reflex_edge_reported_is_the_deepest() {
+        let p = [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.3, 0.1, -0.2], [0.0, 0.0, -1.0]];
+        let faces = [[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]];
+        let edges = directed_edges(&faces);
+        let height = |t: [u32; 3], q: u32| {
+            let [a, b, c] = t.map(|v| p[v as usize]);
+            let n = cross(&sub(&b, &a), &sub(&c, &a));
+            dot(&n, &sub(&p[q as usize], &a)) / dot(&n, &n).sqrt()
+        };
+        // every edge (a < b): the far vertex of its other face above the face that has a -> b
+        let mut reflex: Vec<((u32, u32), f64)> = Vec::new();
+        for (i, t) in faces.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let other = faces.iter().position(|g| (0..3).any(|j| (g[j], g[(j + 1) % 3]) == (b, a))).unwrap();
+                let far = faces[other].iter().copied().find(|&v| v != a && v != b).unwrap();
+                let h = height(faces[i], far);
+                if a < b && h > 1e-9 {
+                    reflex.push(((a, b), h));
+                }
+            }
+        }
+        reflex.sort_by_key(|r| r.0);
+        let deepest = *reflex.iter().max_by(|x, y| x.1.total_cmp(&y.1)).unwrap();
+        assert!(reflex.len() >= 3 && deepest.0 != reflex[0].0, "{reflex:?}");
+        let Some(Violation::Reflex { edge, distance, count }) = reflex_edge(&p, &faces, &edges) else { panic!("a reflex edge") };
+        assert_eq!((edge, count), (deepest.0, reflex.len()), "{reflex:?}");
+        assert!((distance - deepest.1).abs() < 1e-12, "{distance} against {deepest:?}");
+    }
+
     /// `[hull.validate]` the reported distance above a face: the height over the unit normal
     /// (3 above the plane z = 0 of a right triangle, -2 below it, either orientation's sign), and
     /// 0 for a face with no area (its normal has length 0), never NaN.
