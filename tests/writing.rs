@@ -354,6 +354,27 @@ fn the_writing_scene_places_the_stick() {
     approx::assert_relative_eq!(s.run.duration_s, ((end + write::SETTLE_S) / dt).ceil() * dt, max_relative = 1e-12);
 }
 
+/// `[hand.coupling]` the tip's `[u, v, h]` is measured from the board's point: moving the board
+/// and the stick by the same vector (along the board and off it) leaves it the same.
+#[test]
+fn the_tip_is_measured_from_the_board_point() {
+    let base = Scene::from_toml_str(write::BASE_SCENE).unwrap();
+    let s = write::scene(&base, vec![vec![[0.02, 0.03], [0.05, 0.03]]]).unwrap();
+    let d = [0.3, -0.2, 0.1];
+    let moved = s
+        .edit(|m| {
+            for k in 0..3 {
+                m.board.point_m[k] += d[k];
+                m.chalk.center_m[k] += d[k];
+            }
+        })
+        .unwrap();
+    let (a, b) = (chalk::Simulation::new(&s).unwrap().stick().tip(), chalk::Simulation::new(&moved).unwrap().stick().tip());
+    for k in 0..3 {
+        approx::assert_relative_eq!(a[k], b[k], epsilon = 1e-12);
+    }
+}
+
 /// `[scene.builtin]`: the built-in scene writes "chalk" in the wear reading, inside the
 /// timestep limit (no warning), as a continuous line; `chalk default-scene` prints it, and the
 /// conformance scene `builtin` is it.
