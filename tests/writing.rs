@@ -354,8 +354,10 @@ fn the_writing_scene_places_the_stick() {
     approx::assert_relative_eq!(s.run.duration_s, ((end + write::SETTLE_S) / dt).ceil() * dt, max_relative = 1e-12);
 }
 
-/// `[hand.coupling]` the tip's `[u, v, h]` is measured from the board's point: moving the board
-/// and the stick by the same vector (along the board and off it) leaves it the same.
+/// `[hand.coupling]` `[board.frame]` the tip's `[u, v, h]` is measured from the board's point:
+/// moving the board and the stick by the same vector (along the board and off it) leaves it
+/// the same, as it leaves a point's board coordinates (the point moved too); `board_uv` undoes
+/// `board_point_at`.
 #[test]
 fn the_tip_is_measured_from_the_board_point() {
     let base = Scene::from_toml_str(write::BASE_SCENE).unwrap();
@@ -369,10 +371,24 @@ fn the_tip_is_measured_from_the_board_point() {
             }
         })
         .unwrap();
-    let (a, b) = (chalk::Simulation::new(&s).unwrap().stick().tip(), chalk::Simulation::new(&moved).unwrap().stick().tip());
+    let (sa, sb) = (chalk::Simulation::new(&s).unwrap(), chalk::Simulation::new(&moved).unwrap());
+    let (a, b) = (sa.stick().tip(), sb.stick().tip());
     for k in 0..3 {
         approx::assert_relative_eq!(a[k], b[k], epsilon = 1e-12);
     }
+    // and so are a world point's board coordinates, and the world point at given ones
+    let q = chalk::num::vec::Vec3::new(0.11, 0.07, 0.02);
+    let dq = chalk::num::vec::Vec3::from(d);
+    let (ua, ub) = (sa.stick().board_uv(&q), sb.stick().board_uv(&(q + dq)));
+    approx::assert_relative_eq!(ua[0], ub[0], epsilon = 1e-12);
+    approx::assert_relative_eq!(ua[1], ub[1], epsilon = 1e-12);
+    let uvh = [0.04, -0.01, 0.003];
+    let shift = sb.stick().board_point_at(&uvh) - sa.stick().board_point_at(&uvh);
+    approx::assert_relative_eq!((shift - dq).norm(), 0.0, epsilon = 1e-12);
+    // board_uv undoes board_point_at
+    let back = sb.stick().board_uv(&sb.stick().board_point_at(&uvh));
+    approx::assert_relative_eq!(back[0], uvh[0], epsilon = 1e-12);
+    approx::assert_relative_eq!(back[1], uvh[1], epsilon = 1e-12);
 }
 
 /// `[scene.builtin]`: the built-in scene writes "chalk" in the wear reading, inside the
