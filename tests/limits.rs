@@ -155,6 +155,21 @@ fn the_keyframe_list_limit_is_inclusive() {
     assert_eq!(rows(MAX_KEYFRAMES).unwrap().motion.applied_force.len(), MAX_KEYFRAMES);
 }
 
+/// `[num.stability]` `[hand.coupling]` a hand's driving force bound is its press, plus static
+/// friction on press and weight, plus the pull `m w v` that brings the stick to the hand's
+/// speed within a grip period: with press 2 N, mu_s 0.5, m = 0.01 kg, |g| = 10 m/s^2,
+/// f = 5 Hz and v = 0.3 m/s, 2 + 0.5 (2 + 0.1) + 0.01 (10 pi) 0.3 = 3.05 + 0.03 pi N.
+#[test]
+fn a_hands_drive_bound_is_press_friction_and_grip_pull() {
+    let s = Scene::from_toml_str(
+        "[board]\nmu_static = 0.5\nmu_kinetic = 0.4\n[motion]\ngravity_m_s2 = [0.0, 0.0, -10.0]\n[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\npress_n = 2.0\nfrequency_hz = 5.0\nspeed_m_s = 0.3\n",
+    )
+    .unwrap();
+    let f = chalk::model::limits::drive_bound_n(&s, 0.01);
+    approx::assert_relative_eq!(f, 3.05 + 0.03 * std::f64::consts::PI, max_relative = 1e-12);
+    approx::assert_relative_eq!(chalk::model::limits::drive_acceleration(&s, 0.01), f / 0.01 + 10.0, max_relative = 1e-12);
+}
+
 /// `[scene.ranges]` a `[start]` list (ids or works) of up to `MAX_IDS` items is accepted, one
 /// more is not (the limit is inclusive; checked on the count, so no list that long is built).
 #[test]
