@@ -465,8 +465,10 @@ impl<K: Kernel> Builder<'_, K> {
             let fg = &mut self.faces[g as usize];
             fg.alive = false;
             r.pending.append(&mut fg.outside);
-            if (1..=SPARE_MAX).contains(&fg.outside.capacity()) {
-                self.spare.push(std::mem::take(&mut fg.outside));
+            // (a larger one is freed here, as a dead face without REUSE_FACES keeps its slot)
+            let emptied = std::mem::take(&mut fg.outside);
+            if (1..=SPARE_MAX).contains(&emptied.capacity()) {
+                self.spare.push(emptied);
             }
         }
         // (ranking data and cone set-up only when some point other than the eye is to be placed)
