@@ -365,9 +365,9 @@ fn the_tip_is_measured_from_the_board_point() {
     let d = [0.3, -0.2, 0.1];
     let moved = s
         .edit(|m| {
-            for k in 0..3 {
-                m.board.point_m[k] += d[k];
-                m.chalk.center_m[k] += d[k];
+            for (k, dk) in d.iter().enumerate() {
+                m.board.point_m[k] += dk;
+                m.chalk.center_m[k] += dk;
             }
         })
         .unwrap();
