@@ -183,6 +183,17 @@ fn study_commands_write_reports() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(std::fs::read_to_string(dir.join("c/convergence.md")).unwrap(), "mine\n");
+    // two repeats: every rung runs twice (the progress bar counts both: debug builds check that
+    // it ends full), and the report says how many
+    let o = chalk()
+        .args(["study", "convergence", "small.toml", "--dt-rungs", "2", "--resolution-rungs", "2", "--repeats", "2", "--out", "c2"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("c2/convergence.json")).unwrap()).unwrap();
+    assert_eq!(j["repeats"], 2);
+    assert_eq!(j["rungs"].as_array().unwrap().len(), 4);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
