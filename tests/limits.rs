@@ -214,3 +214,82 @@ fn the_grip_is_warned_about_from_w_dt_of_two() {
     assert_eq!(chalk::model::limits::grip_limit_s(&s), 2.0 / (std::f64::consts::TAU * f));
     assert_eq!(grip(f / 2.0), None);
 }
+
+/// The messages of `key`'s errors when `toml` is read (none when it is valid).
+fn key_errors(r: Result<chalk::model::scene::ValidScene, chalk::model::scene::SceneErrors>, key: &str) -> Vec<String> {
+    match r {
+        Ok(_) => vec![],
+        Err(e) => e.0.into_iter().filter(|e| e.key == key).map(|e| e.message).collect(),
+    }
+}
+
+/// `[scene.ranges]` `hand.strokes`: 1 to MAX_STROKES strokes, at most MAX_STROKE_POINTS points in
+/// all, each coordinate of magnitude at most 1000 m; every limit inclusive, in the file and in a
+/// scene built in code.
+#[test]
+fn the_stroke_limits_are_inclusive() {
+    use chalk::model::limits::{MAX_STROKE_POINTS, MAX_STROKES};
+    let file = |strokes: &str| key_errors(Scene::from_toml_str(&format!("[hand]\nstrokes = {strokes}\n")), "hand.strokes");
+    let many = |n: usize, point: &str| format!("[{}]", vec![format!("[{point}]"); n].join(", "));
+    assert!(file(&many(MAX_STROKES, "[0.0, 0.0]")).is_empty());
+    assert!(!file(&many(MAX_STROKES + 1, "[0.0, 0.0]")).is_empty());
+    let long = |n: usize| format!("[[{}]]", vec!["[0.0, 0.0]"; n].join(", "));
+    assert!(file(&long(MAX_STROKE_POINTS)).is_empty());
+    assert!(!file(&long(MAX_STROKE_POINTS + 1)).is_empty());
+    // the points of several strokes add up
+    let two = format!("[[{}], [[0.0, 0.0]]]", vec!["[0.0, 0.0]"; MAX_STROKE_POINTS].join(", "));
+    assert!(file(&two)[0].contains("stroke 1 is invalid"));
+    let over = 1000f64.next_up();
+    assert!(file("[[[1000.0, -1000.0], [-1000.0, 1000.0]]]").is_empty());
+    assert!(!file(&format!("[[[0.0, 0.0], [{over:?}, 0.0]]]")).is_empty());
+    assert!(!file(&format!("[[[0.0, {:?}]]]", -over)).is_empty());
+
+    let hand = Scene::from_toml_str("[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\n").unwrap();
+    let code = |strokes: Vec<Vec<[f64; 2]>>| key_errors(hand.edit(|s| s.hand.as_mut().unwrap().strokes = strokes), "hand.strokes");
+    assert!(code(vec![vec![[0.0, 0.0]]; MAX_STROKES]).is_empty());
+    assert!(!code(vec![vec![[0.0, 0.0]]; MAX_STROKES + 1]).is_empty());
+    assert!(code(vec![vec![[0.0, 0.0]; MAX_STROKE_POINTS]]).is_empty());
+    assert!(!code(vec![vec![[0.0, 0.0]; MAX_STROKE_POINTS], vec![[0.0, 0.0]]]).is_empty());
+    assert!(code(vec![vec![[1000.0, -1000.0]], vec![[-1000.0, 1000.0]]]).is_empty());
+    assert!(code(vec![vec![[0.0, 0.0]], vec![[0.0, -over]]])[0].contains("stroke 1 is invalid"));
+    assert!(code(vec![vec![[over, 0.0]]])[0].contains("stroke 0 is invalid"));
+    assert!(code(vec![vec![[0.0, 0.0]], vec![]])[0].contains("stroke 1 is invalid"));
+}
+
+/// `[scene.ranges]` `motion.applied_force`: a row's time in [0, 1e9] s and each force
+/// component in [-1e9, 1e9] N, both ends included, in the file and in code; the row count's
+/// limit in code as in the file (`the_keyframe_list_limit_is_inclusive`).
+#[test]
+fn the_keyframe_values_are_bounded_inclusively() {
+    use chalk::model::limits::{MAX_FORCE_N, MAX_KEYFRAME_TIME_S, MAX_KEYFRAMES};
+    let file = |rows: &str| key_errors(Scene::from_toml_str(&format!("[motion]\napplied_force = {rows}\n")), "motion.applied_force");
+    let (t, f) = (MAX_KEYFRAME_TIME_S, MAX_FORCE_N);
+    assert!(file(&format!("[[0.0, {f:?}, {:?}, {f:?}], [{t:?}, 0.0, 0.0, {:?}]]", -f, -f)).is_empty());
+    for bad in [
+        format!("[[{:?}, 0.0, 0.0, 0.0]]", (0.0f64).next_down()),
+        format!("[[0.0, 0.0, 0.0, 0.0], [{:?}, 0.0, 0.0, 0.0]]", t.next_up()),
+        format!("[[0.0, {:?}, 0.0, 0.0]]", f.next_up()),
+        format!("[[0.0, 0.0, 0.0, {:?}]]", -f.next_up()),
+    ] {
+        let e = file(&bad);
+        assert!(!e.is_empty() && e[0].contains("is invalid"), "{bad}: {e:?}");
+    }
+    let code = |rows: Vec<[f64; 4]>| key_errors(Scene::paper().edit(|s| s.motion.applied_force = rows), "motion.applied_force");
+    assert!(code(vec![[0.0, f, -f, f], [t, 0.0, 0.0, -f]]).is_empty());
+    assert!(code(vec![[0.0, 0.0, 0.0, 0.0], [t.next_up(), 0.0, 0.0, 0.0]])[0].contains("row 1 is invalid"));
+    assert!(code(vec![[0.0, 0.0, -f.next_up(), 0.0]])[0].contains("row 0 is invalid"));
+    let rows = |n: usize| (0..n).map(|k| [k as f64, 0.0, 0.0, -1.0]).collect::<Vec<_>>();
+    assert!(code(rows(MAX_KEYFRAMES)).is_empty());
+    assert!(code(rows(MAX_KEYFRAMES + 1))[0].contains(&format!("{} rows", MAX_KEYFRAMES + 1)));
+}
+
+/// `[scene.ranges]` a 3-vector in a scene built in code: each component of magnitude at most its
+/// bound (1000 m for `chalk.center_m`), the bound included, the offending component named.
+#[test]
+fn a_vector_built_in_code_is_bounded_inclusively() {
+    let code = |c: [f64; 3]| key_errors(Scene::paper().edit(|s| s.chalk.center_m = c), "chalk.center_m");
+    let over = 1000f64.next_up();
+    assert!(code([1000.0, -1000.0, 1000.0]).is_empty());
+    assert!(code([0.0, 0.0, -over])[0].contains(&format!("component {} is out of range", -over)));
+    assert!(code([over, 0.0, 0.0])[0].contains(&format!("component {over} is out of range")));
+}

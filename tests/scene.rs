@@ -527,3 +527,63 @@ fn with_start_work(work: &[f64]) -> chalk::model::scene::Start {
         work_j: work.to_vec(),
     }
 }
+
+/// The errors of `toml` that are `key`'s range error (its allowed range in the message): none
+/// when the scene parses.
+fn range_errors(toml: &str, key: &str, range: &str) -> usize {
+    match Scene::from_toml_str(toml) {
+        Ok(_) => 0,
+        Err(e) => e.0.iter().filter(|e| e.key == key && e.message.contains(range)).count(),
+    }
+}
+
+/// `[scene.ranges]` every number-valued key, from the table of keys, at each end of its range
+/// and one step (the next float, the next integer) past it: a bound is in or out as the range
+/// says, in the file and, for the 3-vectors, in a scene built in code.
+#[test]
+fn every_range_holds_at_its_ends() {
+    use chalk::model::scene::Kind;
+    let mut checked = 0;
+    for f in chalk::model::scene::fields() {
+        let (sec, name) = f.key.split_once('.').unwrap();
+        let range = f.range_text();
+        let at = |v: String, ok: bool| {
+            let toml = format!("[{sec}]\n{name} = {v}\n");
+            let n = range_errors(&toml, f.key, &range);
+            assert_eq!(n == 0, ok, "{} = {v}: {}", f.key, if ok { "refused" } else { "accepted" });
+        };
+        match f.kind {
+            Kind::Float(r) => {
+                at(format!("{:?}", r.max), true);
+                at(format!("{:?}", r.max.next_up()), false);
+                if r.min_open {
+                    at(format!("{:?}", r.min), false);
+                    at(format!("{:?}", r.min.next_up()), true);
+                } else {
+                    at(format!("{:?}", r.min), true);
+                    at(format!("{:?}", r.min.next_down()), false);
+                }
+            }
+            Kind::Int(r) => {
+                at(r.max.to_string(), true);
+                at(r.min.to_string(), true);
+                if let Some(over) = r.max.checked_add(1) {
+                    at(over.to_string(), false);
+                }
+                if let Some(under) = r.min.checked_sub(1) {
+                    at(under.to_string(), false);
+                }
+            }
+            Kind::Vec3 { max_abs } if max_abs < f64::MAX => {
+                let (m, over) = (max_abs, max_abs.next_up());
+                at(format!("[{m:?}, {:?}, {m:?}]", -m), true);
+                at(format!("[{over:?}, 0.0, 0.0]"), false);
+                at(format!("[0.0, 0.0, {:?}]", -over), false);
+            }
+            _ => continue,
+        }
+        checked += 1;
+    }
+    // spec/scene-keys.md lists 28 keys with a number range or a bounded 3-vector
+    assert_eq!(checked, 28, "keys with number ranges");
+}
