@@ -60,8 +60,11 @@ pub fn parse_points(text: &str) -> Result<Vec<[f64; 3]>, FormatError> {
 /// command line streams it, so the text is never held whole): [`PointParser::line`] for each
 /// line in order, without its line ending, then [`PointParser::finish`]. The same points and
 /// the same errors as [`parse_points`] on the whole text.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct PointParser {
+    /// The most points it takes ([`MAX_POINTS`]; smaller only in this module's tests, where
+    /// a limit of 4 billion points could not be reached).
+    max_points: usize,
     /// Lines seen so far.
     line: usize,
     /// Where the header stands.
@@ -69,6 +72,12 @@ pub struct PointParser {
     /// `(count, line of the count)` from an rbox header.
     expect: Option<(usize, usize)>,
     pts: Vec<[f64; 3]>,
+}
+
+impl Default for PointParser {
+    fn default() -> PointParser {
+        PointParser::new()
+    }
 }
 
 /// How far [`PointParser`] is through an optional rbox header.
@@ -86,7 +95,11 @@ enum HeaderState {
 impl PointParser {
     /// A parser that has seen no line.
     pub fn new() -> PointParser {
-        PointParser::default()
+        PointParser::with_max_points(MAX_POINTS)
+    }
+
+    fn with_max_points(max_points: usize) -> PointParser {
+        PointParser { max_points, line: 0, state: HeaderState::First, expect: None, pts: Vec::new() }
     }
 
     /// Take the next line of the input (without its line ending).
@@ -133,8 +146,8 @@ impl PointParser {
 
     /// The header's point count, on line `ln`.
     fn count(&mut self, count: usize, ln: usize) -> Result<(), FormatError> {
-        if count > MAX_POINTS {
-            return Err(err(ln, format!("point count {count}: at most {MAX_POINTS} points")));
+        if count > self.max_points {
+            return Err(err(ln, format!("point count {count}: at most {} points", self.max_points)));
         }
         self.expect = Some((count, ln));
         self.pts.reserve(count.min(1 << 24));
@@ -148,8 +161,8 @@ impl PointParser {
             return Err(err(ln, format!("`{l}`: expected three coordinates `x y z`")));
         };
         self.pts.push([coord(ln, x)?, coord(ln, y)?, coord(ln, z)?]);
-        if self.pts.len() > MAX_POINTS {
-            return Err(err(ln, format!("more than {MAX_POINTS} points")));
+        if self.pts.len() > self.max_points {
+            return Err(err(ln, format!("more than {} points", self.max_points)));
         }
         Ok(())
     }
@@ -366,6 +379,31 @@ mod tests {
         assert_eq!(e.line, 2, "{e}");
         assert!(parse_points("0 0 0\n1 1\n").unwrap_err().message.contains("three coordinates"));
         assert_eq!(parse_points("").unwrap(), Vec::<[f64; 3]>::new());
+    }
+
+    /// `[hull.input.range]` `[hull.format]` the point limit is inclusive, with an rbox count and without one (a
+    /// parser limited to 3 points here: the real limit is 4 billion).
+    #[test]
+    fn the_point_limit_is_inclusive() {
+        let read = |text: &str| {
+            let mut p = PointParser::with_max_points(3);
+            text.lines().try_for_each(|l| p.line(l)).and_then(|()| p.finish())
+        };
+        assert_eq!(read("0 0 0\n1 0 0\n0 1 0\n").unwrap().len(), 3);
+        let e = read("0 0 0\n1 0 0\n0 1 0\n0 0 1\n").unwrap_err();
+        assert_eq!((e.line, e.message.as_str()), (4, "more than 3 points"));
+        assert_eq!(read("3 3\n0 0 0\n1 0 0\n0 1 0\n").unwrap().len(), 3);
+        let e = read("3 4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n").unwrap_err();
+        assert_eq!((e.line, e.message.as_str()), (1, "point count 4: at most 3 points"));
+        assert_eq!(PointParser::new().max_points, MAX_POINTS);
+    }
+
+    /// `[hull.format]` an OBJ file may open with a statement of one word (`g`, a group without
+    /// a name): it is read as OBJ, not as Qhull's OFF (whose first line is its dimension).
+    #[test]
+    fn an_obj_may_open_with_a_one_word_statement() {
+        let m = parse_mesh("g\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        assert_eq!((m.vertices.len(), m.faces.len()), (3, 1));
     }
 
     /// `[hull.format]`: OBJ and OFF meshes; written OBJ reads back exactly.
