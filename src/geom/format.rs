@@ -420,6 +420,11 @@ mod tests {
         let quad = parse_mesh("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1/1/1 2//2 3 -1\n").unwrap();
         assert_eq!(quad.faces, vec![[0, 1, 2], [0, 2, 3]]);
         assert!(parse_mesh("v 0 0 0\nf 1 2 3\n").unwrap_err().message.contains("out of range"));
+        // a negative index counts back from the last vertex: -3 of 3 is the first, -4 is none
+        assert_eq!(parse_mesh("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n").unwrap().faces, vec![[0, 1, 2]]);
+        let e = parse_mesh("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n").unwrap_err();
+        assert!(e.message.contains("vertex index -4 is out of range"), "{e}");
+        assert!(parse_mesh("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n").unwrap_err().message.contains("vertex index 0 is out of range"));
         let off = "3\n4 2 5\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n4 0 1 2 3\n";
         assert_eq!(parse_mesh(off).unwrap().faces.len(), 3);
         let qi = parse_mesh("2\n0 1 2\n3 2 1 0\n").unwrap();
