@@ -433,5 +433,8 @@ mod tests {
         let std_off = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
         assert_eq!(parse_mesh(std_off).unwrap().faces, vec![[0, 1, 2]]);
         assert_eq!(parse_mesh("OFF\n3 1 0\n0 0 0\n").unwrap_err().line, 0);
+        // the edge count is optional; the face count is not
+        assert_eq!(parse_mesh("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").unwrap().faces, vec![[0, 1, 2]]);
+        assert!(parse_mesh("OFF\n3\n0 0 0\n").unwrap_err().message.contains("expected `vertices faces [edges]`"));
     }
 }
