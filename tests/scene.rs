@@ -79,6 +79,10 @@ fn contradictions_name_the_key() {
         "less than chalk.length_m / 2 = 0.001 m",
     );
     assert!(Scene::from_toml_str("[chalk]\nlength_m = 0.002\nparticle_radius_m = 0.00099\n").is_ok());
+    // a particle as wide as the stick (r = radius exactly) is refused, the next float down not
+    one("[chalk]\nradius_m = 0.003\nparticle_radius_m = 0.003\n", "chalk.particle_radius_m", 3, 21, "less than chalk.radius_m");
+    let below = format!("[chalk]\nradius_m = 0.003\nparticle_radius_m = {:?}\nsides = 3\n", 0.003f64.next_down());
+    assert!(Scene::from_toml_str(&below).is_ok());
 }
 
 /// `[scene.contradictions]` a `[start]`'s lists and step limit: one work value per id, and the
@@ -105,6 +109,9 @@ fn start_contradictions_name_the_key() {
 fn warnings_and_steps() {
     let s = Scene::from_toml_str("[board]\nmu_static = 0.1\nmu_kinetic = 0.5\n[run]\nduration_s = 0.05\ntimestep_s = 0.02\n").unwrap();
     assert!(s.warnings().iter().any(|(k, _)| *k == "board.mu_static"));
+    // equal coefficients are not warned about (static friction at least kinetic)
+    let equal = Scene::from_toml_str("[board]\nmu_static = 0.5\nmu_kinetic = 0.5\n").unwrap();
+    assert!(!equal.warnings().iter().any(|(k, _)| *k == "board.mu_static"), "{:?}", equal.warnings());
     assert_eq!(s.steps(), 3, "round(2.5) = 3");
     assert_eq!(Scene::paper().steps(), 50);
     // a run shorter than half a step has none, and says so; half a step rounds up to one
