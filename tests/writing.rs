@@ -81,6 +81,14 @@ fn the_hand_follows_its_schedule() {
     approx::assert_relative_eq!(mid.velocity[0], 0.3, max_relative = 1e-12);
     approx::assert_relative_eq!(mid.velocity[1], 0.4, max_relative = 1e-12);
     assert_eq!(mid.mode, HandMode::Press);
+    // at the stroke's first instant the target is at its start and already moving (a segment
+    // holds from its start time on; its end time belongs to the next)
+    let start = plan.target(s.t0);
+    approx::assert_relative_eq!(start.velocity[0], 0.3, max_relative = 1e-12);
+    approx::assert_relative_eq!(start.velocity[1], 0.4, max_relative = 1e-12);
+    assert_eq!((start.position, start.mode), ([0.0, 0.0, 0.0], HandMode::Press));
+    let first = plan.target(0.0);
+    assert_eq!(first.velocity, [0.0, 0.0, -0.5]);
     let after = plan.target(plan.end_s() + 1.0);
     assert_eq!((after.position, after.velocity, after.mode), ([0.1, 0.0, 0.002], [0.0; 3], HandMode::Hold));
 }
@@ -94,6 +102,9 @@ fn the_grip_is_a_spring_and_a_damper() {
     let input = HandInput { strokes: &strokes, speed_m_s: 0.2, lift_m: 0.002, start: [0.0, 0.0, 0.002] };
     let (m, f, zeta) = (0.009, 50.0, 0.7);
     let plan = HandPlan::new(&input, 1.5, f, zeta, m);
+    // the hand starts at the lift height over the first point: no move of zero length, so down,
+    // the stroke and up
+    assert_eq!(plan.segments.len(), 3, "{:?}", plan.segments);
     let w = 2.0 * std::f64::consts::PI * f;
     approx::assert_relative_eq!(plan.stiffness_n_m, m * w * w, max_relative = 1e-12);
     approx::assert_relative_eq!(plan.damping_n_s_m, 2.0 * zeta * m * w, max_relative = 1e-12);
