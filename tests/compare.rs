@@ -648,3 +648,30 @@ fn step_mode_keeps_the_first_hundred_divergences() {
     let ulps = row.split_whitespace().nth(4).unwrap();
     assert!(ulps.parse::<u64>().is_ok_and(|u| u > 0), "{row}");
 }
+
+/// `[compare.modes]` a 3-vector with another length is compared as one value (the whole array
+/// named, not a missing component); trajectory mode notes that later divergences may be
+/// consequences only when there are later ones (two divergent steps, not one).
+#[test]
+fn a_short_vector_is_one_value_and_the_consequence_note_needs_two_steps() {
+    let text = reference();
+    let r = decode(&text);
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut rec: Value = serde_json::from_str(&lines[5]).unwrap();
+    rec["center"].as_array_mut().unwrap().pop();
+    lines[5] = serde_json::to_string(&rec).unwrap();
+    let short = lines.join("\n") + "\n";
+    let c = compare::compare(&r, &decode(&short), &Policy::default(), Mode::Step);
+    let d = c.divergences.iter().find(|d| d.field == "center").expect("the short center diverges");
+    assert_eq!((d.step, d.entity.as_str(), d.abs_err), (5, "", None), "{d:?}");
+    assert_eq!(d.other, serde_json::to_string(&rec["center"]).unwrap());
+    let note = |c: &compare::Comparison| c.notes.iter().any(|n| n.starts_with("trajectory mode:"));
+    let one = perturbed(&text, 4, "velocity", Some(0), |x| x + 1.0);
+    let c = compare::compare(&r, &decode(&one), &Policy::default(), Mode::Trajectory);
+    assert_eq!(c.divergent_steps, 1);
+    assert!(!note(&c), "{:?}", c.notes);
+    let two = perturbed(&one, 8, "velocity", Some(0), |x| x + 1.0);
+    let c = compare::compare(&r, &decode(&two), &Policy::default(), Mode::Trajectory);
+    assert!(c.divergent_steps >= 2 && note(&c), "{} steps: {:?}", c.divergent_steps, c.notes);
+    assert!(!note(&compare::compare(&r, &decode(&two), &Policy::default(), Mode::Step)));
+}
