@@ -123,6 +123,13 @@ fn each_violation_is_named_and_described() {
     let v = validate_mesh(&pts, &[[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], &tet);
     assert_eq!(names(&v), ["vertex-not-input"]);
     assert_eq!(v[0].to_string(), "vertex not an input point: 1 mesh vertices; first: vertex 2 at (2e0, 0e0, 0e0)");
+    // a face naming a vertex one past the mesh's list is a bad face, not a panic
+    let verts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let mut past = tet.clone();
+    past[1][2] = 4;
+    let v = validate_mesh(&pts, &verts, &past);
+    assert_eq!(names(&v), ["bad-face"], "{v:?}");
+    assert!(matches!(v[0], chalk::geom::validate::Violation::BadFace { face: 1, count: 1 }), "{v:?}");
 }
 
 /// `[hull.validate]` the reported distance of a point outside is its height over the face's
