@@ -123,6 +123,16 @@ fn each_violation_is_named_and_described() {
     let v = validate_mesh(&pts, &[[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], &tet);
     assert_eq!(names(&v), ["vertex-not-input"]);
     assert_eq!(v[0].to_string(), "vertex not an input point: 1 mesh vertices; first: vertex 2 at (2e0, 0e0, 0e0)");
+    // inside out: every edge is reflex; the far vertex is 1 m above its face for the five edges
+    // of a right-angled face pair and 1/sqrt 3 m for the one under the slanted face, so the
+    // deepest is a tie, reported as the first edge in (low, high) vertex order, (0, 1)
+    let inside_out: Vec<[u32; 3]> = tet.iter().map(|f| [f[0], f[2], f[1]]).collect();
+    let v = validate(&pts[..4], &inside_out);
+    let reflex = v.iter().find(|x| x.property() == "reflex-edge").unwrap_or_else(|| panic!("{v:?}"));
+    assert!(
+        matches!(reflex, chalk::geom::validate::Violation::Reflex { edge: (0, 1), distance, count: 6 } if *distance == 1.0),
+        "{reflex:?}"
+    );
     // a face naming a vertex one past the mesh's list is a bad face, not a panic
     let verts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     let mut past = tet.clone();

@@ -303,16 +303,20 @@ fn euler_characteristic(faces: &[[u32; 3]], edges: &Edges) -> i64 {
     verts.len() as i64 - edges.len().div_ceil(2) as i64 + faces.len() as i64
 }
 
+/// Whether directed edge `e` runs from its lower vertex to its higher: the one direction of
+/// each undirected edge that [`reflex_edge`] visits it from (no edge joins a vertex to itself:
+/// [`bad_faces`] refuses such faces first).
+fn low_to_high(e: &(u32, u32)) -> bool {
+    e.0 < e.1
+}
+
 /// On a closed oriented manifold: the edges whose far vertex of one face lies exactly above the
 /// other face, the worst (farthest above, float distance) first.
 fn reflex_edge(all: &[[f64; 3]], faces: &[[u32; 3]], edges: &Edges) -> Option<Violation> {
     let pt = |v: u32| &all[v as usize];
     let mut worst: Option<((u32, u32), f64)> = None;
     let mut count = 0;
-    for (e, users) in edges {
-        if e.0 > e.1 {
-            continue;
-        }
+    for (e, users) in edges.iter().filter(|(e, _)| low_to_high(e)) {
         let (f, _) = users[0];
         let (_, far) = edges[&(e.1, e.0)][0];
         let t = faces[f];
