@@ -5,7 +5,7 @@
 use std::collections::BTreeSet;
 
 use crate::geom::format::{self, FormatError};
-use crate::geom::hull::{HullError, HullOptions, Repair, convex_hull, convex_hull_with};
+use crate::geom::hull::{Hull, HullError, HullOptions, Repair, convex_hull, convex_hull_with};
 use crate::geom::predicates::{Exact, Float, Kernel, Orientation, collinear};
 use crate::geom::validate::{Violation, validate};
 use crate::num::arr::coord_key;
@@ -134,7 +134,13 @@ pub fn degeneracy(points: &[[f64; 3]]) -> Option<&'static str> {
 /// independent [`degeneracy`] test agrees with. Input outside `[hull.input.range]` must be
 /// refused, never mis-hulled.
 pub fn check_exact(points: &[[f64; 3]]) -> Result<(), InvariantError> {
-    match convex_hull::<Exact>(points) {
+    judge_exact(points, convex_hull::<Exact>(points))
+}
+
+/// The verdict of [`check_exact`] on a hull's `result` for `points` (the exact hull's there; a
+/// forged result in the tests, so that each way of failing is seen to fail).
+fn judge_exact(points: &[[f64; 3]], result: Result<Hull, HullError>) -> Result<(), InvariantError> {
+    match result {
         Ok(h) => {
             let v = validate(points, &h.faces);
             if v.is_empty() { Ok(()) } else { Err(InvariantError::ExactInvalid(v)) }
@@ -247,6 +253,42 @@ pub fn check_parser(data: &[u8]) -> Result<(), InvariantError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `[hull.validate]` `[hull.degenerate]` `[hull.input.range]` the exact invariant fails each
+    /// wrong result a hull could give: a mesh that is not the hull, an error about a point
+    /// that has no such coordinate, too few points for 4 or more, a degeneracy the points do
+    /// not have, an error the exact kernel never gives; and it accepts each right one.
+    #[test]
+    fn the_exact_invariant_fails_every_wrong_result() {
+        let tet = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let judge = |p: &[[f64; 3]], r: Result<Hull, HullError>| judge_exact(p, r);
+        let good = convex_hull::<Exact>(&tet).unwrap();
+        assert!(judge(&tet, Ok(good.clone())).is_ok());
+        let mut five = tet.to_vec();
+        five.push([2.0, 2.0, 2.0]);
+        assert!(matches!(judge(&five, Ok(good)), Err(InvariantError::ExactInvalid(_))));
+        let unexpected = |r: Result<(), InvariantError>| matches!(r, Err(InvariantError::ExactUnexpected(_)));
+        assert!(unexpected(judge(&tet, Err(HullError::NonFinite { index: 2 }))));
+        let mut nan = tet;
+        nan[2][1] = f64::NAN;
+        assert!(judge(&nan, Err(HullError::NonFinite { index: 2 })).is_ok());
+        assert!(unexpected(judge(&nan, Err(HullError::NonFinite { index: 1 }))));
+        let mut big = tet;
+        big[3][0] = 1e300;
+        assert!(judge(&big, Err(HullError::OutOfRange { index: 3, value: 1e300 })).is_ok());
+        assert!(unexpected(judge(&big, Err(HullError::OutOfRange { index: 3, value: 1e299 }))));
+        assert!(unexpected(judge(&big, Err(HullError::OutOfRange { index: 2, value: 1e300 }))));
+        assert!(judge(&tet[..3], Err(HullError::TooFewPoints(3))).is_ok());
+        assert!(unexpected(judge(&tet, Err(HullError::TooFewPoints(4)))));
+        let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
+        assert!(judge(&flat, Err(HullError::Coplanar)).is_ok());
+        let disagrees = |r, said| matches!(r, Err(InvariantError::DegeneracyDisagrees { said: s, .. }) if s == said);
+        assert!(disagrees(judge(&flat, Err(HullError::Collinear)), "collinear"));
+        assert!(disagrees(judge(&tet, Err(HullError::Coplanar)), "coplanar"));
+        assert!(disagrees(judge(&tet, Err(HullError::Coincident)), "coincident"));
+        assert!(unexpected(judge(&tet, Err(HullError::Inconsistent { point: 3, visible: 1, silhouette: 2 }))));
+        assert!(unexpected(judge(&tet, Err(HullError::TooManyPoints(4)))));
+    }
 
     /// The float-against-exact invariant compares vertex sets by coordinates: the points the faces
     /// use (each once, unused points left out, -0 as +0), and faces as coordinate triples rotated
