@@ -56,6 +56,15 @@ fn classification_follows_the_stated_criteria() {
     assert_eq!(c(&|m| m.final_height_m = -0.05), Class::BoundedButWrong);
     assert_eq!(c(&|m| m.final_height_m = -0.03), Class::Stable);
     assert_eq!(c(&|m| m.bound_hits = 1), Class::BoundedButWrong);
+    // each bound belongs to the milder class: a growth of exactly KE_RUNAWAY is wrong but
+    // bounded, one of exactly KE_SLACK is stable, ending exactly a stick's length behind the
+    // board is not past it
+    assert_eq!(c(&|m| m.ke_growth = study::stability::KE_RUNAWAY), Class::BoundedButWrong);
+    assert_eq!(c(&|m| m.ke_growth = study::stability::KE_RUNAWAY.next_up()), Class::Unstable);
+    assert_eq!(c(&|m| m.ke_growth = study::stability::KE_SLACK), Class::Stable);
+    assert_eq!(c(&|m| m.ke_growth = study::stability::KE_SLACK.next_up()), Class::BoundedButWrong);
+    assert_eq!(c(&|m| m.final_height_m = -0.04), Class::Stable);
+    assert_eq!(c(&|m| m.final_height_m = (-0.04f64).next_down()), Class::BoundedButWrong);
 }
 
 /// `[study.stability]` the matrix: at least 200 named cases, unique names, every reading, every
@@ -73,6 +82,13 @@ fn the_matrix_has_its_cases() {
     }
     let literal = cases.iter().filter(|c| c.scene.run.reading == chalk::model::scene::Reading::Literal).count();
     assert_eq!(literal * 3, cases.len());
+    // bond-x-timestep: 0.2 s, or 2,000 steps where that is shorter
+    let grid: Vec<_> = cases.iter().filter(|c| c.grid == "bond-x-timestep").collect();
+    assert_eq!(grid.len(), 36 * 3);
+    for c in grid {
+        let steps = (c.scene.run.duration_s / c.scene.run.timestep_s).round();
+        assert_eq!(steps, (0.2 / c.scene.run.timestep_s).round().min(2000.0), "{}", c.name);
+    }
 }
 
 /// `[study.convergence]` the measured quantities: the marked length is the polyline through each
