@@ -131,6 +131,11 @@ fn free_flight_meets_the_speed_bound() {
         let m = study::run_metrics(&scene(toml)).unwrap();
         approx::assert_relative_eq!(m.ke_growth, 1.0, max_relative = 1e-9);
     }
+    // at rest with no force at all the bound is 0 and so is the speed: no growth (0, not 0/0)
+    let rest = "[chalk]\ncenter_m = [0.0, 0.0, 10.0]\n[motion]\ngravity_m_s2 = [0.0, 0.0, 0.0]\napplied_force = [[0.0, 0.0, 0.0, 0.0]]\n[run]\nduration_s = 0.1\n";
+    let m = study::run_metrics(&scene(rest)).unwrap();
+    assert_eq!(m.ke_growth, 0.0);
+    assert_eq!(study::classify(&m, 0.08).0, Class::Stable);
 }
 
 /// `[num.stability]` regression from the stability study: a mass so small that the trajectory
