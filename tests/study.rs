@@ -238,6 +238,13 @@ fn wear_power_fit() {
     let noisy: Vec<f64> = y.iter().enumerate().map(|(i, v)| v * if i % 2 == 0 { 1.3 } else { 0.8 }).collect();
     assert!(chalk::study::wear::power_fit(&x, &noisy).unwrap().r2 < 0.99);
     assert!(chalk::study::wear::power_fit(&[1.0, 1.0], &[1.0, 2.0]).is_none());
+    // x = 0 is left out like y = 0, and two points are enough: y = x through (1, 1), (2, 2)
+    let two = chalk::study::wear::power_fit(&[0.0, 1.0, 2.0], &[5.0, 1.0, 2.0]).unwrap();
+    assert_eq!(two.points, 2);
+    approx::assert_relative_eq!(two.exponent, 1.0, max_relative = 1e-12);
+    // a constant y lies on a line of slope 0 exactly: R^2 is 1, not 0/0
+    let flat = chalk::study::wear::power_fit(&[1.0, 2.0, 4.0], &[3.0, 3.0, 3.0]).unwrap();
+    assert_eq!((flat.exponent, flat.r2), (0.0, 1.0));
 }
 
 /// `[study.wear]` `[wear.bond]` the wear reading wears like chalk on the built-in stick: worn
