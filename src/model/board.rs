@@ -184,7 +184,7 @@ fn strip_cells(a: [f64; 2], b: [f64; 2], w: f64) -> Vec<((i64, i64), f64)> {
             let t = x * e[0] + y * e[1] - start;
             let q = x * p[0] + y * p[1];
             let cover = ramp(w / 2.0 - q.abs()) * ramp(t.min(along - t));
-            if cover > MIN_COVER {
+            if takes_chalk(cover) {
                 out.push(((i, j), cover));
             }
         }
@@ -194,6 +194,11 @@ fn strip_cells(a: [f64; 2], b: [f64; 2], w: f64) -> Vec<((i64, i64), f64)> {
         out.push((((m[0] / c).floor() as i64, (m[1] / c).floor() as i64), 1.0));
     }
     out
+}
+
+/// `[board.deposit]` whether a cell of this coverage takes chalk: above [`MIN_COVER`].
+fn takes_chalk(cover: f64) -> bool {
+    cover > MIN_COVER
 }
 
 /// The u extent of the convex polygon `corners` within the band `y0 <= v <= y1`: its vertices in
