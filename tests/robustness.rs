@@ -23,6 +23,15 @@ fn a_start_that_does_not_fit_is_an_error() {
     let e = chalk::Simulation::new(&s).expect_err("too many contacts");
     assert!(matches!(e, chalk::sim::RunError::Start(ref st) if st.key == "start.contacts"), "{e}");
     assert!(e.to_string().contains("more than the scene's"), "{e}");
+    // every particle may have collided, not one more; the last id is an id, the next is not
+    let n = chalk::Simulation::new(&Scene::from_toml_str("[run]\nreading = \"physical\"\n").unwrap()).unwrap().header().particles;
+    let with =
+        |c: u64, extra: &str| Scene::from_toml_str(&text.replace("contacts = 4000000", &format!("contacts = {c}\n{extra}"))).unwrap();
+    assert!(chalk::Simulation::new(&with(n as u64, &format!("flagged = [{}]", n - 1))).is_ok());
+    let e = chalk::Simulation::new(&with(n as u64 + 1, "")).expect_err("one contact more than particles");
+    assert!(matches!(e, chalk::sim::RunError::Start(ref st) if st.key == "start.contacts"), "{e}");
+    let e = chalk::Simulation::new(&with(0, &format!("flagged = [{n}]"))).expect_err("one past the last id");
+    assert!(e.to_string().contains(&format!("start.flagged[0] = {n} is not a particle id")), "{e}");
     let s = Scene::from_toml_str(&text.replace("contacts = 4000000", "contacts = 0\nflagged = [999999]")).unwrap();
     let e = chalk::Simulation::new(&s).expect_err("no such particle");
     assert!(matches!(e, chalk::sim::RunError::Start(ref st) if st.key == "start.flagged"), "{e}");
