@@ -293,3 +293,33 @@ fn a_vector_built_in_code_is_bounded_inclusively() {
     assert!(code([0.0, 0.0, -over])[0].contains(&format!("component {} is out of range", -over)));
     assert!(code([over, 0.0, 0.0])[0].contains(&format!("component {over} is out of range")));
 }
+
+/// `[num.stability]` the travel warning's bound is inclusive: at v0 = 0.5 m/s without
+/// acceleration, a timestep of 0.8 ms carries the stick exactly one particle diameter (0.4 mm;
+/// both products are exact: halving, and scaling by powers of two) and is not warned about; the
+/// next float up is.
+#[test]
+fn a_step_of_exactly_a_diameter_is_not_warned_about() {
+    let at = |dt: f64| {
+        let s = Scene::from_toml_str(&format!(
+            "[chalk]\nvelocity_m_s = [0.5, 0.0, 0.0]\n[motion]\ngravity_m_s2 = [0.0, 0.0, 0.0]\napplied_force = [[0.0, 0.0, 0.0, 0.0]]\n[run]\ntimestep_s = {dt:?}\nduration_s = 0.1\n"
+        ))
+        .unwrap();
+        let mass = chalk::Simulation::new(&s).unwrap().header().mass_kg;
+        chalk::model::limits::stability_warning(&s, mass).iter().any(|(k, _)| *k == "run.timestep_s")
+    };
+    assert_eq!(0.5 * 0.0008, 2.0 * 0.0002);
+    assert!(!at(0.0008));
+    assert!(at(0.0008f64.next_up()));
+}
+
+/// `[num.stability]` the reach guard refuses a mass that is not a positive finite number,
+/// whatever the reach comes to (an infinite mass would make it 0).
+#[test]
+fn the_reach_guard_refuses_a_mass_that_is_not_positive_and_finite() {
+    let s = Scene::paper();
+    assert!(chalk::model::limits::reachable(&s, 0.01).is_ok());
+    for m in [f64::INFINITY, f64::NAN, -0.01, 0.0] {
+        assert!(chalk::model::limits::reachable(&s, m).is_err(), "mass {m}");
+    }
+}
