@@ -465,6 +465,17 @@ fn a_batch_is_one_scene_per_start() {
     let bad = text.replacen("contacts = ", "contacts = 99999999", 2).replacen("contacts = 99999999", "contacts = ", 1);
     let e = Scene::batch_from_toml_str(&bad).unwrap_err().to_string();
     assert!(e.contains("start"), "{e}");
+    // a start's contradiction in a batch names its table; one of the scene's own keys does not
+    // (it is every start's), nor does a single scene's start
+    let st = |step: u64| format!("[[start]]\nstep = {step}\ncenter_m = [0.0, 0.0, 0.04]\nvelocity_m_s = [0.0, 0.0, 0.0]\ncontacts = 0\n");
+    let e = Scene::batch_from_toml_str(&format!("{}{}", st(1), st(50))).unwrap_err().to_string();
+    assert!(e.contains("[[start]] 2: must be less than the run's steps, 50"), "{e}");
+    let e = Scene::batch_from_toml_str(&format!("[chalk]\nradius_m = 0.003\nparticle_radius_m = 0.003\n{}{}", st(1), st(2)))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("chalk.particle_radius_m") && !e.contains("[[start]]"), "{e}");
+    let e = Scene::batch_from_toml_str(&st(50).replace("[[start]]", "[start]")).unwrap_err().to_string();
+    assert!(e.contains("start.step") && !e.contains("[[start]]"), "{e}");
 }
 
 /// `[scene.ranges]` the rarer shapes of a bad value, each named: a boolean where a number goes
