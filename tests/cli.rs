@@ -62,7 +62,11 @@ fn bad_scene_exits_2_naming_the_key() {
     let o = chalk(&["run", "--frobnicate"], &d);
     assert_eq!(o.status.code(), Some(2), "usage error");
     std::fs::write(d.join("good.toml"), "[chalk]\nsides = 16\n").unwrap();
-    assert_eq!(chalk(&["validate", "good.toml"], &d).status.code(), Some(0));
+    let o = chalk(&["validate", "good.toml"], &d);
+    assert_eq!(o.status.code(), Some(0));
+    // an ordinary scene is reported as one, not as a batch of one start
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.starts_with("good.toml: valid; ") && out.contains(" steps of 0.02 s, literal reading"), "{out}");
 }
 
 /// `[cli.outputs.safety]`: a directory with someone else's files is refused; the scene file is
