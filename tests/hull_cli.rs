@@ -194,6 +194,12 @@ fn hull_streams_points_and_notes_all_vertices() {
     let (code, _, err) = chalk(&["hull", "big.txt", "-o", "all.obj"], &d, None);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("note: writing every one of the 100001 input points"), "{err}");
+    // exactly 100000 points are below the note's threshold
+    let exact: String = std::iter::once("3\n100000\n").chain(big.lines().skip(2).take(100_000).flat_map(|l| [l, "\n"])).collect();
+    std::fs::write(d.join("exact.txt"), &exact).unwrap();
+    let (code, _, err) = chalk(&["hull", "exact.txt", "-o", "exact.obj"], &d, None);
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("note:"), "{err}");
     let (code, _, err) = chalk(&["hull", "big.txt", "--vertices", "hull", "-o", "hull.obj"], &d, None);
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("note:"), "{err}");
