@@ -188,10 +188,16 @@ pub fn check_input(points: &[[f64; 3]]) -> Result<(), HullError> {
     if points.len() < 4 {
         return Err(HullError::TooFewPoints(points.len()));
     }
-    if points.len() > MAX_POINTS {
+    if too_many_points(points.len()) {
         return Err(HullError::TooManyPoints(points.len()));
     }
     Ok(())
+}
+
+/// Whether `n` points are more than a hull takes ([`MAX_POINTS`], inclusive: a list that long
+/// cannot be built in a test, so the bound is tested on the count).
+fn too_many_points(n: usize) -> bool {
+    n > MAX_POINTS
 }
 
 /// Build the convex hull of `points` with kernel `K` and the default options.
@@ -240,4 +246,16 @@ pub fn convex_hull_with<K: Kernel>(points: &[[f64; 3]], opts: &HullOptions) -> R
         debug_assert!(v.is_empty(), "exact hull failed the checker: {v:?}");
     }
     Ok(hull)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[hull.input.range]` the point limit is inclusive.
+    #[test]
+    fn the_point_limit_is_inclusive() {
+        assert!(!too_many_points(MAX_POINTS) && !too_many_points(4));
+        assert!(too_many_points(MAX_POINTS + 1));
+    }
 }
