@@ -254,6 +254,15 @@ pub fn check_parser(data: &[u8]) -> Result<(), InvariantError> {
 mod tests {
     use super::*;
 
+    /// `ulps` moves up for positive k, down for negative, not at all for 0.
+    #[test]
+    fn ulps_moves_by_whole_units_in_the_last_place() {
+        assert_eq!(ulps(1.0, 2), 1.0f64.next_up().next_up());
+        assert_eq!(ulps(1.0, -1), 1.0f64.next_down());
+        assert_eq!(ulps(-0.5, 1), (-0.5f64).next_up());
+        assert_eq!(ulps(3.0, 0), 3.0);
+    }
+
     /// `[hull.validate]` `[hull.degenerate]` `[hull.input.range]` the exact invariant fails each
     /// wrong result a hull could give: a mesh that is not the hull, an error about a point
     /// that has no such coordinate, too few points for 4 or more, a degeneracy the points do
