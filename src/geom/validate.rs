@@ -783,6 +783,12 @@ mod tests {
     /// radius it gives is within a millionth of the true in-radius.
     #[test]
     fn inner_ball_term_bounds_every_face() {
+        // first the term itself, worked by hand on a face whose sizes differ: the face
+        // (0,0,-3) (0,4,-3) (4,0,-3) lies 3 m below o = 0; |e1| |e2| = 16, |b - o| |c - o| = 25,
+        // |a - o| = 3, |n| = 16, so the term is INNER_BALL_ERR * 25 * 3 / 16
+        let (a, b, c) = ([0.0, 0.0, -3.0], [0.0, 4.0, -3.0], [4.0, 0.0, -3.0]);
+        let lower = inner_distance_lower_bound(&a, &b, &c, &[0.0; 3]);
+        approx::assert_relative_eq!(3.0 - lower, INNER_BALL_ERR * 25.0 * 3.0 / 16.0, max_relative = 1e-3);
         let mut g = SplitMix64::new(2);
         let mut pts: Vec<[f64; 3]> = Vec::new();
         while pts.len() < 20_000 {
