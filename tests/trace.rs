@@ -265,3 +265,20 @@ fn a_resumed_run_starts_at_its_step_and_takes_its_steps() {
     let w = Simulation::new(&warned).unwrap().warnings();
     assert!(w.iter().any(|(k, _)| *k == "run.timestep_s"), "{w:?}");
 }
+
+/// `[plan.outputs]` `[wear.bond]` leaving the board image out (no strips laid) changes no
+/// physics: the wear reading's work, wear and recessions are those of the run that draws.
+#[test]
+fn leaving_the_board_out_keeps_the_wear() {
+    let run = |board: bool| {
+        let s = Scene::from_toml_str(&format!("{WRITING}[run]\nreading = \"wear\"\nduration_s = 0.4\n[output]\nboard_png = {board}\n"))
+            .unwrap();
+        let mut sim = Simulation::new(&s).unwrap();
+        sim.run_to_end();
+        let w = sim.writing();
+        (w.worn_volume_m3, w.friction_work_j, sim.summary().receded)
+    };
+    let drawn = run(true);
+    assert!(drawn.0 > 0.0 && drawn.1 > 0.0, "{drawn:?}");
+    assert_eq!(run(false), drawn);
+}
