@@ -183,11 +183,26 @@ fn study_commands_write_reports() {
         "[chalk]\nradius_m = 0.005\nlength_m = 0.04\nparticle_radius_m = 0.0005\nsides = 12\ntip_spacing_m = 0.002\nring_spacing_m = 0.005\ncenter_m = [0.0, 0.0, 0.0179]\naxis = [0.5, 0.0, -0.8660254037844386]\nbond_force_n = 0.08\n[run]\nreading = \"physical\"\nduration_s = 0.2\n",
     )
     .unwrap();
-    let o = chalk()
-        .args(["study", "convergence", "small.toml", "--dt-rungs", "4", "--resolution-rungs", "3", "--repeats", "1", "--out", "c"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let convergence = |dt: &str, resolution: &str, repeats: &str, out: &str| {
+        chalk()
+            .args([
+                "study",
+                "convergence",
+                "small.toml",
+                "--dt-rungs",
+                dt,
+                "--resolution-rungs",
+                resolution,
+                "--repeats",
+                repeats,
+                "--out",
+                out,
+            ])
+            .current_dir(&dir)
+            .output()
+            .unwrap()
+    };
+    let o = convergence("4", "3", "1", "c");
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("c/convergence.json")).unwrap()).unwrap();
     assert_eq!(j["rungs"].as_array().unwrap().len(), 7);
@@ -197,20 +212,12 @@ fn study_commands_write_reports() {
     assert!(std::fs::read_to_string(dir.join("c/convergence.md")).unwrap().contains("finest rung of each ladder is its reference"));
     // the user's own file named like a report is not overwritten
     std::fs::write(dir.join("c/convergence.md"), "mine\n").unwrap();
-    let o = chalk()
-        .args(["study", "convergence", "small.toml", "--dt-rungs", "2", "--resolution-rungs", "2", "--repeats", "1", "--out", "c"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let o = convergence("2", "2", "1", "c");
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(std::fs::read_to_string(dir.join("c/convergence.md")).unwrap(), "mine\n");
     // two repeats: every rung runs twice (the progress bar counts both: debug builds check that
     // it ends full), and the report says how many
-    let o = chalk()
-        .args(["study", "convergence", "small.toml", "--dt-rungs", "2", "--resolution-rungs", "2", "--repeats", "2", "--out", "c2"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let o = convergence("2", "2", "2", "c2");
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("c2/convergence.json")).unwrap()).unwrap();
     assert_eq!(j["repeats"], 2);
