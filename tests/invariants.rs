@@ -133,6 +133,14 @@ fn each_violation_is_named_and_described() {
         matches!(reflex, chalk::geom::validate::Violation::Reflex { edge: (0, 1), distance, count: 6 } if *distance == 1.0),
         "{reflex:?}"
     );
+    // a point outside by 2^-540 over a tetrahedron 2^-560 high: every face's error term is
+    // larger than the centroid's height, so the inner ball's radius is 0, and the point's
+    // squared distance from the centroid underflows to 0 too; on the ball's sphere is not inside
+    // it, so the point is still located, and found outside
+    let (h, q) = (2f64.powi(-560), 2f64.powi(-540));
+    let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, h], [0.25, 0.25, q]];
+    let v = validate(&flat, &tet);
+    assert!(matches!(v[..], [chalk::geom::validate::Violation::PointOutside { point: 4, count: 1, .. }]), "{v:?}");
     // a face naming a vertex one past the mesh's list is a bad face, not a panic
     let verts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     let mut past = tet.clone();

@@ -789,6 +789,12 @@ mod tests {
         let (a, b, c) = ([0.0, 0.0, -3.0], [0.0, 4.0, -3.0], [4.0, 0.0, -3.0]);
         let lower = inner_distance_lower_bound(&a, &b, &c, &[0.0; 3]);
         approx::assert_relative_eq!(3.0 - lower, INNER_BALL_ERR * 25.0 * 3.0 / 16.0, max_relative = 1e-3);
+        // and one where the edges from a are the longer pair: a = (-10,-10,-1), b = (0,1,-1),
+        // c = (1,0,-1), 1 m below o; |e1| |e2| = 221 > |b - o| |c - o| = 2, |a - o| = sqrt 201,
+        // |n| = 21
+        let (a, b, c) = ([-10.0, -10.0, -1.0], [0.0, 1.0, -1.0], [1.0, 0.0, -1.0]);
+        let lower = inner_distance_lower_bound(&a, &b, &c, &[0.0; 3]);
+        approx::assert_relative_eq!(1.0 - lower, INNER_BALL_ERR * 221.0 * 201f64.sqrt() / 21.0, max_relative = 1e-3);
         let mut g = SplitMix64::new(2);
         let mut pts: Vec<[f64; 3]> = Vec::new();
         while pts.len() < 20_000 {

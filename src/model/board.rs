@@ -292,3 +292,15 @@ impl Deposits {
         Raster { width, height, m_per_px, origin_uv, rgb }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[board.deposit]` a cell takes chalk from a coverage above [`MIN_COVER`], not at it.
+    #[test]
+    fn a_cell_takes_chalk_above_the_least_cover() {
+        assert!(!takes_chalk(MIN_COVER) && !takes_chalk(0.0));
+        assert!(takes_chalk(MIN_COVER.next_up()) && takes_chalk(1.0));
+    }
+}
