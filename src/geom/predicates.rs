@@ -244,6 +244,22 @@ pub fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
 mod tests {
     use super::*;
 
+    /// The ranking determinant is `det[a - d, b - d, c - d]` (robust's `orient3d`): on small
+    /// integer coordinates, where every product and sum is exact, the two agree exactly, with all
+    /// three of the expansion's terms nonzero.
+    #[test]
+    fn the_ranking_determinant_is_orient3d() {
+        let sets = [
+            ([3.0, 1.0, 2.0], [-1.0, 4.0, 1.0], [2.0, -2.0, 5.0], [1.0, 1.0, -1.0]),
+            ([0.0, 7.0, -3.0], [5.0, 2.0, 2.0], [-4.0, -1.0, 6.0], [2.0, 3.0, 1.0]),
+        ];
+        for (a, b, c, d) in sets {
+            let want = robust::orient3d(c3(&a), c3(&b), c3(&c), c3(&d));
+            assert!(want != 0.0);
+            assert_eq!(orient3d_float(&a, &b, &c, &d), want, "{a:?} {b:?} {c:?} {d:?}");
+        }
+    }
+
     /// `[hull.kernel.exact]` `[hull.kernel.float]` `[hull.collinear]`: a point a tiny step above a plane through
     /// large coordinates: the exact kernel sees it, the float one gets it wrong or says On.
     #[test]
