@@ -262,6 +262,33 @@ fn inner_planes<K: Kernel>(small: &Builder<'_, K>, sub_pts: &[[f64; 3]], diam: f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `[hull.prefilter]` the 14 directions are the 6 axis directions and the 8 cube diagonals,
+    /// each once (built here from their signs).
+    #[test]
+    fn the_directions_are_the_axes_and_the_diagonals() {
+        let mut want: Vec<[f64; 3]> = Vec::new();
+        for k in 0..3 {
+            for s in [1.0, -1.0] {
+                let mut d = [0.0; 3];
+                d[k] = s;
+                want.push(d);
+            }
+        }
+        for x in [1.0, -1.0] {
+            for y in [1.0, -1.0] {
+                for z in [1.0, -1.0] {
+                    want.push([x, y, z]);
+                }
+            }
+        }
+        let key = |d: &[f64; 3]| d.map(|c| c as i8);
+        let mut got: Vec<[i8; 3]> = DIRS.iter().map(key).collect();
+        let mut want: Vec<[i8; 3]> = want.iter().map(key).collect();
+        got.sort_unstable();
+        want.sort_unstable();
+        assert_eq!(got, want);
+    }
     use crate::geom::predicates::{Exact, Float};
     use crate::num::rng::SplitMix64;
 
