@@ -557,7 +557,7 @@ fn range_errors(toml: &str, key: &str, range: &str) -> usize {
 
 /// `[scene.ranges]` every number-valued key, from the table of keys, at each end of its range
 /// and one step (the next float, the next integer) past it: a bound is in or out as the range
-/// says, in the file and, for the 3-vectors, in a scene built in code.
+/// says, in the file (a scene built in code: tests/limits.rs).
 #[test]
 fn every_range_holds_at_its_ends() {
     use chalk::model::scene::Kind;

@@ -262,6 +262,8 @@ fn inner_planes<K: Kernel>(small: &Builder<'_, K>, sub_pts: &[[f64; 3]], diam: f
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::predicates::{Exact, Float};
+    use crate::num::rng::SplitMix64;
 
     /// `[hull.prefilter]` the 14 directions are the 6 axis directions and the 8 cube diagonals,
     /// each once (built here from their signs).
@@ -289,8 +291,6 @@ mod tests {
         want.sort_unstable();
         assert_eq!(got, want);
     }
-    use crate::geom::predicates::{Exact, Float};
-    use crate::num::rng::SplitMix64;
 
     fn small_hull_planes(p: &[[f64; 3]]) -> (Vec<InnerPlane>, Vec<[f64; 3]>) {
         let (ext, lo, hi) = extremes(p);
