@@ -138,6 +138,23 @@ fn free_flight_meets_the_speed_bound() {
     assert_eq!(study::classify(&m, 0.08).0, Class::Stable);
 }
 
+/// `[study.stability]` the stick's final height is measured from the board's plane, not from the
+/// origin: moving the board 3 m along its normal lowers the height by 3 m, moving it within its
+/// plane changes nothing (the stick coasts far from either board, so the runs are the same).
+#[test]
+fn the_final_height_is_measured_from_the_board() {
+    let coast = |point: &str| {
+        let toml = format!(
+            "[board]\npoint_m = {point}\n[chalk]\ncenter_m = [0.0, 0.0, 10.0]\nvelocity_m_s = [0.3, 0.0, 0.4]\n[motion]\ngravity_m_s2 = [0.0, 0.0, 0.0]\napplied_force = [[0.0, 0.0, 0.0, 0.0]]\n[run]\nduration_s = 0.1\n"
+        );
+        study::run_metrics(&scene(&toml)).unwrap()
+    };
+    let (origin, up, aside) = (coast("[0.0, 0.0, 0.0]"), coast("[0.0, 0.0, 3.0]"), coast("[2.0, -1.0, 0.0]"));
+    approx::assert_relative_eq!(origin.final_height_m, origin.final_center[2], max_relative = 1e-15);
+    approx::assert_relative_eq!(origin.final_height_m - up.final_height_m, 3.0, max_relative = 1e-12);
+    assert_eq!(aside.final_height_m, origin.final_height_m);
+}
+
 /// `[num.stability]` regression from the stability study: a mass so small that the trajectory
 /// overflows is refused with an error naming the key, not run into NaN.
 #[test]

@@ -193,4 +193,19 @@ mod tests {
         assert_eq!(resume_at(5, 3), Some(4));
         assert_eq!(resume_at(3, 3), None);
     }
+
+    /// `[conformance.random]` a shrink candidate is kept only when it fails the same way: a
+    /// divergence stays a divergence, an error an error; a pass, a timeout or a skip is no
+    /// failure to keep, and a divergence that became an error (or back) is another finding.
+    #[test]
+    fn a_shrunk_scene_keeps_its_kind_of_failure() {
+        use Status::*;
+        let all = [Pass, Fail, Error, Timeout, Skip];
+        for a in all {
+            for b in all {
+                let keep = matches!((a, b), (Fail, Fail) | (Error, Error));
+                assert_eq!(same_kind(a, b), keep, "{a:?} then {b:?}");
+            }
+        }
+    }
 }
