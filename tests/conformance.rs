@@ -88,6 +88,10 @@ fn black_box_implementations_are_judged_by_clause() {
     let skipped: Vec<&str> =
         rep["rows"].as_array().unwrap().iter().filter(|r| r["status"] == "SKIP").map(|r| r["scene"].as_str().unwrap()).collect();
     assert!(skipped.iter().all(|s| ["hull", "run-outputs", "writing-outputs"].contains(s)), "{skipped:?}");
+    // the long run's rows are judged against this build's live trace, and say so when they pass
+    let live = "(against this build's live trace, which matches the golden hash)";
+    let long: Vec<&Value> = rep["rows"].as_array().unwrap().iter().filter(|r| r["scene"] == "long-run").collect();
+    assert!(!long.is_empty() && long.iter().all(|r| r["status"] == "PASS" && r["reason"].as_str().unwrap().ends_with(live)), "{long:?}");
 
     // corrections doubled in every record that has any
     // (a refusal passes through: exit 2 and the message)
@@ -109,6 +113,9 @@ fn black_box_implementations_are_judged_by_clause() {
     }
     let row = rep["rows"].as_array().unwrap().iter().find(|r| r["scene"] == "pushout" && r["status"] == "FAIL").unwrap();
     assert_eq!(row["first_divergence"]["field"], "corrections");
+    // a failing long run does not claim a match
+    let long: Vec<&Value> = rep["rows"].as_array().unwrap().iter().filter(|r| r["scene"] == "long-run").collect();
+    assert!(long.iter().any(|r| r["status"] == "FAIL") && long.iter().all(|r| !r["reason"].as_str().unwrap().contains(live)), "{long:?}");
 
     // step mode, one run per step, on one scene
     let out = dir.join("step");

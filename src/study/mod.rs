@@ -68,6 +68,18 @@ pub struct Metrics {
     pub particles: usize,
 }
 
+/// `[study.stability]` the kinetic-energy ratio `(v / bound)^2` of a speed to its bound; with a
+/// bound of 0 (no force has acted), any speed is energy from nowhere (infinite) and rest is 0.
+fn energy_ratio(v: f64, bound: f64) -> f64 {
+    if bound > 0.0 {
+        (v / bound).powi(2)
+    } else if v > 0.0 {
+        f64::INFINITY
+    } else {
+        0.0
+    }
+}
+
 /// Run `scene` to the end and measure it.
 pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
     let mut sim = Simulation::new(scene)?;
@@ -77,15 +89,6 @@ pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
     let mass = sim.header().mass_kg;
     let drive = crate::model::limits::drive_acceleration(scene, mass);
     let mut ke_growth: f64 = 0.0;
-    let ratio = |v: f64, bound: f64| {
-        if bound > 0.0 {
-            (v / bound).powi(2)
-        } else if v > 0.0 {
-            f64::INFINITY
-        } else {
-            0.0
-        }
-    };
     let worst = |acc: f64, x: f64| if x.is_nan() || acc.is_nan() { f64::NAN } else { acc.max(x) };
     let mut marked_length = 0.0;
     let mut last_centroid: Option<Vec3> = None;
@@ -94,7 +97,7 @@ pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
         // the fastest the external forces alone could make the stick move by time t
         let v_bound = v0 + drive * t;
         let v = norm(&Vec3::from(r.velocity));
-        ke_growth = worst(ke_growth, ratio(v, v_bound));
+        ke_growth = worst(ke_growth, energy_ratio(v, v_bound));
         if !r.marks.is_empty() {
             let mut c = Vec3::zeros();
             for m in &r.marks {
@@ -129,4 +132,20 @@ pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
         final_height_m: dot(&(stick.center - o), &n),
         particles: s.particles,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[study.stability]` the ratio is the squared quotient under a positive bound; without one
+    /// a moving stick's ratio is infinite and a resting one's 0 (no scene reaches the first: the
+    /// model makes no speed without a force, which is why this is a unit test).
+    #[test]
+    fn the_energy_ratio_without_a_bound() {
+        assert_eq!(energy_ratio(1.0, 2.0), 0.25);
+        assert_eq!(energy_ratio(3.0, 1.0), 9.0);
+        assert_eq!(energy_ratio(1e-300, 0.0), f64::INFINITY);
+        assert_eq!(energy_ratio(0.0, 0.0), 0.0);
+    }
 }
