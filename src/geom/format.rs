@@ -436,5 +436,8 @@ mod tests {
         // the edge count is optional; the face count is not
         assert_eq!(parse_mesh("OFF\n3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").unwrap().faces, vec![[0, 1, 2]]);
         assert!(parse_mesh("OFF\n3\n0 0 0\n").unwrap_err().message.contains("expected `vertices faces [edges]`"));
+        // a missing count line is reported at the line after the header, where it belongs
+        let e = parse_mesh("OFF\n").unwrap_err();
+        assert_eq!((e.line, e.message.contains("count line")), (2, true), "{e}");
     }
 }

@@ -403,4 +403,13 @@ mod tests {
         assert!(quick.r2 < 0.0);
         assert!(!quick.holds(&quick.c));
     }
+
+    /// `[hull.prefilter]` the ball is open, as its radius is derived ("inside it"): a point at
+    /// exactly the radius (2 from the centre, exact in floats) is not held, one a step nearer is.
+    #[test]
+    fn the_quick_ball_is_open() {
+        let quick = Quick { c: [1.0, 2.0, 3.0], r2: 4.0 };
+        assert!(!quick.holds(&[3.0, 2.0, 3.0]) && !quick.holds(&[1.0, 2.0, 1.0]));
+        assert!(quick.holds(&[3.0f64.next_down(), 2.0, 3.0]));
+    }
 }
