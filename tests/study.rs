@@ -34,6 +34,34 @@ fn order_fit_recovers_a_known_order() {
     assert!((z.order - 1.5).abs() < 1e-12, "{z:?}");
 }
 
+/// `[study.convergence]` the ladders halve what they refine at each rung and keep the rest: the
+/// timestep (the duration kept), or the tip and ring spacings and the particle radius together
+/// with the ring's sides doubled and the uniform count times 8; h is the timestep or the tip
+/// spacing (halving is exact in floats, so the rungs are compared exactly).
+#[test]
+fn the_ladders_halve_their_step_at_each_rung() {
+    let base = Scene::paper().to_scene();
+    let c0 = &base.chalk;
+    let dt = study::dt_ladder(&base, 3);
+    let res = study::resolution_ladder(&base, 3);
+    assert_eq!((dt.len(), res.len()), (3, 3));
+    for k in 0..3 {
+        let half = 0.5f64.powi(k as i32);
+        let (h, s) = &dt[k];
+        assert_eq!((*h, s.run.timestep_s, s.run.duration_s), (base.run.timestep_s * half, base.run.timestep_s * half, base.run.duration_s));
+        assert_eq!(s.chalk, base.chalk, "rung {k}: the timestep ladder keeps the stick");
+        let (h, s) = &res[k];
+        let c = &s.chalk;
+        assert_eq!(*h, c0.tip_spacing_m * half, "rung {k}");
+        assert_eq!(
+            (c.tip_spacing_m, c.ring_spacing_m, c.particle_radius_m),
+            (c0.tip_spacing_m * half, c0.ring_spacing_m * half, c0.particle_radius_m * half)
+        );
+        assert_eq!((c.sides, c.particles), (c0.sides << k, c0.particles << (3 * k)), "rung {k}");
+        assert_eq!(s.run, base.run, "rung {k}: the resolution ladder keeps the run");
+    }
+}
+
 fn metrics() -> Metrics {
     study::run_metrics(&scene("[chalk]\nradius_m = 0.005\nlength_m = 0.04\nparticle_radius_m = 0.0005\nsides = 12\ntip_spacing_m = 0.002\nring_spacing_m = 0.005\ncenter_m = [0.0, 0.0, 0.0205]\n[run]\nreading = \"physical\"\nduration_s = 0.2\n")).unwrap()
 }
