@@ -71,8 +71,8 @@ pub fn dt_ladder(scene: &Scene, rungs: u32) -> Vec<(f64, Scene)> {
         .collect()
 }
 
-/// `[study.convergence]` the resolution ladder: tip and ring spacings, particle radius and the
-/// ring's sides scaled together by 2^-k (particle count grows about 4x a rung), and the
+/// `[study.convergence]` the resolution ladder: tip and ring spacings and particle radius scaled
+/// together by 2^-k, the ring's sides by 2^k (particle count grows about 4x a rung), and the
 /// uniform field's count by 8^k. The resolution h is the tip spacing.
 pub fn resolution_ladder(scene: &Scene, rungs: u32) -> Vec<(f64, Scene)> {
     (0..rungs)

@@ -404,7 +404,9 @@ mod tests {
         assert!(!quick.holds(&quick.c));
     }
 
-    /// `[hull.prefilter]` the ball is open, as its radius is derived ("inside it"): a point at
+    /// `[hull.prefilter]` the ball holds a point whose squared distance is below the squared
+    /// radius, as the spec says (strictly: the radius is shrunk already, so holding one at
+    /// exactly the radius would still be sound, but it is not what the spec says): a point at
     /// exactly the radius (2 from the centre, exact in floats) is not held, one a step nearer is.
     #[test]
     fn the_quick_ball_is_open() {
