@@ -495,10 +495,11 @@ fn nearest_end<'a>(ends: impl Iterator<Item = &'a [f64; 2]>, own: [f64; 2], radi
 
 #[cfg(test)]
 mod tests {
-    use super::{StepExtra, nearest_end};
+    use super::{Forces, StepExtra, nearest_end};
     use crate::model::particles::generate;
     use crate::model::scene::{Reading, Scene};
     use crate::model::stick::Stick;
+    use crate::num::vec::Vec3;
 
     /// `[wear.trail]` `[wear.deposit]` in the wear reading a contact that carried no work (the
     /// step it lands) lays nothing and the trail goes on; one that carried work becomes the
@@ -525,6 +526,41 @@ mod tests {
             assert_eq!(st.trail.0.iter().map(|e| e.0).collect::<Vec<_>>(), [1, 2], "{reading:?}");
             assert_eq!(st.trail.1, st.steps_taken() + 1);
         }
+    }
+
+    /// `[contact.touching]` `[step.evaluate]` a particle exactly at `level + slack` has collided
+    /// (`s <= level + slack`): phase 3 evaluates it, and its share of the friction resists. The
+    /// literal reading's level is 0, so a slack equal to the lowest particle's distance puts that
+    /// particle (and any at its height) exactly at the limit, without rounding.
+    #[test]
+    fn a_particle_exactly_at_the_limit_is_evaluated() {
+        let s = Scene::paper().with_reading(Reading::Literal);
+        let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
+        st.center += Vec3::new(0.0, 0.0, 1e-4);
+        let base = st.base();
+        let low = *st.lowest_id().expect("particles") as usize;
+        let s_low = st.distance(base, low);
+        assert!(s_low > 0.0 && st.c.level == 0.0, "{s_low:e} above the board");
+        st.c.slack = s_low;
+        let n = st.touching(base);
+        assert!(n >= 1 && st.through(base) == 0);
+        st.prev_collisions = n;
+        let f = 0.3;
+        let z = Vec3::zeros();
+        let forces = Forces {
+            f_gravity: z,
+            f_applied: z,
+            f_normal: z,
+            f_friction: Vec3::new(f, 0.0, 0.0),
+            f_perp: z,
+            at_rest: false,
+            static_hold: false,
+            hand: None,
+        };
+        assert!(f / (n as f64) < st.c.f_bond, "no bond breaks");
+        let ev = st.phase3_evaluate(&forces);
+        assert_eq!((ev.corrections, ev.broken.len(), ev.collisions_after), (0, 0, n));
+        approx::assert_relative_eq!(ev.resist, f, max_relative = 1e-12);
     }
 
     /// `[wear.trail]` a new strip continues the nearest end within the radius (not the first
