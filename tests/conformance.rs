@@ -366,6 +366,29 @@ fn a_refusal_is_exit_2_with_a_message() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `[conformance.impl]` outside step mode the rows run `--jobs` at a time: with `--jobs 2` the
+/// two rows of one scene run at once. Each run of the implementation waits (up to 5 s) until
+/// two runs have started, and says so when it gave up; none gives up.
+#[cfg(unix)]
+#[test]
+fn trajectory_rows_run_jobs_at_a_time() {
+    let dir = tmp("rows-at-once");
+    let exe = env!("CARGO_BIN_EXE_chalk");
+    let d = dir.display();
+    let meet = script(
+        &dir,
+        "meet.sh",
+        &format!(
+            "touch {d}/started.$$; i=0; while [ $(ls {d} | grep -c '^started') -lt 2 ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i+1)); done; [ $i -lt 50 ] || echo alone >> {d}/alone; exec {exe} trace \"$@\""
+        ),
+    );
+    let o = conformance(&dir.join("rep"), &["--impl", &meet, "--scene", "resting", "--jobs", "2"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    assert_eq!(report_rows(&dir.join("rep")).len(), 2);
+    assert!(!dir.join("alone").exists(), "a row ran alone: the rows ran one at a time");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn report_rows(out: &Path) -> Vec<Value> {
     report(out)["rows"].as_array().unwrap().clone()
 }
