@@ -110,6 +110,22 @@ fn the_matrix_has_its_cases() {
     }
     let literal = cases.iter().filter(|c| c.scene.run.reading == chalk::model::scene::Reading::Literal).count();
     assert_eq!(literal * 3, cases.len());
+    // the spec's count, and each grid it names is there
+    assert_eq!(cases.len(), 312);
+    for grid in
+        ["bond-x-timestep", "friction-x-orientation", "force-x-density", "radius-x-start-depth", "velocity-x-friction", "uniform", "misc"]
+    {
+        assert!(cases.iter().any(|c| c.grid == grid), "no {grid} cases");
+    }
+    // radius-x-start-depth: particle radius 1e-6 m to just under the stick's radius, starts up to
+    // 5 cm inside the board
+    let rd: Vec<_> = cases.iter().filter(|c| c.grid == "radius-x-start-depth").collect();
+    let radii: Vec<f64> = rd.iter().map(|c| c.scene.chalk.particle_radius_m).collect();
+    assert_eq!(radii.iter().copied().fold(f64::INFINITY, f64::min), 1e-6);
+    assert!(rd.iter().all(|c| c.scene.chalk.particle_radius_m < c.scene.chalk.radius_m));
+    let z: Vec<f64> = rd.iter().map(|c| c.scene.chalk.center_m[2]).collect();
+    let (hi, lo) = (z.iter().copied().fold(f64::MIN, f64::max), z.iter().copied().fold(f64::MAX, f64::min));
+    approx::assert_relative_eq!(hi - lo, 0.05, max_relative = 1e-9);
     // bond-x-timestep: 0.2 s, or 2,000 steps where that is shorter
     let grid: Vec<_> = cases.iter().filter(|c| c.grid == "bond-x-timestep").collect();
     assert_eq!(grid.len(), 36 * 3);
