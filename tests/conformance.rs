@@ -22,6 +22,11 @@ fn report(out: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap()
 }
 
+/// A report's rows of one scene.
+fn scene_rows<'a>(rep: &'a Value, scene: &str) -> Vec<&'a Value> {
+    rep["rows"].as_array().unwrap().iter().filter(|r| r["scene"] == scene).collect()
+}
+
 fn clause_status(rep: &Value, id: &str) -> String {
     rep["clauses"].as_array().unwrap().iter().find(|c| c["clause"] == id).unwrap()["status"].as_str().unwrap().to_string()
 }
@@ -90,7 +95,7 @@ fn black_box_implementations_are_judged_by_clause() {
     assert!(skipped.iter().all(|s| ["hull", "run-outputs", "writing-outputs"].contains(s)), "{skipped:?}");
     // the long run's rows are judged against this build's live trace, and say so when they pass
     let live = "(against this build's live trace, which matches the golden hash)";
-    let long: Vec<&Value> = rep["rows"].as_array().unwrap().iter().filter(|r| r["scene"] == "long-run").collect();
+    let long = scene_rows(&rep, "long-run");
     assert!(!long.is_empty() && long.iter().all(|r| r["status"] == "PASS" && r["reason"].as_str().unwrap().ends_with(live)), "{long:?}");
 
     // corrections doubled in every record that has any
@@ -114,7 +119,7 @@ fn black_box_implementations_are_judged_by_clause() {
     let row = rep["rows"].as_array().unwrap().iter().find(|r| r["scene"] == "pushout" && r["status"] == "FAIL").unwrap();
     assert_eq!(row["first_divergence"]["field"], "corrections");
     // a failing long run does not claim a match
-    let long: Vec<&Value> = rep["rows"].as_array().unwrap().iter().filter(|r| r["scene"] == "long-run").collect();
+    let long = scene_rows(&rep, "long-run");
     assert!(long.iter().any(|r| r["status"] == "FAIL") && long.iter().all(|r| !r["reason"].as_str().unwrap().contains(live)), "{long:?}");
 
     // step mode, one run per step, on one scene

@@ -269,24 +269,22 @@ mod tests {
     /// each once (built here from their signs).
     #[test]
     fn the_directions_are_the_axes_and_the_diagonals() {
-        let mut want: Vec<[f64; 3]> = Vec::new();
+        let mut want: Vec<[i8; 3]> = Vec::new();
         for k in 0..3 {
-            for s in [1.0, -1.0] {
-                let mut d = [0.0; 3];
+            for s in [1, -1] {
+                let mut d = [0; 3];
                 d[k] = s;
                 want.push(d);
             }
         }
-        for x in [1.0, -1.0] {
-            for y in [1.0, -1.0] {
-                for z in [1.0, -1.0] {
+        for x in [1, -1] {
+            for y in [1, -1] {
+                for z in [1, -1] {
                     want.push([x, y, z]);
                 }
             }
         }
-        let key = |d: &[f64; 3]| d.map(|c| c as i8);
-        let mut got: Vec<[i8; 3]> = DIRS.iter().map(key).collect();
-        let mut want: Vec<[i8; 3]> = want.iter().map(key).collect();
+        let mut got: Vec<[i8; 3]> = DIRS.iter().map(|d| d.map(|c| c as i8)).collect();
         got.sort_unstable();
         want.sort_unstable();
         assert_eq!(got, want);
