@@ -235,7 +235,8 @@ fn every_figure_is_deterministic_and_captioned() {
 
 /// `[figures.cli]` `[cli.outputs.safety]`: `chalk figures` writes the seven figures, their
 /// captions and the index, the same bytes on a second run into its own directory; `--only`
-/// picks; a non-empty directory it did not write is refused with exit 2, and so is `--only 9`.
+/// picks; an empty directory is taken; a non-empty one it did not write is refused with exit 2, and
+/// so is `--only 9`.
 #[test]
 fn chalk_figures_writes_the_seven_and_refuses_foreign_dirs() {
     let d = tmp("figures");
@@ -265,6 +266,10 @@ fn chalk_figures_writes_the_seven_and_refuses_foreign_dirs() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("not empty"));
     assert_eq!(std::fs::read_to_string(d.join("mine/notes.txt")).unwrap(), "mine");
     assert!(!d.join("mine/figure-2.png").exists());
+    std::fs::create_dir_all(d.join("empty")).unwrap();
+    let o = chalk_cmd(&["figures", "--out", "empty", "--only", "6"], &d);
+    assert!(o.status.success(), "an empty directory is taken: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(d.join("empty/figure-6.png").exists());
     let o = chalk_cmd(&["figures", "--out", "h", "--only", "9"], &d);
     assert_eq!(o.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&d);

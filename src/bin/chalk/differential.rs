@@ -194,6 +194,26 @@ mod tests {
         assert_eq!(resume_at(3, 3), None);
     }
 
+    /// `[conformance.random]` `[cli.outputs.safety]` `shrunk/` may be written when it is
+    /// missing, empty, or ours (it holds the marker); one holding a file of someone else's is
+    /// refused.
+    #[test]
+    fn shrunk_is_refused_only_when_it_holds_a_strangers_files() {
+        let d = std::env::temp_dir().join(format!("chalk-shrunk-dir-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        assert!(check_shrunk_dir(&d.join("missing")).is_ok());
+        std::fs::create_dir_all(d.join("empty")).unwrap();
+        assert!(check_shrunk_dir(&d.join("empty")).is_ok(), "an empty directory");
+        std::fs::create_dir_all(d.join("ours")).unwrap();
+        std::fs::write(d.join("ours").join(SHRUNK_MARKER), "").unwrap();
+        std::fs::write(d.join("ours/scene.toml"), "").unwrap();
+        assert!(check_shrunk_dir(&d.join("ours")).is_ok());
+        std::fs::create_dir_all(d.join("theirs")).unwrap();
+        std::fs::write(d.join("theirs/notes.txt"), "mine").unwrap();
+        assert!(check_shrunk_dir(&d.join("theirs")).is_err());
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
     /// `[conformance.random]` a shrink candidate is kept only when it fails the same way: a
     /// divergence stays a divergence, an error an error; a pass, a timeout or a skip is no
     /// failure to keep, and a divergence that became an error (or back) is another finding.

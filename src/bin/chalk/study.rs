@@ -196,7 +196,7 @@ fn error_series(rungs: &[Rung], qi: usize, ladder: &str) -> Vec<(f64, f64)> {
     rungs
         .iter()
         .filter(|r| r.ladder == ladder)
-        .filter_map(|r| r.errors[qi].1.filter(|x| *x > 0.0).map(|e| (r.wall_s_median.max(1e-6), e)))
+        .filter_map(|r| r.errors[qi].1.filter(|x| on_log_axis(*x)).map(|e| (r.wall_s_median.max(1e-6), e)))
         .collect()
 }
 
@@ -208,16 +208,19 @@ fn plot(rungs: &[Rung], quantities: &[&str]) -> String {
         let _ = root.fill(&WHITE);
         let pts: Vec<(f64, f64)> = rungs
             .iter()
-            .flat_map(|r| r.errors.iter().filter_map(move |(_, e)| e.filter(|x| *x > 0.0).map(|x| (r.wall_s_median.max(1e-6), x))))
+            .flat_map(|r| r.errors.iter().filter_map(move |(_, e)| e.filter(|x| on_log_axis(*x)).map(|x| (r.wall_s_median.max(1e-6), x))))
             .collect();
-        let (x0, x1, y0, y1) = plot_range(&pts);
-        let chart = ChartBuilder::on(&root)
-            .caption("chalk study convergence: relative error against wall time", ("sans-serif", 20))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale());
-        if let Ok(mut chart) = chart {
+        let frame = plot_range(&pts);
+        let (x0, x1, y0, y1) = frame;
+        let chart = drawable(frame).then(|| {
+            ChartBuilder::on(&root)
+                .caption("chalk study convergence: relative error against wall time", ("sans-serif", 20))
+                .margin(15)
+                .x_label_area_size(45)
+                .y_label_area_size(70)
+                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        });
+        if let Some(Ok(mut chart)) = chart {
             let _ = chart.configure_mesh().x_desc("median wall time (s)").y_desc("relative error").draw();
             let colors = [RED, BLUE, GREEN, MAGENTA];
             for (qi, q) in quantities.iter().enumerate() {
@@ -321,12 +324,16 @@ fn wear_plot(rows: &[wear::WearRow]) -> String {
         for (area, sweep, xname) in [(left, "load", "mean normal force (N)"), (right, "distance", "sliding distance (m)")] {
             let pts: Vec<(f64, f64, &str)> = rows
                 .iter()
-                .filter(|r| r.sweep == sweep && r.worn_volume_m3 > 0.0)
+                .filter(|r| r.sweep == sweep && on_log_axis(r.worn_volume_m3))
                 .map(|r| (if sweep == "load" { r.mean_normal_n } else { r.sliding_distance_m }, r.worn_volume_m3, r.reading.as_str()))
-                .filter(|p| p.0 > 0.0)
+                .filter(|p| on_log_axis(p.0))
                 .collect();
             let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
-            let (x0, x1, y0, y1) = log_frame(&xy, (1.5, 3.0), (0.1, 10.0, 1e-12, 1e-6));
+            let frame = log_frame(&xy, (1.5, 3.0), (0.1, 10.0, 1e-12, 1e-6));
+            if !drawable(frame) {
+                continue;
+            }
+            let (x0, x1, y0, y1) = frame;
             let chart = ChartBuilder::on(&area)
                 .caption(format!("{MARK} wear: worn volume against {sweep}"), ("sans-serif", 16))
                 .margin(12)
@@ -370,6 +377,18 @@ fn log_frame(pts: &[(f64, f64)], (rx, ry): (f64, f64), empty: (f64, f64, f64, f6
     (x0 / rx, x1 * rx, y0 / ry, y1 * ry)
 }
 
+/// A value a log axis can show: finite and positive.
+fn on_log_axis(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+/// A log plot's frame `(x0, x1, y0, y1)` that can be drawn: every bound finite and positive,
+/// each axis increasing. plotters keeps looping on a log axis that is not (an infinite error,
+/// or a frame the wrong way round), so a plot whose frame is not drawable is left empty.
+fn drawable((x0, x1, y0, y1): (f64, f64, f64, f64)) -> bool {
+    [x0, x1, y0, y1].into_iter().all(on_log_axis) && x0 < x1 && y0 < y1
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -390,6 +409,51 @@ mod tests {
         let f = log_frame(&[(0.3, 3e-12), (1.2, 6e-10)], (1.5, 3.0), (0.1, 10.0, 1e-12, 1e-6));
         assert_eq!(f, (0.3 / 1.5, 1.2 * 1.5, 3e-12 / 3.0, 6e-10 * 3.0));
         assert_eq!(log_frame(&[], (1.5, 3.0), (0.1, 10.0, 1e-12, 1e-6)), (0.1, 10.0, 1e-12, 1e-6));
+    }
+
+    /// `[study.convergence]` `[study.wear]` a log axis shows finite positive values only, and
+    /// a frame is drawn only if each bound is one and each axis increases (plotters loops on
+    /// any other frame).
+    #[test]
+    fn a_log_plot_draws_only_a_frame_it_can() {
+        assert!(on_log_axis(1e-300) && on_log_axis(1e300));
+        assert!([0.0, -0.0, -1.0, f64::INFINITY, f64::NAN].into_iter().all(|v| !on_log_axis(v)));
+        let ok = (0.25, 8.0, 5e-4, 0.4);
+        assert!(drawable(ok));
+        for k in 0..4 {
+            for bad in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+                let mut v = [ok.0, ok.1, ok.2, ok.3];
+                v[k] = bad;
+                assert!(!drawable((v[0], v[1], v[2], v[3])), "bound {k} as {bad}");
+            }
+        }
+        assert!(!drawable((1.0, 1.0, 1.0, 2.0)) && !drawable((1.0, 2.0, 1.0, 1.0)));
+        assert!(!drawable((2.0, 1.0, 1.0, 2.0)) && !drawable((1.0, 2.0, 2.0, 1.0)));
+    }
+
+    /// `[study.wear]` `wear.svg` leaves out a run whose volume is not finite (an infinite
+    /// volume would make the frame infinite and the panel empty): the load panel draws the two
+    /// finite runs as two dots, the distance panel none.
+    #[test]
+    fn the_wear_plot_leaves_out_an_infinite_volume() {
+        let row = |v: f64, n: f64| wear::WearRow {
+            sweep: "load",
+            value: n,
+            reading: "literal".into(),
+            worn_volume_m3: v,
+            sliding_distance_m: 0.0,
+            mean_normal_n: n,
+            friction_work_j: 0.0,
+            receded: 0,
+            coverage: None,
+            mean_speed_m_s: 0.0,
+            steps: 1,
+            timestep_s: 1e-5,
+        };
+        let svg = wear_plot(&[row(1e-12, 0.5), row(4e-12, 1.0), row(f64::INFINITY, 2.0)]);
+        assert_eq!(svg.matches("<circle").count(), 2, "{svg}");
+        let finite = wear_plot(&[row(1e-12, 0.5), row(4e-12, 1.0)]);
+        assert_eq!(finite.matches("<circle").count(), 2);
     }
 
     /// `[study.convergence]` a plot line takes the rungs of its own ladder only, as (wall time,

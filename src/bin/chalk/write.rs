@@ -176,4 +176,14 @@ mod tests {
         let lines = svg_text_strokes(&svg("M 0 0 L 10 0 L 10 10 M 50 50 L 60 60")).unwrap();
         assert_eq!(lines, vec![vec![[0.0, 0.0], [10.0, 0.0], [10.0, -10.0]], vec![[50.0, -50.0], [60.0, -60.0]]]);
     }
+
+    /// `[write.fit]` `chalk write --svg`: a move that draws nothing (a path's last `M`) is
+    /// no stroke, so it puts no dot on the board; a closed move (`M x y Z`) draws a dot.
+    #[test]
+    fn a_lone_move_is_no_stroke() {
+        let trailing = svg_text_strokes(&svg("M 0 0 L 10 0 M 5 5")).unwrap();
+        assert_eq!(trailing, vec![vec![[0.0, 0.0], [10.0, 0.0]]]);
+        let dot = svg_text_strokes(&svg("M 0 0 L 10 0 M 5 5 Z")).unwrap();
+        assert_eq!(dot, vec![vec![[0.0, 0.0], [10.0, 0.0]], vec![[5.0, -5.0], [5.0, -5.0]]]);
+    }
 }
