@@ -477,6 +477,8 @@ fn random_scenes_find_and_shrink_a_divergence() {
     assert!(tries > 1, "{note}");
     let records = std::fs::read_to_string(shrunk.join("reference.jsonl")).unwrap().lines().count() - 1;
     assert!((1..=2).contains(&records), "{records} steps left");
+    let said: usize = note.split("to a scene of ").nth(1).and_then(|t| t.split(' ').next()).and_then(|t| t.parse().ok()).expect(note);
+    assert_eq!(said, records, "the note counts the shrunk scene's steps: {note}");
     let v = Command::new(exe).args(["validate"]).arg(shrunk.join("scene.toml")).output().unwrap();
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
     let c =

@@ -563,6 +563,40 @@ mod tests {
         approx::assert_relative_eq!(ev.resist, f, max_relative = 1e-12);
     }
 
+    /// `[wear.settle]` a stick that touched and now touches nothing settles onto its lowest
+    /// particle only when the load points into the board (`load . n < 0`): a load along the
+    /// board (`load . n = 0`, a vertical board's gravity with no press) leaves it where it is.
+    #[test]
+    fn only_a_load_into_the_board_settles_the_stick() {
+        let s = Scene::paper().with_reading(Reading::Wear);
+        let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
+        let n = st.c.normal;
+        st.center += n * 1e-3;
+        assert_eq!(st.touching(st.base()), 0, "lifted clear of the board");
+        st.prev_collisions = 1;
+        let z = Vec3::zeros();
+        let load = |f_applied: Vec3| Forces {
+            f_gravity: z,
+            f_applied,
+            f_normal: z,
+            f_friction: z,
+            f_perp: z,
+            at_rest: false,
+            static_hold: false,
+            hand: None,
+        };
+        let lifted = st.center;
+        let along = if n.x.abs() < 0.9 { Vec3::new(1.0, 0.0, 0.0) } else { Vec3::new(0.0, 1.0, 0.0) };
+        let along = along - n * crate::num::vec::dot(&along, &n);
+        assert_eq!(crate::num::vec::dot(&along, &n), 0.0, "a load exactly along the board");
+        st.settle(&load(along));
+        assert_eq!(st.center, lifted, "a load along the board does not press the stick");
+        st.settle(&load(n * -0.5));
+        let low = *st.lowest_id().expect("particles") as usize;
+        let gap = st.distance(st.base(), low) - st.c.level;
+        assert!(gap.abs() < 1e-15 && st.center != lifted, "settled onto its lowest particle: {gap:e}");
+    }
+
     /// `[wear.trail]` a new strip continues the nearest end within the radius (not the first
     /// listed), the first of two at the same distance, an end exactly at the radius, and its
     /// own start when no end is within it.

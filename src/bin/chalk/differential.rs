@@ -158,11 +158,18 @@ fn shrink_and_write(ctx: &Ctx, g: &Generated, o: &Outcome, dir: &Path) -> Result
     write_shrunk(dir, g, &best, &best_out, tries)
 }
 
+/// The steps a scene runs: from its `[start]` (step 0 without one) to where it stops (the run's
+/// end, or `start.steps` later).
+fn steps_run(s: &ValidScene) -> u64 {
+    let from = s.start.as_ref().map_or(0, |st| st.step);
+    chalk::Simulation::new(s).map_or(0, |sim| sim.stop_step() - from)
+}
+
 fn write_shrunk(dir: &Path, g: &Generated, best: &Generated, o: &Outcome, tries: usize) -> Result<String, Failure> {
     files::create_dir(dir)?;
     files::write_atomic(dir, SHRUNK_MARKER, b"written by chalk conformance --random\n")?;
     let s = &best.scene;
-    let runs = s.start.as_ref().map_or(s.steps(), |st| st.steps.unwrap_or(s.steps() - st.step));
+    let runs = steps_run(s);
     let particles = chalk::Simulation::new(s).map_or(0, |sim| sim.summary().particles);
     let head = format!("# shrunk by chalk conformance --random from {} ({}): {}\n", g.name, g.about, o.row.failure_line());
     let texts = [head + &s.to_toml(), g.scene.to_toml(), o.ours.clone(), o.theirs.clone()];
@@ -212,6 +219,21 @@ mod tests {
         std::fs::write(d.join("theirs/notes.txt"), "mine").unwrap();
         assert!(check_shrunk_dir(&d.join("theirs")).is_err());
         let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// `[conformance.random]` `[scene.start]` the shrunk scene's note counts the steps it runs:
+    /// all of them without a `[start]`, `start.steps` with one, and the rest of the run from
+    /// `start.step` when `start.steps` is not given.
+    #[test]
+    fn the_shrunk_note_counts_the_steps_run() {
+        let s = chalk::model::scene::Scene::from_toml_str("[run]\nduration_s = 0.01\ntimestep_s = 0.001\n").unwrap();
+        let all = s.steps();
+        assert!(all > 5, "{all}");
+        assert_eq!(steps_run(&s), all);
+        let one = start_before(&s, 3, Some(1)).unwrap();
+        assert_eq!(steps_run(&one), 1);
+        let rest = start_before(&s, 3, None).unwrap();
+        assert_eq!(steps_run(&rest), all - 3);
     }
 
     /// `[conformance.random]` a shrink candidate is kept only when it fails the same way: a
