@@ -597,6 +597,70 @@ mod tests {
         assert!(gap.abs() < 1e-15 && st.center != lifted, "settled onto its lowest particle: {gap:e}");
     }
 
+    /// A literal-reading stick of the paper's scene moved `dz` along z, its lowest particle's
+    /// distance, and forces of friction `f` alone (the literal reading's level is 0).
+    fn literal_stick_at(dz: f64, f: f64) -> (Stick, f64, Forces) {
+        let s = Scene::paper().with_reading(Reading::Literal);
+        let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
+        st.center += Vec3::new(0.0, 0.0, dz);
+        let low = *st.lowest_id().expect("particles") as usize;
+        let s_low = st.distance(st.base(), low);
+        assert_eq!(st.c.level, 0.0);
+        let z = Vec3::zeros();
+        let forces = Forces {
+            f_gravity: z,
+            f_applied: z,
+            f_normal: z,
+            f_friction: Vec3::new(f, 0.0, 0.0),
+            f_perp: z,
+            at_rest: false,
+            static_hold: false,
+            hand: None,
+        };
+        (st, s_low, forces)
+    }
+
+    /// `[step.bond]` a share `ff` exactly equal to the bond force breaks the bond (`ff <
+    /// bond_force_n` keeps it): every touching particle is flagged and resists with the bond
+    /// force.
+    #[test]
+    fn a_share_equal_to_the_bond_force_breaks_it() {
+        let (mut st, s_low, _) = literal_stick_at(1e-4, 0.0);
+        assert!(s_low > 0.0, "{s_low:e} above the board");
+        st.c.slack = s_low;
+        let n = st.touching(st.base());
+        st.prev_collisions = n;
+        let mut f = st.c.f_bond * n as f64;
+        while f / (n as f64) < st.c.f_bond {
+            f = f.next_up();
+        }
+        while f / (n as f64) > st.c.f_bond {
+            f = f.next_down();
+        }
+        assert_eq!(f / n as f64, st.c.f_bond, "the share is the bond force exactly");
+        let (_, _, forces) = literal_stick_at(0.0, f);
+        let ev = st.phase3_evaluate(&forces);
+        assert_eq!((ev.broken.len(), ev.corrections), (n, 0));
+        approx::assert_relative_eq!(ev.resist, n as f64 * st.c.f_bond, max_relative = 1e-12);
+    }
+
+    /// `[contact.through]` `[step.pushout]` a particle exactly at `level - slack` is not through
+    /// the board (`s < level - slack` is): no push-out. The stick is pushed 1e-4 into the board
+    /// and the slack made its lowest particle's depth, so that particle is exactly at the limit.
+    #[test]
+    fn a_particle_exactly_at_minus_the_slack_is_not_pushed_out() {
+        let (mut st, s_low, forces) = literal_stick_at(-1e-3, 1e-9);
+        assert!(s_low < 0.0, "{s_low:e}: into the board");
+        st.c.slack = -s_low;
+        let n = st.touching(st.base());
+        st.prev_collisions = n;
+        assert_eq!(st.through(st.base()), 0);
+        let before = st.center;
+        let ev = st.phase3_evaluate(&forces);
+        assert_eq!((ev.corrections, ev.broken.len(), ev.collisions_after), (0, 0, n));
+        assert_eq!(st.center, before);
+    }
+
     /// `[wear.trail]` a new strip continues the nearest end within the radius (not the first
     /// listed), the first of two at the same distance, an end exactly at the radius, and its
     /// own start when no end is within it.
