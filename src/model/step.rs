@@ -534,29 +534,14 @@ mod tests {
     /// particle (and any at its height) exactly at the limit, without rounding.
     #[test]
     fn a_particle_exactly_at_the_limit_is_evaluated() {
-        let s = Scene::paper().with_reading(Reading::Literal);
-        let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
-        st.center += Vec3::new(0.0, 0.0, 1e-4);
-        let base = st.base();
-        let low = *st.lowest_id().expect("particles") as usize;
-        let s_low = st.distance(base, low);
-        assert!(s_low > 0.0 && st.c.level == 0.0, "{s_low:e} above the board");
+        let f = 0.3;
+        let (mut st, s_low, forces) = literal_stick_at(1e-4, f);
+        assert!(s_low > 0.0, "{s_low:e} above the board");
         st.c.slack = s_low;
+        let base = st.base();
         let n = st.touching(base);
         assert!(n >= 1 && st.through(base) == 0);
         st.prev_collisions = n;
-        let f = 0.3;
-        let z = Vec3::zeros();
-        let forces = Forces {
-            f_gravity: z,
-            f_applied: z,
-            f_normal: z,
-            f_friction: Vec3::new(f, 0.0, 0.0),
-            f_perp: z,
-            at_rest: false,
-            static_hold: false,
-            hand: None,
-        };
         assert!(f / (n as f64) < st.c.f_bond, "no bond breaks");
         let ev = st.phase3_evaluate(&forces);
         assert_eq!((ev.corrections, ev.broken.len(), ev.collisions_after), (0, 0, n));
