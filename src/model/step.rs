@@ -307,10 +307,7 @@ impl Stick {
                             self.center += self.c.normal * (self.c.level - s);
                             ev.corrections += 1;
                             if self.reading.physical() {
-                                let vn = dot(&self.velocity, &self.c.normal);
-                                if vn < 0.0 {
-                                    self.velocity -= self.c.normal * vn;
-                                }
+                                self.velocity = without_inward(self.velocity, self.c.normal);
                             }
                             base = self.base();
                             ev.resist = 0.0;
@@ -491,6 +488,13 @@ fn nearest_end<'a>(ends: impl Iterator<Item = &'a [f64; 2]>, own: [f64; 2], radi
         }
     }
     best.unwrap_or(own)
+}
+
+/// `[step.pushout.velocity]` `v` without its component into the board (`v - n dot(v, n)` when
+/// `dot(v, n) < 0`), unchanged otherwise.
+fn without_inward(v: Vec3, n: Vec3) -> Vec3 {
+    let vn = dot(&v, &n);
+    if vn < 0.0 { v - n * vn } else { v }
 }
 
 #[cfg(test)]
