@@ -385,6 +385,38 @@ mod note_tests {
         Fit { order, intercept: 0.0, residual, points: 3 }
     }
 
+    /// `[study.convergence]` `convergence.md`: each ladder's section lists its own rungs and its
+    /// own fits, not the other ladder's.
+    #[test]
+    fn each_ladders_section_has_its_own_rungs_and_fits() {
+        let scene = crate::model::scene::Scene::from_toml_str("[run]\nduration_s = 0.01\n").unwrap();
+        let h = ReportHeader { scene_name: "s.toml", scene: &scene, repeats: 1 };
+        let rung = |ladder: &'static str, h: f64| Rung {
+            ladder,
+            rung: 0,
+            h,
+            timestep_s: 1e-5,
+            particles: 100,
+            steps: 10,
+            wall_s_median: 0.25,
+            metrics: metrics(2.0, 4, [1.0, 0.5, 0.25], 0.5),
+            errors: QUANTITIES.iter().map(|q| (q.to_string(), Some(0.0))).collect(),
+        };
+        let row = |ladder: &'static str, order: f64| FitRow {
+            ladder,
+            quantity: "final_position".into(),
+            fit: Some(fit(order, 0.1)),
+            note: format!("{ladder} note"),
+        };
+        let md = render_md(&h, &[rung("timestep", 1.5e-4), rung("resolution", 2.5e-3)], &[row("timestep", 1.0), row("resolution", 2.0)]);
+        let (timestep, resolution) = md.split_once("## resolution ladder").expect("two sections");
+        let timestep = timestep.split_once("## timestep ladder").expect("the timestep section").1;
+        assert!(timestep.contains("| 0 | 1.500e-4 |") && !timestep.contains("2.500e-3"), "{timestep}");
+        assert!(resolution.contains("| 0 | 2.500e-3 |") && !resolution.contains("1.500e-4"), "{resolution}");
+        assert!(timestep.contains("| final_position | 1.00 | 0.10 | 3 | timestep note |") && !timestep.contains("resolution note"));
+        assert!(resolution.contains("| final_position | 2.00 | 0.10 | 3 | resolution note |") && !resolution.contains("timestep note"));
+    }
+
     /// `[study.convergence]` each verdict of a ladder's errors, at its boundaries: a reference with
     /// none of the quantity; every rung exact; every error below the rounding level (not at it);
     /// too few errors to fit; discrete events; an order at or below the non-convergent order

@@ -331,6 +331,28 @@ mod timestep_tests {
 }
 
 #[cfg(test)]
+mod turned_tests {
+    use super::turned;
+    use crate::model::scene::Direction;
+
+    /// `[study.wear]` the azimuth sweep turns the stick's axis about the board's normal: by 0
+    /// degrees it is the axis itself, by 90 a tilted axis `(1, 0, 1)/sqrt 2` about `z` is
+    /// `(0, 1, 1)/sqrt 2` (its tilt from the normal kept), by 180 `(-1, 0, 1)/sqrt 2`.
+    #[test]
+    fn the_azimuth_turns_the_axis_about_the_normal() {
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let d = Direction::new([h, 0.0, h]).unwrap();
+        let z = Direction::new([0.0, 0.0, 1.0]).unwrap();
+        for (deg, want) in [(0.0, [h, 0.0, h]), (90.0, [0.0, h, h]), (180.0, [-h, 0.0, h])] {
+            let got = turned(d, z, deg).vec3();
+            for k in 0..3 {
+                assert!((got[k] - want[k]).abs() < 1e-15, "{deg} degrees: {got:?}, not {want:?}");
+            }
+        }
+    }
+}
+
+#[cfg(test)]
 mod spread_tests {
     use super::spread;
 
