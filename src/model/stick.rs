@@ -271,6 +271,16 @@ impl Stick {
         self.sort_by_height();
     }
 
+    /// `[step.recede.consumed]` whether a body z is past the held end (`z < z_back`).
+    fn past_the_back(&self, z: f64) -> bool {
+        z < self.c.z_back
+    }
+
+    /// `[step.recede.consumed]` whether particle `i` is worn away: receded past the held end.
+    fn worn_away(&self, i: usize) -> bool {
+        self.past_the_back(self.body[i].z)
+    }
+
     /// `[step.recede]` move particle `i` by 2r anti-parallel to the axis (body z), refresh its
     /// offset and height, and wear it away past the held end (`[step.recede.consumed]`). The
     /// height order is refreshed by the caller once all recessions of a step are done.
@@ -278,7 +288,7 @@ impl Stick {
         self.body[i].z -= 2.0 * self.c.r;
         self.offset[i] = combine(&self.c.e1, &self.c.e2, &self.c.axis, &self.body[i]);
         self.height[i] = dot(&self.offset[i], &self.c.normal);
-        if self.body[i].z < self.c.z_back {
+        if self.worn_away(i) {
             self.active[i] = false;
         }
     }
@@ -292,7 +302,7 @@ impl Stick {
         if !self.c.hull_surface {
             return false;
         }
-        let live: Vec<bool> = self.body.iter().map(|b| b.z >= self.c.z_back).collect();
+        let live: Vec<bool> = (0..self.body.len()).map(|k| !self.worn_away(k)).collect();
         self.active = hull_surface(&self.body, &live);
         self.sort_by_height();
         true
@@ -305,12 +315,12 @@ impl Stick {
     /// longest first (the step boundary is among the last few). Only the hull surface exposes
     /// particles.
     fn exposed_after_a_prefix(&self, done: &[u32], prior_z: &[f64], i: usize) -> bool {
-        if !self.c.hull_surface || self.body[i].z < self.c.z_back {
+        if !self.c.hull_surface || self.worn_away(i) {
             return false;
         }
         let mut body = self.body.clone();
         for m in (1..=done.len()).rev() {
-            let live: Vec<bool> = body.iter().map(|b| b.z >= self.c.z_back).collect();
+            let live: Vec<bool> = body.iter().map(|b| !self.past_the_back(b.z)).collect();
             if hull_surface(&body, &live)[i] {
                 return true;
             }
