@@ -259,8 +259,20 @@ fn equal_row(case: &Case, reading: Reading, want: &str, got: &str, what: &str) -
     if want.trim_end() == got.trim_end() {
         Row::plain(case, reading, Status::Pass, format!("{what} as golden"))
     } else {
-        let (w, g) = want.lines().zip(got.lines()).find(|(a, b)| a != b).unwrap_or(("(end)", "(end)"));
+        let (w, g) = first_difference(want, got);
         Row::plain(case, reading, Status::Fail, format!("{what} differs from golden: expected {w:?}, got {g:?}"))
+    }
+}
+
+/// `[conformance.report]` the first line where `want` and `got` differ (trailing whitespace
+/// aside), `(end)` standing for the line the shorter one lacks.
+fn first_difference<'a>(want: &'a str, got: &'a str) -> (&'a str, &'a str) {
+    let (mut w, mut g) = (want.trim_end().lines(), got.trim_end().lines());
+    loop {
+        match (w.next(), g.next()) {
+            (Some(a), Some(b)) if a == b => {}
+            (a, b) => return (a.unwrap_or("(end)"), b.unwrap_or("(end)")),
+        }
     }
 }
 
@@ -514,7 +526,7 @@ fn foreign_dir_problem(exe: &Path, scene: &Path, foreign: &Path) -> Vec<String> 
 
 #[cfg(test)]
 mod tests {
-    use super::{BATCH_IDS, batches};
+    use super::{BATCH_IDS, batches, first_difference};
     use chalk::model::scene::Start;
 
     fn start(receded: usize, flagged: usize, work: usize) -> Start {
@@ -529,6 +541,15 @@ mod tests {
             work_ids: vec![3; work],
             work_j: vec![0.5; work],
         }
+    }
+
+    /// `[conformance.report]` a row that differs from its golden quotes the first line that
+    /// differs, on both sides, and `(end)` for a line one side lacks.
+    #[test]
+    fn a_differing_row_quotes_the_first_differing_line() {
+        assert_eq!(first_difference("a\nb\nc\n", "a\nx\ny\n"), ("b", "x"));
+        assert_eq!(first_difference("a\nb", "a"), ("b", "(end)"));
+        assert_eq!(first_difference("a\n", "a\nb\n"), ("(end)", "b"));
     }
 
     /// `[conformance.batch]` consecutive starts go in groups of at most [`BATCH_IDS`] ids, counting
