@@ -672,6 +672,35 @@ mod tests {
         }
     }
 
+    /// `[hull.algorithm]` step 1: p1 is the *first* candidate farthest from p0 (the
+    /// lexicographically smallest): three points at squared distance 1 from the origin give the
+    /// first of them, in candidate order.
+    #[test]
+    fn step_1_takes_the_first_farthest_point() {
+        let p = [[0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+        assert_eq!(step_1_two_points(&p, &[0, 1, 2, 3, 4]).unwrap(), (1, 2));
+        assert_eq!(step_1_two_points(&p, &[4, 3, 2, 1, 0]).unwrap(), (1, 4));
+        assert_eq!(step_1_two_points(&p, &[0, 1]).unwrap(), (1, 0));
+    }
+
+    /// `[hull.algorithm]` step 4's eye is the farthest outside point of its face by float height,
+    /// the *first* of its outside set on ties: beyond the initial tetrahedron's face z = 0,
+    /// (1, 1, -1) and (0.5, 0.5, -1) are both 1 away and (1, 0.5, -0.5) is 0.5 away; the eye is
+    /// the first of the two tied points in candidate order, in both orders.
+    #[test]
+    fn the_eye_is_the_first_farthest_outside_point() {
+        let p = [[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 4.0], [1.0, 1.0, -1.0], [0.5, 0.5, -1.0], [1.0, 0.5, -0.5]];
+        for cand in [[0u32, 1, 2, 3, 4, 5, 6], [0, 1, 2, 3, 5, 4, 6]] {
+            let mut b = Builder::<Exact>::new(&p);
+            let _ = b.steps_1_to_3_initial_tetrahedron([0, 1, 2, 3], &cand);
+            let f = (0..b.faces.len()).find(|&f| b.faces[f].outside.len() == 3).expect("the face z = 0 sees the three points");
+            let out = b.faces[f].outside.clone();
+            let (h4, h5, h6) = (b.height(f, 4), b.height(f, 5), b.height(f, 6));
+            assert!(h4 == h5 && h6 < h4, "{h4} {h5} {h6}");
+            assert_eq!(b.step_4_eye(f), cand[4], "{out:?}");
+        }
+    }
+
     /// `[hull.algorithm]` E20, the silhouette check, on the faces of an octahedron: one face's
     /// three edges are one cycle (each vertex mapped to the edge leaving it); two of them, an edge
     /// listed twice, more edges than the visible faces allow (V + 2), fewer than 3, and the edges
