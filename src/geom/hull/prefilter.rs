@@ -199,13 +199,7 @@ fn second_pass<K: Kernel>(p: &[[f64; 3]], cand: &[u32], diam: f64) -> Option<Vec
     let dirs = second_pass_dirs();
     let mut best = vec![(f64::NEG_INFINITY, 0u32); dirs.len()];
     for &i in cand.iter().step_by(SECOND_PASS_STRIDE) {
-        let q = &p[i as usize];
-        for (d, bst) in dirs.iter().zip(best.iter_mut()) {
-            let s = dot(d, q);
-            if s > bst.0 {
-                *bst = (s, i);
-            }
-        }
+        take_extremes(&dirs, &mut best, i, &p[i as usize]);
     }
     let mut ext: Vec<u32> = best.iter().map(|b| b.1).collect();
     ext.sort_unstable();
@@ -217,18 +211,25 @@ fn second_pass<K: Kernel>(p: &[[f64; 3]], cand: &[u32], diam: f64) -> Option<Vec
     Some(cand.iter().copied().filter(|&i| !inside::<K>(&planes, &quick, &p[i as usize])).collect())
 }
 
+/// For each of `dirs`, point `q` (index `i`) replaces the best so far in `best` when its float
+/// dot product is larger: the first point stays on ties.
+#[inline]
+fn take_extremes(dirs: &[[f64; 3]], best: &mut [(f64, u32)], i: u32, q: &[f64; 3]) {
+    for (d, bst) in dirs.iter().zip(best.iter_mut()) {
+        let s = dot(d, q);
+        if s > bst.0 {
+            *bst = (s, i);
+        }
+    }
+}
+
 /// The extreme point in each of [`DIRS`] (by float dot product, first on ties), ascending and
 /// without repeats, and the bounding box `(lo, hi)`.
 fn extremes(p: &[[f64; 3]]) -> (Vec<u32>, [f64; 3], [f64; 3]) {
     let mut best = [(f64::NEG_INFINITY, 0u32); 14];
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
     for (i, q) in p.iter().enumerate() {
-        for (d, bst) in DIRS.iter().zip(best.iter_mut()) {
-            let s = dot(d, q);
-            if s > bst.0 {
-                *bst = (s, i as u32);
-            }
-        }
+        take_extremes(&DIRS, &mut best, i as u32, q);
         for k in 0..3 {
             lo[k] = lo[k].min(q[k]);
             hi[k] = hi[k].max(q[k]);
@@ -251,7 +252,7 @@ fn inner_planes<K: Kernel>(small: &Builder<'_, K>, sub_pts: &[[f64; 3]], diam: f
         let n = cross(&e1, &e2);
         let scale = norm(&e1) * norm(&e2);
         let margin = PREFILTER_MARGIN * scale * diam;
-        if !(margin.is_finite() && norm(&n) > SLIVER_MIN_SINE * scale) {
+        if !(margin.is_finite() && norm(&n) >= SLIVER_MIN_SINE * scale) {
             return None;
         }
         planes.push(InnerPlane { a, n, margin, scale });
@@ -296,6 +297,16 @@ mod tests {
         let small = build::<Exact>(&sub_pts, &(0..sub_pts.len() as u32).collect::<Vec<_>>(), Repair::None).unwrap();
         let diam = norm(&sub(&hi, &lo)) * DIAMETER_SAFETY;
         (inner_planes(&small, &sub_pts, diam).unwrap(), sub_pts)
+    }
+
+    /// `[hull.prefilter]` the extremes: the point of largest float dot product in each of the 14
+    /// directions, the first on ties (both passes share the rule): with (1, 0, 0) listed twice,
+    /// the first copy is the extreme along +x and along the four diagonals it ties on, and the
+    /// second copy is none; the bounding box is the points'.
+    #[test]
+    fn the_extremes_are_the_first_on_ties() {
+        let p = [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+        assert_eq!(extremes(&p), (vec![0, 2, 3, 4, 5, 6], [-1.0; 3], [1.0; 3]));
     }
 
     /// `[hull.prefilter]` the second pass's 50 directions: the 26 of `{-1, 0, 1}^3` first, in

@@ -33,13 +33,7 @@ impl<K: Kernel> Builder<'_, K> {
         if size.len() < 2 {
             return false;
         }
-        // A: keep the cluster with the most edges (the first such in silhouette order)
-        let mut keep = roots[0];
-        for &r in &roots {
-            if size[&r] > size[&keep] {
-                keep = r;
-            }
-        }
+        let keep = largest_cluster(&roots, &size);
         self.repairs.clusters_dropped += size.len() - 1;
         let Some(added) = self.hole_faces(horizon, &roots, keep, epoch) else { return false };
         self.repairs.holes_filled += size.len() - 1;
@@ -84,6 +78,18 @@ impl<K: Kernel> Builder<'_, K> {
         }
         Some(added)
     }
+}
+
+/// `[hull.repair]` A: the cluster to keep, the one with the most edges, the first such in
+/// silhouette order (`roots[e]` is edge e's cluster; `size` each cluster's edge count).
+fn largest_cluster(roots: &[usize], size: &HashMap<usize, usize>) -> usize {
+    let mut keep = roots[0];
+    for &r in roots {
+        if size[&r] > size[&keep] {
+            keep = r;
+        }
+    }
+    keep
 }
 
 /// Split the silhouette edges `ends` (`(from, to)` vertices) into closed cycles: from each
@@ -159,6 +165,16 @@ mod tests {
         assert!(c.roots.iter().all(|&r| r != usize::MAX), "every edge in a cycle");
         out.sort();
         Some(out)
+    }
+
+    /// `[hull.repair]` A keeps the cluster with the most edges, the first in silhouette order
+    /// on ties: of two triangles the first listed, of a triangle and a square the square.
+    #[test]
+    fn repair_a_keeps_the_first_largest_cluster() {
+        let size = HashMap::from([(0, 3), (3, 3), (6, 4)]);
+        assert_eq!(largest_cluster(&[0, 0, 0, 3, 3, 3], &size), 0);
+        assert_eq!(largest_cluster(&[3, 3, 3, 0, 0, 0], &size), 3);
+        assert_eq!(largest_cluster(&[0, 0, 0, 6, 6, 6, 6], &size), 6);
     }
 
     /// `[hull.repair]` the paper's clusters: one cycle is one cluster; two disjoint triangles and
