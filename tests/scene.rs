@@ -516,10 +516,13 @@ fn rarer_bad_values_name_the_item() {
     };
     assert!(e.contains("hand.strokes") && e.contains("0 strokes"), "{e}");
     // a value of more than 80 characters is cut to its first 80 and "..." (1e300 is printed
-    // as 301 digits)
+    // as 301 digits); one of 80 (1e79) is shown whole
     let e = code(&|s| s.run.duration_s = 1e300);
     let got = e.split("got ").nth(1).unwrap_or_else(|| panic!("no value shown: {e}"));
     assert_eq!(got.trim_end(), format!("1{}...", "0".repeat(79)), "{e}");
+    let e = code(&|s| s.run.duration_s = 1e79);
+    let got = e.split("got ").nth(1).unwrap_or_else(|| panic!("no value shown: {e}"));
+    assert_eq!(got.trim_end(), format!("1{}", "0".repeat(79)), "exactly 80 characters are shown whole: {e}");
     let e = code(&|s| s.run.duration_s = -1.5);
     assert!(e.trim_end().ends_with("got -1.5"), "a short value is shown whole: {e}");
     let st = with_start_work(&[0.5, -1.0]);
