@@ -840,3 +840,21 @@ pub fn check_one<T: FieldValue>(out: &mut Vec<super::SceneError>, key: &'static 
         out.push(super::SceneError { key: key.to_string(), line: None, column: None, message: o.message });
     }
 }
+
+#[cfg(test)]
+mod part_span_tests {
+    use super::part_span;
+
+    /// `[scene.ranges]` an error's line and column: element `k` of an array value when there is one, else
+    /// the whole value (a part one past the end, or a part of a value that is no array).
+    #[test]
+    fn a_part_past_the_end_is_the_whole_value() {
+        let src = "a = [10, 20]\nb = 3\n";
+        let doc = toml::de::DeTable::parse(src).unwrap();
+        let (a, b) = (&doc.get_ref()["a"], &doc.get_ref()["b"]);
+        assert_eq!(&src[part_span(a, Some(1))], "20");
+        assert_eq!(&src[part_span(a, Some(2))], "[10, 20]");
+        assert_eq!(&src[part_span(a, None)], "[10, 20]");
+        assert_eq!(&src[part_span(b, Some(0))], "3");
+    }
+}
