@@ -634,7 +634,7 @@ mod tests {
     }
 
     /// `[contact.through]` `[step.pushout]` a particle exactly at `level - slack` is not through
-    /// the board (`s < level - slack` is): no push-out. The stick is pushed 1e-4 into the board
+    /// the board (`s < level - slack` is): no push-out. The stick is pushed 1e-3 into the board
     /// and the slack made its lowest particle's depth, so that particle is exactly at the limit.
     #[test]
     fn a_particle_exactly_at_minus_the_slack_is_not_pushed_out() {
@@ -648,6 +648,21 @@ mod tests {
         let ev = st.phase3_evaluate(&forces);
         assert_eq!((ev.corrections, ev.broken.len(), ev.collisions_after), (0, 0, n));
         assert_eq!(st.center, before);
+    }
+
+    /// `[step.pushout.velocity]` the physical push-out removes the velocity's component into the
+    /// board (`dot(v, n) < 0`) and leaves any other velocity unchanged, bit for bit: at `dot(v, n)
+    /// = 0` it subtracts nothing, not `n * 0` (which would turn a `-0` component into `+0`
+    /// where n's is negative, and traces print the sign of zero).
+    #[test]
+    fn the_push_out_leaves_a_velocity_along_the_board_as_it_is() {
+        let n = Vec3::new(-0.6, 0.0, 0.8);
+        let v = Vec3::new(-0.0, 1.0, 0.0);
+        assert_eq!(crate::num::vec::dot(&v, &n), 0.0);
+        let kept = super::without_inward(v, n);
+        assert!(kept == v && kept.x.is_sign_negative(), "{kept:?}");
+        let into = Vec3::new(0.6, 0.0, -0.8) * 2.0 + Vec3::new(0.0, 1.0, 0.0);
+        assert_eq!(super::without_inward(into, n), Vec3::new(0.0, 1.0, 0.0));
     }
 
     /// `[wear.trail]` a new strip continues the nearest end within the radius (not the first

@@ -383,8 +383,8 @@ fn on_log_axis(v: f64) -> bool {
 }
 
 /// A log plot's frame `(x0, x1, y0, y1)` that can be drawn: every bound finite and positive,
-/// each axis increasing. plotters keeps looping on a log axis that is not (an infinite error,
-/// or a frame the wrong way round), so a plot whose frame is not drawable is left empty.
+/// each axis increasing. plotters keeps looping on a log axis that is not (a frame the wrong
+/// way round, or an infinite one), so a plot whose frame is not drawable is left without axes.
 fn drawable((x0, x1, y0, y1): (f64, f64, f64, f64)) -> bool {
     [x0, x1, y0, y1].into_iter().all(on_log_axis) && x0 < x1 && y0 < y1
 }

@@ -672,9 +672,9 @@ mod tests {
         }
     }
 
-    /// `[hull.algorithm]` step 1: p1 is the *first* candidate farthest from p0 (the
-    /// lexicographically smallest): three points at squared distance 1 from the origin give the
-    /// first of them, in candidate order.
+    /// `[hull.algorithm]` step 1: p0 is the lexicographically smallest candidate, and p1 the
+    /// farthest from it, the *first* in candidate order on ties: of three points at squared
+    /// distance 1 from the origin, the first listed.
     #[test]
     fn step_1_takes_the_first_farthest_point() {
         let p = [[0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
