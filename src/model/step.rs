@@ -563,17 +563,7 @@ mod tests {
         st.center += n * 1e-3;
         assert_eq!(st.touching(st.base()), 0, "lifted clear of the board");
         st.prev_collisions = 1;
-        let z = Vec3::zeros();
-        let load = |f_applied: Vec3| Forces {
-            f_gravity: z,
-            f_applied,
-            f_normal: z,
-            f_friction: z,
-            f_perp: z,
-            at_rest: false,
-            static_hold: false,
-            hand: None,
-        };
+        let load = |f_applied: Vec3| only(f_applied, Vec3::zeros());
         let lifted = st.center;
         let along = if n.x.abs() < 0.9 { Vec3::new(1.0, 0.0, 0.0) } else { Vec3::new(0.0, 1.0, 0.0) };
         let along = along - n * crate::num::vec::dot(&along, &n);
@@ -595,18 +585,13 @@ mod tests {
         let low = *st.lowest_id().expect("particles") as usize;
         let s_low = st.distance(st.base(), low);
         assert_eq!(st.c.level, 0.0);
+        (st, s_low, only(Vec3::zeros(), Vec3::new(f, 0.0, 0.0)))
+    }
+
+    /// Forces of the hand's push `f_applied` and friction `f_friction` alone.
+    fn only(f_applied: Vec3, f_friction: Vec3) -> Forces {
         let z = Vec3::zeros();
-        let forces = Forces {
-            f_gravity: z,
-            f_applied: z,
-            f_normal: z,
-            f_friction: Vec3::new(f, 0.0, 0.0),
-            f_perp: z,
-            at_rest: false,
-            static_hold: false,
-            hand: None,
-        };
-        (st, s_low, forces)
+        Forces { f_gravity: z, f_applied, f_normal: z, f_friction, f_perp: z, at_rest: false, static_hold: false, hand: None }
     }
 
     /// `[step.bond]` a share `ff` exactly equal to the bond force breaks the bond (`ff <
@@ -627,8 +612,7 @@ mod tests {
             f = f.next_down();
         }
         assert_eq!(f / n as f64, st.c.f_bond, "the share is the bond force exactly");
-        let (_, _, forces) = literal_stick_at(0.0, f);
-        let ev = st.phase3_evaluate(&forces);
+        let ev = st.phase3_evaluate(&only(Vec3::zeros(), Vec3::new(f, 0.0, 0.0)));
         assert_eq!((ev.broken.len(), ev.corrections), (n, 0));
         approx::assert_relative_eq!(ev.resist, n as f64 * st.c.f_bond, max_relative = 1e-12);
     }

@@ -158,19 +158,17 @@ fn shrink_and_write(ctx: &Ctx, g: &Generated, o: &Outcome, dir: &Path) -> Result
     write_shrunk(dir, g, &best, &best_out, tries)
 }
 
-/// The steps a scene runs: from its `[start]` (step 0 without one) to where it stops (the run's
-/// end, or `start.steps` later).
-fn steps_run(s: &ValidScene) -> u64 {
-    let from = s.start.as_ref().map_or(0, |st| st.step);
-    chalk::Simulation::new(s).map_or(0, |sim| sim.stop_step() - from)
+/// The steps a scene runs (`sim` its simulation): from its `[start]` (step 0 without one) to
+/// where it stops (the run's end, or `start.steps` later).
+fn steps_run(s: &ValidScene, sim: &chalk::Simulation) -> u64 {
+    sim.stop_step() - s.start.as_ref().map_or(0, |st| st.step)
 }
 
 fn write_shrunk(dir: &Path, g: &Generated, best: &Generated, o: &Outcome, tries: usize) -> Result<String, Failure> {
     files::create_dir(dir)?;
     files::write_atomic(dir, SHRUNK_MARKER, b"written by chalk conformance --random\n")?;
     let s = &best.scene;
-    let runs = steps_run(s);
-    let particles = chalk::Simulation::new(s).map_or(0, |sim| sim.summary().particles);
+    let (runs, particles) = chalk::Simulation::new(s).map_or((0, 0), |sim| (steps_run(s, &sim), sim.summary().particles));
     let head = format!("# shrunk by chalk conformance --random from {} ({}): {}\n", g.name, g.about, o.row.failure_line());
     let texts = [head + &s.to_toml(), g.scene.to_toml(), o.ours.clone(), o.theirs.clone()];
     for (name, text) in SHRUNK_FILES.iter().zip(texts) {
@@ -229,11 +227,12 @@ mod tests {
         let s = chalk::model::scene::Scene::from_toml_str("[run]\nduration_s = 0.01\ntimestep_s = 0.001\n").unwrap();
         let all = s.steps();
         assert!(all > 5, "{all}");
-        assert_eq!(steps_run(&s), all);
+        let run = |s: &ValidScene| steps_run(s, &chalk::Simulation::new(s).unwrap());
+        assert_eq!(run(&s), all);
         let one = start_before(&s, 3, Some(1)).unwrap();
-        assert_eq!(steps_run(&one), 1);
+        assert_eq!(run(&one), 1);
         let rest = start_before(&s, 3, None).unwrap();
-        assert_eq!(steps_run(&rest), all - 3);
+        assert_eq!(run(&rest), all - 3);
     }
 
     /// `[conformance.random]` a shrink candidate is kept only when it fails the same way: a
