@@ -52,6 +52,15 @@ pub trait Kernel {
     /// kernel keeps the spec's order, the order its decisions follow.
     const FIRST_IN_FIRST_OUT: bool = false;
 
+    /// `[hull.canonical]` whether two faces that share an edge are coplanar: face `t` and its
+    /// neighbour `u`, with `t_far` the vertex of `t` not on the edge and `u_far` that of `u`.
+    /// The exact orientation of four points is 0 in any order, so one test decides: `u_far`
+    /// against `t`. The float kernel overrides it (`[hull.kernel.float.everywhere]`).
+    fn coplanar_neighbours(t: [&[f64; 3]; 3], t_far: &[f64; 3], u: [&[f64; 3]; 3], u_far: &[f64; 3]) -> bool {
+        let _ = (t_far, u);
+        Self::orient(t[0], t[1], t[2], u_far) == Orientation::On
+    }
+
     /// Orientation of `d` against the triangle `(a, b, c)`.
     fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation;
 
@@ -209,6 +218,12 @@ impl Kernel for Float {
     }
     fn orient_plane(plane: &Plane, a: &[f64; 3], _b: &[f64; 3], _c: &[f64; 3], d: &[f64; 3]) -> Orientation {
         float_sign(plane.height(a, d))
+    }
+    /// Both float orientations 0: `u_far` against `t` and `t_far` against `u`. The plain
+    /// determinant of four nearly coplanar points can be 0 in one order and not in the other, so
+    /// one side's test would make the facets depend on which face the build made first.
+    fn coplanar_neighbours(t: [&[f64; 3]; 3], t_far: &[f64; 3], u: [&[f64; 3]; 3], u_far: &[f64; 3]) -> bool {
+        Self::orient(t[0], t[1], t[2], u_far) == Orientation::On && Self::orient(u[0], u[1], u[2], t_far) == Orientation::On
     }
     /// The plain binary64 2x2 determinants of the three axis projections, all exactly 0.
     fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {

@@ -6,7 +6,7 @@
 //! triangles and all its vertices. Coplanarity and collinearity are the kernel's decisions
 //! (exact, or the float kernel's plain determinants: `[hull.kernel.float.everywhere]`).
 
-use crate::geom::predicates::{Kernel, Orientation};
+use crate::geom::predicates::Kernel;
 use crate::num::arr::coord_key;
 use crate::num::hash::FxMap;
 
@@ -63,7 +63,8 @@ pub(super) fn canonicalize<K: Kernel>(p: &[[f64; 3]], cand: &[u32], faces: &[[u3
 }
 
 /// The facet of each face, named by its smallest face: union-find over the edges whose two
-/// faces are exactly coplanar.
+/// faces are coplanar as the kernel decides ([`Kernel::coplanar_neighbours`]: exactly, or both
+/// float orientations 0).
 fn facet_roots<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], nb: &[[u32; 3]]) -> Vec<usize> {
     let nf = faces.len();
     let mut parent: Vec<usize> = (0..nf).collect();
@@ -81,17 +82,22 @@ fn facet_roots<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], nb: &[[u32; 3]]) -
             if g <= f {
                 continue;
             }
-            // the vertex of g not on the shared edge
-            let t = faces[f];
-            // (a float hull's neighbours always have one: every eye is a new point)
-            let Some(far) = faces[g].iter().copied().find(|v| !t.contains(v)) else { continue };
-            if K::orient(pt(t[0]), pt(t[1]), pt(t[2]), pt(far)) == Orientation::On {
+            // the vertex of each face not on the shared edge
+            let (t, u) = (faces[f], faces[g]);
+            // (a float hull's neighbours always have them: every eye is a new point)
+            let (Some(t_far), Some(u_far)) = (off_edge(&t, &u), off_edge(&u, &t)) else { continue };
+            if K::coplanar_neighbours(t.map(pt), pt(t_far), u.map(pt), pt(u_far)) {
                 let (a, b) = (find(&mut parent, f), find(&mut parent, g));
                 parent[a.max(b)] = a.min(b);
             }
         }
     }
     (0..nf).map(|f| find(&mut parent, f)).collect()
+}
+
+/// The vertex of face `t` that its neighbour `u` lacks: the one off their shared edge.
+fn off_edge(t: &[u32; 3], u: &[u32; 3]) -> Option<u32> {
+    t.iter().copied().find(|v| !u.contains(v))
 }
 
 /// The boundary of the facet made of faces `fs`, as a vertex cycle starting at its smallest
@@ -249,5 +255,48 @@ mod tests {
         let (name, renames) = smallest_names(&p, &[1, 3], &[ABSENT, CORNER, ABSENT, CORNER]);
         assert!(renames);
         assert_eq!(name[&coord_key(&p[3])], 1);
+    }
+
+    /// `[hull.kernel.float.everywhere]` `[hull.canonical]` two float faces across an edge are one
+    /// facet only when both float orientations are 0. A nearly flat quad (a, b, c and
+    /// d = b + c - a, rounded) under an apex: its two base faces' orientations disagree, 0 from
+    /// one face and not from the other, so the base stays two facets whichever face the build
+    /// listed first, and every facet is one face rotated to its lexicographically smallest corner.
+    #[test]
+    fn float_faces_are_one_facet_only_when_both_orientations_are_0() {
+        use crate::geom::hull::{HullOptions, convex_hull_with};
+        use crate::geom::predicates::{Float, Orientation};
+        let p = [
+            [1.4000000000000001, 5.3, 0.18884253801232276],
+            [8.9, 5.3999999999999995, 0.15149273071814381],
+            [2.3600000000000003, 14.8, 0.07471450121230581],
+            [9.860000000000001, 14.899999999999999, 0.03736469391812686],
+            [5.630000000000001, 10.1, -5.0],
+        ];
+        let raw = convex_hull_with::<Float>(&p, &HullOptions { canonical: false, ..Default::default() }).unwrap().faces;
+        assert_eq!(raw.len(), 6);
+        let pt = |v: u32| &p[v as usize];
+        let far = |t: &[u32; 3], u: &[u32; 3]| off_edge(t, u).unwrap();
+        let base: Vec<[u32; 3]> = raw.iter().copied().filter(|t| !t.contains(&4)).collect();
+        let orient = |t: &[u32; 3], q: u32| Float::orient(pt(t[0]), pt(t[1]), pt(t[2]), pt(q)) == Orientation::On;
+        let (on_t, on_u) = (orient(&base[0], far(&base[1], &base[0])), orient(&base[1], far(&base[0], &base[1])));
+        assert!(on_t != on_u, "the input must make the two orders disagree");
+        // the faces the neighbour links name: across edge (t[k], t[k + 1]), the other face with both
+        let links = |faces: &[[u32; 3]]| -> Vec<[u32; 3]> {
+            let other = |f: usize, a: u32, b: u32| {
+                (0..faces.len()).find(|&g| g != f && faces[g].contains(&a) && faces[g].contains(&b)).unwrap() as u32
+            };
+            (0..faces.len()).map(|f| [0, 1, 2].map(|k| other(f, faces[f][k], faces[f][(k + 1) % 3]))).collect()
+        };
+        let smallest_first = |t: &[u32; 3]| {
+            let s = (0..3).min_by(|&i, &j| pt(t[i]).partial_cmp(pt(t[j])).unwrap()).unwrap();
+            [t[s], t[(s + 1) % 3], t[(s + 2) % 3]]
+        };
+        let mut expected: Vec<[u32; 3]> = raw.iter().map(smallest_first).collect();
+        expected.sort_unstable();
+        let reversed: Vec<[u32; 3]> = raw.iter().rev().copied().collect();
+        for faces in [raw.clone(), reversed] {
+            assert_eq!(canonicalize::<Float>(&p, &[0, 1, 2, 3, 4], &faces, &links(&faces)), expected, "faces in the order {faces:?}");
+        }
     }
 }
