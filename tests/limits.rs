@@ -139,6 +139,24 @@ fn the_travel_limit_with_acceleration_is_where_a_dt2_over_2_is_the_diameter() {
     assert_eq!(chalk::model::limits::grip_limit_s(&s), f64::INFINITY);
 }
 
+/// `[num.stability]` a stick that starts moving: the travel limit is the timestep where
+/// `|v0| dt + a dt^2 / 2` is the particle diameter (`|v0|` = 0.5 m/s, `a` = 1 N / m + 9.81); with
+/// nothing driving it (no force, no gravity), where `|v0| dt` is.
+#[test]
+fn the_travel_limit_of_a_moving_stick_counts_its_start_speed() {
+    use chalk::model::limits::travel_limit_s;
+    let s = Scene::from_toml_str("[chalk]\nvelocity_m_s = [0.3, 0.0, 0.4]\n[motion]\napplied_force = [[0.0, 0.0, 0.0, -1.0]]\n").unwrap();
+    let mass = chalk::Simulation::new(&s).unwrap().header().mass_kg;
+    let (v0, a, d) = (0.5, 1.0 / mass + 9.81, 2.0 * s.chalk.particle_radius_m);
+    let dt = travel_limit_s(&s, mass);
+    approx::assert_relative_eq!(v0 * dt + a * dt * dt / 2.0, d, max_relative = 1e-12);
+    let still = Scene::from_toml_str(
+        "[chalk]\nvelocity_m_s = [0.3, 0.0, 0.4]\n[motion]\ngravity_m_s2 = [0.0, 0.0, 0.0]\napplied_force = [[0.0, 0.0, 0.0, 0.0]]\n",
+    )
+    .unwrap();
+    approx::assert_relative_eq!(travel_limit_s(&still, mass), d / v0, max_relative = 1e-15);
+}
+
 /// `[scene.ranges]` `motion.applied_force` takes 1 to MAX_KEYFRAMES rows: an empty list and
 /// one row more than the limit are refused, naming the key; exactly the limit is read.
 #[test]
