@@ -33,6 +33,13 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 /// A unit cube's 8 corners, its centre and a face centre, in rbox format.
+/// The wall and CPU milliseconds of `chalk hull`'s summary line (`kernel, W ms (cpu C ms)`),
+/// None when it does not give both.
+fn hull_times(err: &str) -> Option<(f64, f64)> {
+    let ms = |after: &str| err.split(after).nth(1)?.split(" ms").next()?.parse::<f64>().ok();
+    Some((ms("kernel, ")?, ms(" ms (cpu ")?))
+}
+
 const CUBE: &str = "3 rbox c plus two\n10\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 0 1\n1 0 1\n0 1 1\n1 1 1\n0.5 0.5 0.5\n0.5 0.5 1\n";
 
 /// `[cli.hull]` `[hull.format]` `[hull.canonical]`: stdin in rbox format; the OBJ lists every
@@ -47,6 +54,10 @@ fn hull_reads_stdin_and_writes_obj() {
     assert_eq!(faces.len(), 12);
     assert!(faces.iter().all(|f| f.split_whitespace().skip(1).all(|i| i.parse::<u32>().unwrap() <= 8)), "only corners: {faces:?}");
     assert!(err.contains("8 vertices, 12 faces, exact kernel"), "{err}");
+    // the hull's CPU time that `benches/qconvex.sh` reads: at most the wall time printed
+    // before it (both to 0.1 ms)
+    let (wall, cpu) = hull_times(&err).expect("wall and CPU times");
+    assert!(0.0 <= cpu && cpu <= wall + 0.1, "{err}");
     // the same as a file, -o, and checked by check-hull
     std::fs::write(d.join("cube.txt"), CUBE).unwrap();
     let (code, _, err) = chalk(&["hull", "cube.txt", "-o", "cube.obj", "--check"], &d, None);
@@ -203,6 +214,10 @@ fn hull_streams_points_and_notes_all_vertices() {
     let (code, _, err) = chalk(&["hull", "big.txt", "--vertices", "hull", "-o", "hull.obj"], &d, None);
     assert_eq!(code, 0, "{err}");
     assert!(!err.contains("note:"), "{err}");
+    // a hull of 100 001 points takes milliseconds of CPU: in milliseconds, at most the wall
+    // time and more than a hundredth of it (a busy machine gives a thread a share of the wall)
+    let (wall, cpu) = hull_times(&err).expect("wall and CPU times");
+    assert!(wall / 100.0 < cpu && cpu <= wall + 0.1, "{err}");
     // a header that promises more points than follow, from a file
     std::fs::write(d.join("short.txt"), "3\n5\n0 0 0\n").unwrap();
     let (code, _, err) = chalk(&["hull", "short.txt"], &d, None);

@@ -240,11 +240,13 @@ pub fn cmd_hull(a: &HullArgs) -> Outcome {
     Ok(())
 }
 
-/// This thread's CPU time so far, ns (Linux's `/proc/thread-self/schedstat`, first field), to
-/// set the hull's time beside Qhull's `CPU seconds to compute hull (after input)` on a busy
-/// machine (`benches/qconvex.sh`); None elsewhere.
+/// This thread's CPU time so far, ns (`clock_gettime(CLOCK_THREAD_CPUTIME_ID)`), to set the
+/// hull's time beside Qhull's `CPU seconds to compute hull (after input)` on a busy machine
+/// (`benches/qconvex.sh`); None where the clock is missing. (Linux's
+/// `/proc/thread-self/schedstat`, read before, advances only at the scheduler's ticks, 4 ms
+/// here: a hull of 0.3 ms read 0 in 19 of 20 tries and 3.988 ms in the 20th.)
 fn thread_cpu_ns() -> Option<u64> {
-    std::fs::read_to_string("/proc/thread-self/schedstat").ok()?.split_whitespace().next()?.parse().ok()
+    cpu_time::ThreadTime::try_now().ok().map(|t| t.as_duration().as_nanos() as u64)
 }
 
 fn report(v: &[Violation], nv: usize, nf: usize) {
