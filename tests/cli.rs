@@ -100,6 +100,12 @@ fn outputs_switched_off_are_not_written() {
     let e = chalk(&["run", "s.toml", "--explain"], &d);
     let out = String::from_utf8_lossy(&e.stdout);
     assert!(out.contains("board.raster") && out.contains("left out") && out.contains("output.board_png = false"), "{out}");
+    // the plan names its scene: the file (0.1 s at the default 0.02 s is 5 steps), or the
+    // built-in scene (`[scene.builtin]`)
+    assert!(out.starts_with("plan for s.toml (5 steps, "), "{out}");
+    let e = chalk(&["run", "--explain"], &d);
+    let out = String::from_utf8_lossy(&e.stdout);
+    assert!(out.starts_with(&format!("plan for the built-in scene ({} steps, ", chalk::write::builtin().steps())), "{out}");
 }
 
 /// `[output.mesh]` `[output.formats]`: chalk.obj is the valid exact hull of the stick's particles

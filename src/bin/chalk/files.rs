@@ -120,6 +120,11 @@ pub fn load_scene(path: Option<&Path>) -> Result<ValidScene, Failure> {
     Scene::from_toml_str(&text).map_err(|e| failure(&path.display().to_string(), &e))
 }
 
+/// How reports name the scene at `path`: its path, or "the built-in scene" (`[scene.builtin]`).
+pub fn scene_name(path: Option<&Path>) -> String {
+    path.map_or("the built-in scene".to_string(), |p| p.display().to_string())
+}
+
 /// The scene at `path` (or the default) with `--reading` applied.
 pub fn load_scene_in(path: Option<&Path>, reading: Option<ReadingArg>) -> Result<ValidScene, Failure> {
     let s = load_scene(path)?;

@@ -9,7 +9,7 @@ use chalk::model::scene::ValidScene;
 use chalk::sim::plan::StageId;
 use chalk::{Simulation, export, trace};
 
-use crate::files::{EXIT_NON_FINITE, Failure, Outcome, ReadingArg, failure, load_scene_in, write_atomic};
+use crate::files::{EXIT_NON_FINITE, Failure, Outcome, ReadingArg, failure, load_scene_in, scene_name, write_atomic};
 
 /// `chalk run`.
 #[derive(clap::Args)]
@@ -50,10 +50,6 @@ const OUTPUTS: &[&str] = &["trace.jsonl", "board.png", "chalk.ply", "chalk.obj",
 const MARKER: &str = ".chalk-output";
 /// A run longer than this shows a progress bar (on a terminal).
 const PROGRESS_AFTER: Duration = Duration::from_secs(1);
-
-fn scene_name(path: Option<&Path>) -> String {
-    path.map_or("the built-in default scene".to_string(), |p| p.display().to_string())
-}
 
 fn simulation(scene: &ValidScene, context: &str) -> Result<Simulation, Failure> {
     let sim = Simulation::new(scene).map_err(|e| failure(context, &e))?;

@@ -169,7 +169,7 @@ pub fn cmd_convergence(a: &ConvergenceArgs) -> Outcome {
     }
     finish_progress(pb);
     let fits = convergence::fit_rows(&rungs, scene.run.reading);
-    let scene_name = a.scene.as_deref().map_or("the built-in default scene".to_string(), |p| p.display().to_string());
+    let scene_name = files::scene_name(a.scene.as_deref());
     let header = ReportHeader { scene_name: &scene_name, scene: &scene, repeats: a.repeats };
     let md = convergence::render_md(&header, &rungs, &fits);
     write_reports(
@@ -283,7 +283,7 @@ pub fn cmd_stability(a: &StabilityArgs) -> Outcome {
 /// `chalk study wear`.
 pub fn cmd_wear(a: &WearArgs) -> Outcome {
     let base = files::load_scene(a.scene.as_deref())?;
-    let scene_name = a.scene.as_deref().map_or("the built-in scene".to_string(), |p| p.display().to_string());
+    let scene_name = files::scene_name(a.scene.as_deref());
     let cases = wear::wear_cases(&base).map_err(|e| Failure::input(format!("the wear study's scenes: {e}")))?;
     files::create_dir(&a.out)?;
     for n in ["wear.csv", "wear.json", "wear.md", "wear.svg"] {
