@@ -236,6 +236,21 @@ fn study_commands_write_reports() {
     assert!(csv.lines().any(|l| l.contains("impossibly light") && l.contains(",rejected,") && l.contains("chalk.density_kg_m3")));
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("s/stability.json")).unwrap()).unwrap();
     assert_eq!(j["cases"].as_array().unwrap().len(), 33);
+    // stability.md: per grid, its cases by class, and a row per case with its class, as the
+    // JSON gives them (classes kebab-case there; a refused scene's is null, "rejected" here)
+    let md = std::fs::read_to_string(dir.join("s/stability.md")).unwrap();
+    assert!(md.starts_with("# Stability study ("), "{md}");
+    let cases = j["cases"].as_array().unwrap();
+    let class = |c: &serde_json::Value| c["class"].as_str().unwrap_or("rejected").to_string();
+    for grid in ["misc", "uniform"] {
+        let of = |k: &str| cases.iter().filter(|c| c["grid"] == grid && class(c) == k).count();
+        let n = cases.iter().filter(|c| c["grid"] == grid).count();
+        let row = format!("| {grid} | {n} | {} | {} | {} | {} |\n", of("stable"), of("bounded-but-wrong"), of("unstable"), of("rejected"));
+        assert!(n > 0 && md.contains(&row), "{row}{md}");
+    }
+    for c in cases {
+        assert!(md.contains(&format!("\n| {} | {} | ", c["case"].as_str().unwrap(), class(c))), "{c}");
+    }
     let o = chalk().args(["study", "stability", "--grid", "nope", "--out"]).arg(dir.join("s")).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
 
@@ -287,7 +302,7 @@ fn study_commands_write_reports() {
 }
 
 /// `[study.wear]` the fit: a power law is recovered exactly (exponent and R^2 = 1); noise lowers
-/// R^2; fewer than two distinct x give none.
+/// R^2; fewer than two distinct x (or an infinite one) give none.
 #[test]
 fn wear_power_fit() {
     let x = [0.25, 0.5, 1.0, 2.0, 4.0];
@@ -306,6 +321,11 @@ fn wear_power_fit() {
     let noisy: Vec<f64> = y.iter().enumerate().map(|(i, v)| v * if i % 2 == 0 { 1.3 } else { 0.8 }).collect();
     assert!(chalk::study::wear::power_fit(&x, &noisy).unwrap().r2 < 0.99);
     assert!(chalk::study::wear::power_fit(&[1.0, 1.0], &[1.0, 2.0]).is_none());
+    // no point, one point, every point left out, an infinite x
+    assert!(chalk::study::wear::power_fit(&[], &[]).is_none());
+    assert!(chalk::study::wear::power_fit(&[2.0], &[3.0]).is_none());
+    assert!(chalk::study::wear::power_fit(&[-1.0, 0.0, 2.0], &[1.0, 2.0, 0.0]).is_none());
+    assert!(chalk::study::wear::power_fit(&[f64::INFINITY, 1.0, 2.0], &[1.0, 2.0, 3.0]).is_none());
     // x = 0 is left out like y = 0, and two points are enough: y = x through (1, 1), (2, 2)
     let two = chalk::study::wear::power_fit(&[0.0, 1.0, 2.0], &[5.0, 1.0, 2.0]).unwrap();
     assert_eq!(two.points, 2);

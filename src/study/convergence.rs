@@ -350,17 +350,6 @@ mod note_tests {
     /// field.
     #[test]
     fn the_csv_has_a_row_per_rung_with_the_headers_fields() {
-        let rung = |ladder: &'static str, rung: usize, h: f64, errors: Vec<(String, Option<f64>)>| Rung {
-            ladder,
-            rung,
-            h,
-            timestep_s: 1e-5,
-            particles: 100,
-            steps: 10,
-            wall_s_median: 0.25,
-            metrics: metrics(2.0, 4, [1.0, 0.5, 0.25], 0.5),
-            errors,
-        };
         let errs = |e: [Option<f64>; 4]| QUANTITIES.iter().zip(e).map(|(q, e)| (q.to_string(), e)).collect::<Vec<_>>();
         let rungs = [
             rung("timestep", 0, 1e-4, errs([Some(0.5), None, Some(0.0), Some(0.25)])),
@@ -381,6 +370,51 @@ mod note_tests {
         assert!(csv.ends_with('\n'));
     }
 
+    /// A measured rung (the other fields fixed: 100 particles, 10 steps of 1e-5 s, 0.25 s).
+    fn rung(ladder: &'static str, rung: usize, h: f64, errors: Vec<(String, Option<f64>)>) -> Rung {
+        Rung {
+            ladder,
+            rung,
+            h,
+            timestep_s: 1e-5,
+            particles: 100,
+            steps: 10,
+            wall_s_median: 0.25,
+            metrics: metrics(2.0, 4, [1.0, 0.5, 0.25], 0.5),
+            errors,
+        }
+    }
+
+    /// The same relative error `e` for every quantity.
+    fn all_errors(e: f64) -> Vec<(String, Option<f64>)> {
+        QUANTITIES.iter().map(|q| (q.to_string(), Some(e))).collect()
+    }
+
+    /// `[study.convergence]` each ladder is fitted from its own rungs, its last the reference:
+    /// errors `h` on the timestep ladder are order 1, `h^2` on the resolution ladder order 2,
+    /// for every quantity. The reference is left out whatever its row says (here an error of 1,
+    /// off both lines; a real reference's error against itself is 0).
+    #[test]
+    fn each_ladder_is_fitted_from_its_own_rungs() {
+        let mut rungs = Vec::new();
+        for (ladder, p) in [("timestep", 1), ("resolution", 2)] {
+            for (i, h) in [0.4f64, 0.2, 0.1, 0.05].into_iter().enumerate() {
+                rungs.push(rung(ladder, i, h, all_errors(if i == 3 { 1.0 } else { h.powi(p) })));
+            }
+        }
+        let fits = fit_rows(&rungs, crate::model::scene::Reading::Physical);
+        assert_eq!(fits.len(), 2 * QUANTITIES.len());
+        for (ladder, p) in [("timestep", 1.0), ("resolution", 2.0)] {
+            let rows: Vec<&FitRow> = fits.iter().filter(|f| f.ladder == ladder).collect();
+            assert_eq!(rows.iter().map(|f| f.quantity.as_str()).collect::<Vec<_>>(), QUANTITIES);
+            for f in rows {
+                let fit = f.fit.as_ref().expect("three errors to fit");
+                assert_eq!(fit.points, 3, "{ladder} {}: the reference is not fitted", f.quantity);
+                approx::assert_relative_eq!(fit.order, p, max_relative = 1e-9);
+            }
+        }
+    }
+
     fn fit(order: f64, residual: f64) -> Fit {
         Fit { order, intercept: 0.0, residual, points: 3 }
     }
@@ -391,24 +425,14 @@ mod note_tests {
     fn each_ladders_section_has_its_own_rungs_and_fits() {
         let scene = crate::model::scene::Scene::from_toml_str("[run]\nduration_s = 0.01\n").unwrap();
         let h = ReportHeader { scene_name: "s.toml", scene: &scene, repeats: 1 };
-        let rung = |ladder: &'static str, h: f64| Rung {
-            ladder,
-            rung: 0,
-            h,
-            timestep_s: 1e-5,
-            particles: 100,
-            steps: 10,
-            wall_s_median: 0.25,
-            metrics: metrics(2.0, 4, [1.0, 0.5, 0.25], 0.5),
-            errors: QUANTITIES.iter().map(|q| (q.to_string(), Some(0.0))).collect(),
-        };
         let row = |ladder: &'static str, order: f64| FitRow {
             ladder,
             quantity: "final_position".into(),
             fit: Some(fit(order, 0.1)),
             note: format!("{ladder} note"),
         };
-        let md = render_md(&h, &[rung("timestep", 1.5e-4), rung("resolution", 2.5e-3)], &[row("timestep", 1.0), row("resolution", 2.0)]);
+        let rungs = [rung("timestep", 0, 1.5e-4, all_errors(0.0)), rung("resolution", 0, 2.5e-3, all_errors(0.0))];
+        let md = render_md(&h, &rungs, &[row("timestep", 1.0), row("resolution", 2.0)]);
         let (timestep, resolution) = md.split_once("## resolution ladder").expect("two sections");
         let timestep = timestep.split_once("## timestep ladder").expect("the timestep section").1;
         assert!(timestep.contains("| 0 | 1.500e-4 |") && !timestep.contains("2.500e-3"), "{timestep}");

@@ -70,14 +70,23 @@ pub struct Metrics {
 
 /// `[study.stability]` the kinetic-energy ratio `(v / bound)^2` of a speed to its bound; with a
 /// bound of 0 (no force has acted), any speed is energy from nowhere (infinite) and rest is 0.
+/// A speed that is not a number gives a ratio that is not one.
 fn energy_ratio(v: f64, bound: f64) -> f64 {
-    if bound > 0.0 {
+    if v.is_nan() {
+        f64::NAN
+    } else if bound > 0.0 {
         (v / bound).powi(2)
     } else if v > 0.0 {
         f64::INFINITY
     } else {
         0.0
     }
+}
+
+/// The larger of the worst so far and a new value, NaN once either is (`f64::max` would drop a
+/// NaN and keep the other).
+fn worst(acc: f64, x: f64) -> f64 {
+    if x.is_nan() || acc.is_nan() { f64::NAN } else { acc.max(x) }
 }
 
 /// Run `scene` to the end and measure it.
@@ -89,7 +98,6 @@ pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
     let mass = sim.header().mass_kg;
     let drive = crate::model::limits::drive_acceleration(scene, mass);
     let mut ke_growth: f64 = 0.0;
-    let worst = |acc: f64, x: f64| if x.is_nan() || acc.is_nan() { f64::NAN } else { acc.max(x) };
     let mut marked_length = 0.0;
     let mut last_centroid: Option<Vec3> = None;
     while let Some(r) = sim.step() {
@@ -147,5 +155,15 @@ mod tests {
         assert_eq!(energy_ratio(3.0, 1.0), 9.0);
         assert_eq!(energy_ratio(1e-300, 0.0), f64::INFINITY);
         assert_eq!(energy_ratio(0.0, 0.0), 0.0);
+        assert!(energy_ratio(f64::NAN, 0.0).is_nan() && energy_ratio(f64::NAN, 1.0).is_nan());
+    }
+
+    /// `[study.stability]` the worst energy ratio of a run: the larger value, and NaN from the
+    /// first NaN on, whichever side it is on (a non-finite run stays unstable).
+    #[test]
+    fn the_worst_ratio_keeps_a_nan() {
+        assert_eq!(worst(1.0, 2.0), 2.0);
+        assert_eq!(worst(2.0, 1.0), 2.0);
+        assert!(worst(1.0, f64::NAN).is_nan() && worst(f64::NAN, 1.0).is_nan());
     }
 }

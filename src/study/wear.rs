@@ -160,14 +160,15 @@ pub struct PowerFit {
 }
 
 /// Least squares of `log y = log a + p log x` over the points with positive x and y; `None`
-/// with fewer than two distinct x.
+/// with fewer than two distinct x (no spread in log x: none, one, or all alike) or an infinite
+/// one (the spread is not a number).
 pub fn power_fit(x: &[f64], y: &[f64]) -> Option<PowerFit> {
     let pts: Vec<(f64, f64)> = x.iter().zip(y).filter(|(a, b)| **a > 0.0 && **b > 0.0).map(|(a, b)| (a.ln(), b.ln())).collect();
     let n = pts.len() as f64;
     let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
     let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
     let sxx: f64 = pts.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
-    if pts.len() < 2 || sxx.is_nan() || sxx <= 0.0 {
+    if sxx.is_nan() || sxx <= 0.0 {
         return None;
     }
     let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
