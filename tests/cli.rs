@@ -1,5 +1,7 @@
 //! The command line: `[cli.exit]` `[cli.outputs.safety]` `[plan.outputs]` `[output.formats]`.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -7,11 +9,8 @@ fn chalk(args: &[&str], dir: &Path) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_chalk")).args(args).current_dir(dir).output().expect("runs")
 }
 
-fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("chalk-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmp(name: &str) -> common::TempDir {
+    common::TempDir::new("cli", name)
 }
 
 /// `[cli.exit]` `[output.formats]`: the default run writes the four files, and summary.json has
@@ -167,7 +166,6 @@ fn validate_and_trace_read_a_batch() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains("[[start]] 3"), "{cmd}: {err}");
     }
-    let _ = std::fs::remove_dir_all(&d);
 }
 
 /// `[cli.exit]` a reader that stops early (`chalk hull-compare | head -1`): chalk ends with 141
@@ -238,5 +236,4 @@ fn smaller_commands_and_options() {
     let forced = chalk(&["trace", "s.toml", "--teacher", "ref.jsonl"], &d);
     assert!(forced.status.success(), "{}", String::from_utf8_lossy(&forced.stderr));
     assert_eq!(forced.stdout, o.stdout);
-    let _ = std::fs::remove_dir_all(&d);
 }

@@ -1,8 +1,10 @@
 //! The hull commands (`[cli.hull]`, `[hull.format]`, `[hull.validate]`): `chalk hull` from a file
 //! and from stdin, exit codes, and `chalk check-hull` flagging each kind of broken mesh.
 
+mod common;
+
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 
 fn chalk(args: &[&str], dir: &Path, stdin: Option<&str>) -> (i32, String, String) {
@@ -25,11 +27,8 @@ fn chalk(args: &[&str], dir: &Path, stdin: Option<&str>) -> (i32, String, String
     (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("chalk-hullcli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+fn tmp(name: &str) -> common::TempDir {
+    common::TempDir::new("hullcli", name)
 }
 
 /// A unit cube's 8 corners, its centre and a face centre, in rbox format.
@@ -336,5 +335,4 @@ fn hull_commands_rarer_paths() {
     let (code, _, err) = chalk(&["points", "ball", "0"], &d, None);
     assert_eq!(code, 2);
     assert!(err.contains("N = 0: allowed range 1 to 50000000"), "{err}");
-    let _ = std::fs::remove_dir_all(&d);
 }

@@ -30,3 +30,38 @@ pub fn distances(s: &Scene, st: &Stick) -> Vec<f64> {
     let b = nalgebra::Vector3::from(s.board.point_m);
     st.world_positions().iter().zip(st.active()).filter(|(_, a)| **a).map(|(p, _)| (p - b).dot(&n)).collect()
 }
+
+/// A fresh directory for one test under the system's temporary directory, removed when the
+/// test passes and kept when it fails (to look at), so a run of the tests leaves nothing behind.
+pub struct TempDir(std::path::PathBuf);
+
+impl TempDir {
+    /// `chalk-{prefix}-{pid}-{name}`, emptied if it is there.
+    pub fn new(prefix: &str, name: &str) -> TempDir {
+        let d = std::env::temp_dir().join(format!("chalk-{prefix}-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        TempDir(d)
+    }
+}
+
+impl std::ops::Deref for TempDir {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::path::Path> for TempDir {
+    fn as_ref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
