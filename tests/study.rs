@@ -250,7 +250,42 @@ fn study_commands_write_reports() {
     }
     for c in cases {
         assert!(md.contains(&format!("\n| {} | {} | ", c["case"].as_str().unwrap(), class(c))), "{c}");
+        // stability.csv's row of the same case, its fields in the header's order
+        let f = |k: &str| c[k].to_string();
+        let row = format!(
+            "{},{},{},{},{},{},{},{},",
+            c["grid"].as_str().unwrap(),
+            f("case"),
+            c["reading"].as_str().unwrap(),
+            class(c),
+            f("finished"),
+            f("finite"),
+            f("max_corrections"),
+            f("bound_hit_steps")
+        );
+        assert!(csv.lines().any(|l| l.starts_with(&row)), "{row}\n{csv}");
+        // a measured case's run is finished exactly when it stayed finite (a non-finite value
+        // stops it), and a refused one has no steps
+        if c["class"].is_null() {
+            assert_eq!((c["finished"].as_bool(), c["steps"].as_u64()), (Some(false), Some(0)), "{c}");
+        } else {
+            assert_eq!(c["finished"], c["finite"], "{c}");
+            assert!(c["steps"].as_u64().unwrap() > 0, "{c}");
+        }
     }
+    // the summary line's counts are the cases' (a run stays finite unless the row says not)
+    let count = |k: &str| cases.iter().filter(|c| class(c) == k).count();
+    let nonfinite = cases.iter().filter(|c| c["finite"] == false).count();
+    let line = format!(
+        "33 cases: {} stable, {} bounded-but-wrong, {} unstable, {nonfinite} non-finite, 0 hangs, {} rejected (slowest case ",
+        count("stable"),
+        count("bounded-but-wrong"),
+        count("unstable"),
+        count("rejected")
+    );
+    assert!(out.lines().last().unwrap().starts_with(&line), "{line}\n{out}");
+    let slowest = cases.iter().map(|c| c["wall_s"].as_f64().unwrap()).fold(0.0, f64::max);
+    assert!(out.trim_end().ends_with(&format!("(slowest case {slowest:.2} s)")), "{out}");
     let o = chalk().args(["study", "stability", "--grid", "nope", "--out"]).arg(dir.join("s")).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
 
