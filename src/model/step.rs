@@ -532,6 +532,30 @@ mod tests {
         }
     }
 
+    /// `[wear.trail]` a new contact's strip starts at the last trail's nearest end while the
+    /// trail is recent (within `trail_steps`), at its own start once it is not, and at its own
+    /// start when the particle was itself in the trail (it goes on from where it was).
+    #[test]
+    fn a_new_contact_continues_only_a_recent_trail() {
+        let s = Scene::paper().with_reading(Reading::Wear);
+        let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
+        let before = st.center;
+        let own = st.board_uv(&(before + st.offset_of(1)));
+        let end = [own[0] + 1e-4, own[1]];
+        assert!(1e-4 < st.c.trail_m, "the end is within the trail's reach");
+        let from = |st: &mut Stick, trail: Vec<(u32, [f64; 2])>, trail_steps: u64| {
+            st.trail = (trail, st.steps_taken());
+            st.c.trail_steps = trail_steps;
+            let mut extra = StepExtra::default();
+            st.lay_strips(&[1], &before, 1e-3, &mut extra);
+            extra.swept[0].from
+        };
+        // the step laid is one after the trail's: recent when trail_steps >= 1
+        assert_eq!(from(&mut st, vec![(7, end)], 1), end);
+        assert_eq!(from(&mut st, vec![(7, end)], 0), own, "the trail ended");
+        assert_eq!(from(&mut st, vec![(1, [own[0] - 2e-4, own[1]]), (7, end)], 1), own, "its own trail");
+    }
+
     /// `[contact.touching]` `[step.evaluate]` a particle exactly at `level + slack` has collided
     /// (`s <= level + slack`): phase 3 evaluates it, and its share of the friction resists. The
     /// literal reading's level is 0, so a slack equal to the lowest particle's distance puts that
