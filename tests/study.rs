@@ -442,6 +442,49 @@ fn study_wear_writes_its_reports() {
     assert_eq!(j["scene"], "the built-in scene");
     let md = std::fs::read_to_string(dir.join("w/wear.md")).unwrap();
     assert!(md.starts_with("# Wear study (") && md.lines().filter(|l| l.starts_with("| load |")).count() == 3 * 5, "{md}");
+    assert!(md.contains("Base: the built-in scene. One straight stroke drawn by the hand (10 cm unless swept)"), "{md}");
+    // each reading's verdicts from its rows, as spec/study.md `[study.wear]` defines them: the
+    // twice-the-distance pair's volume ratio, (max - min) / max over the radii (all, and 0.1
+    // against 0.05 mm) and over the azimuths; and wear.md's row says each of them
+    let rows = j["rows"].as_array().unwrap();
+    let f = |v: &serde_json::Value| v.as_f64().unwrap();
+    for v in j["verdicts"].as_array().unwrap() {
+        let reading = v["reading"].as_str().unwrap();
+        let vol = |sweep: &str, keep: &dyn Fn(f64) -> bool| -> Vec<f64> {
+            rows.iter()
+                .filter(|r| r["reading"] == reading && r["sweep"] == sweep && keep(f(&r["value"])))
+                .map(|r| f(&r["worn_volume_m3"]))
+                .collect()
+        };
+        let spread = |v: Vec<f64>| {
+            let (lo, hi) = (v.iter().copied().fold(f64::INFINITY, f64::min), v.iter().copied().fold(0.0, f64::max));
+            (hi > 0.0).then(|| (hi - lo) / hi)
+        };
+        let all = |_: f64| true;
+        let twice = vol("twice-distance", &all);
+        assert_eq!(twice.len(), 2, "{reading}");
+        let ratio = (twice[0] > 0.0).then(|| twice[1] / twice[0]);
+        let (radius, fine, azimuth) = (spread(vol("radius", &all)), spread(vol("radius", &|r| r < 1.5e-4)), spread(vol("azimuth", &all)));
+        let got = |k: &str| v[k].as_f64();
+        assert_eq!(
+            (got("twice_distance_ratio"), got("radius_spread"), got("radius_fine_spread"), got("azimuth_spread")),
+            (ratio, radius, fine, azimuth),
+            "{reading}"
+        );
+        let pct = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{:.1} %", 100.0 * x));
+        let fit = |k: &str| v[k].as_object().map_or("-".to_string(), |o| format!("{:.2} (R^2 {:.3})", f(&o["exponent"]), f(&o["r2"])));
+        let row = format!(
+            "| {reading} | {} | {} | {} | {} | {} | {} | {} |",
+            fit("load"),
+            fit("press"),
+            fit("distance"),
+            ratio.map_or("-".to_string(), |x| format!("{x:.3}")),
+            pct(radius),
+            pct(fine),
+            pct(azimuth)
+        );
+        assert!(md.lines().any(|l| l == row), "{row}\n{md}");
+    }
     let svg = std::fs::read_to_string(dir.join("w/wear.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("worn volume against load") && svg.contains("worn volume against distance"));
     assert!(svg.contains("mean normal force (N)") && svg.contains("sliding distance (m)"));
