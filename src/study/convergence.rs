@@ -411,8 +411,20 @@ mod note_tests {
                 let fit = f.fit.as_ref().expect("three errors to fit");
                 assert_eq!(fit.points, 3, "{ladder} {}: the reference is not fitted", f.quantity);
                 approx::assert_relative_eq!(fit.order, p, max_relative = 1e-9);
+                // the note reads the reference's value: these rungs marked no length
+                let none = f.note.starts_with("the reference has none of it");
+                assert_eq!(none, f.quantity == "marked_length", "{ladder} {}: {}", f.quantity, f.note);
             }
         }
+    }
+
+    /// `[study.convergence]` the reference's value of each quantity (what "the reference has none
+    /// of it" reads): its displacement, worn volume, marked length and mark count.
+    #[test]
+    fn the_reference_value_of_each_quantity() {
+        let mut m = metrics(2.0, 4, [1.0, 0.5, 0.25], 0.5);
+        m.marked_length_m = 0.75;
+        assert_eq!(QUANTITIES.map(|q| reference_value(&m, q)), [0.5, 2.0, 0.75, 4.0]);
     }
 
     fn fit(order: f64, residual: f64) -> Fit {
