@@ -143,21 +143,22 @@ fn the_library_does_no_io() {
     assert!(bad.is_empty(), "I/O in the library:\n{}", bad.join("\n"));
 }
 
-/// The command line's crates (clap, indicatif, plotters, wait-timeout) are optional
-/// dependencies enabled only by the `cli` feature, and the library never names them, so
-/// `cargo build --lib --no-default-features` builds without them.
+/// The command line's crates (every `dep:` of the `cli` feature: clap, indicatif, plotters,
+/// wait-timeout, usvg, cpu-time) are optional dependencies enabled only by that feature, and
+/// the library never names them, so `cargo build --lib --no-default-features` builds without
+/// them.
 #[test]
 fn cli_dependencies_stay_out_of_the_library() {
     let manifest: toml::Table = std::fs::read_to_string(root().join("Cargo.toml")).unwrap().parse().unwrap();
     let deps = manifest["dependencies"].as_table().unwrap();
-    let cli_only = ["clap", "indicatif", "plotters", "wait-timeout"];
-    for d in cli_only {
-        let optional = deps[d].get("optional").and_then(|v| v.as_bool()) == Some(true);
-        assert!(optional, "{d} must be an optional dependency");
-    }
     let cli: Vec<&str> = manifest["features"]["cli"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
-    for d in cli_only {
-        assert!(cli.contains(&format!("dep:{d}").as_str()), "the cli feature enables {d}");
+    let cli_only: Vec<&str> = cli.iter().filter_map(|v| v.strip_prefix("dep:")).collect();
+    for d in ["clap", "indicatif", "plotters", "wait-timeout", "usvg", "cpu-time"] {
+        assert!(cli_only.contains(&d), "the cli feature enables {d}");
+    }
+    for d in &cli_only {
+        let optional = deps[*d].get("optional").and_then(|v| v.as_bool()) == Some(true);
+        assert!(optional, "{d} must be an optional dependency");
     }
     // no other feature turns them on, and the library's default build is the only one with the binary
     for (name, list) in manifest["features"].as_table().unwrap() {
@@ -170,7 +171,7 @@ fn cli_dependencies_stay_out_of_the_library() {
     let mut bad = Vec::new();
     for (p, t) in library() {
         let code = code_only(&t);
-        for c in ["clap", "indicatif", "plotters", "wait_timeout"] {
+        for c in cli_only.iter().map(|d| d.replace('-', "_")) {
             if code.contains(&format!("{c}::")) || code.contains(&format!("use {c}")) {
                 bad.push(format!("{p}: {c}"));
             }
