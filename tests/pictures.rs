@@ -391,6 +391,50 @@ fn view_data_replays_the_trace() {
     assert!(receded > 0 && pen_sets > 0 && touching_sets > 1, "the scene does all of it: {receded} {pen_sets} {touching_sets}");
 }
 
+/// `[view.states]` `[step.recede.consumed]`: the page's touching sets are the simulation's own
+/// through a run that wears particles away (scenes/conformance/worn-away.toml, the physical
+/// reading): after each step, its `contacts` lowest active particles by (height, id), read from
+/// the stick itself rather than replayed, so a particle the replay keeps or drops wrongly shows.
+#[test]
+fn view_states_follow_particles_worn_away() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/conformance/worn-away.toml")).unwrap();
+    let s = common::with_reading(&text, "physical");
+    let t = chalk::verify::conformance::trace_text(&s).unwrap();
+    let d = page_data(&view::html_from_text(("a.jsonl", &t), None, Some(&s), None).unwrap());
+    let events = d["traces"][0]["events"].as_array().unwrap();
+    let mut sim = chalk::Simulation::new(&s).unwrap();
+    let n = s.board.normal.vec3();
+    let mut worn = 0;
+    let set = |i: i64| -> Option<Vec<u32>> {
+        let tt = events.iter().find(|e| e["i"] == i)?.get("t")?;
+        Some(tt.as_array().unwrap().iter().map(|x| x.as_u64().unwrap() as u32).collect())
+    };
+    // record -1 is the state the trace starts from
+    let mut shown = set(-1).unwrap_or_default();
+    let mut i = 0i64;
+    while let Some(r) = sim.step() {
+        let st = sim.stick();
+        let mut ids: Vec<(f64, u32)> = st
+            .world_positions()
+            .iter()
+            .zip(st.active())
+            .enumerate()
+            .filter(|(_, (_, a))| **a)
+            .map(|(k, (p, _))| (p.dot(&n), k as u32))
+            .collect();
+        ids.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut touching: Vec<u32> = ids.iter().take(r.contacts).map(|x| x.1).collect();
+        touching.sort_unstable();
+        if let Some(t) = set(i) {
+            shown = t;
+        }
+        assert_eq!(shown, touching, "step {}", r.step);
+        worn = st.active().iter().filter(|a| !**a).count();
+        i += 1;
+    }
+    assert!(worn > 0, "the run wears particles away");
+}
+
 /// `[view.data]` `[view.states]`: the state a trace starts from is the event of record -1: a
 /// run resumed from a `[start]` with a receded particle sends that id there, with the particles
 /// touching at the start (as many as its `contacts`), and record 0's event is its own.

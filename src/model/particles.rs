@@ -47,6 +47,18 @@ pub fn inset(chalk: &Chalk, reading: Reading) -> f64 {
     }
 }
 
+/// `[particles.inset]` `[step.recede.consumed]` the body z of the back of the field, the held end
+/// `-L/2 + inset`: the lowest a particle is placed, and past which a receded one is worn away.
+pub fn z_back(chalk: &Chalk, reading: Reading) -> f64 {
+    -chalk.length_m / 2.0 + inset(chalk, reading)
+}
+
+/// `[step.recede.consumed]` whether a particle at body z is worn away: past the held end
+/// (`z < z_back`, [`z_back`]).
+pub fn past_the_back(z: f64, z_back: f64) -> bool {
+    z < z_back
+}
+
 /// The inset geometry of `[particles.inset]`: `Rd = R - inset`, `z_tip`, `z_back`.
 struct Inset {
     rd: f64,
@@ -57,7 +69,7 @@ struct Inset {
 impl Inset {
     fn new(chalk: &Chalk, reading: Reading) -> Inset {
         let inset = inset(chalk, reading);
-        Inset { rd: chalk.radius_m - inset, z_tip: chalk.length_m / 2.0 - inset, z_back: -chalk.length_m / 2.0 + inset }
+        Inset { rd: chalk.radius_m - inset, z_tip: chalk.length_m / 2.0 - inset, z_back: z_back(chalk, reading) }
     }
 }
 

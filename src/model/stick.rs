@@ -4,7 +4,7 @@
 //! caches derived from it (offsets, heights, the height order) change together, only here.
 
 use crate::model::hand::{HandInput, HandPlan};
-use crate::model::particles::{ParticleField, hull_surface, inset};
+use crate::model::particles::{self, ParticleField, hull_surface};
 use crate::model::scene::{Reading, Representation, Scene, Start};
 use crate::model::wear::WearModel;
 use crate::num::vec::{Vec3, combine, dot, is_finite, orthonormal_basis};
@@ -185,7 +185,7 @@ impl Constants {
                 Reading::Physical | Reading::Wear => r,
             },
             slack: CONTACT_SLACK_PER_PARTICLE_RADIUS * r,
-            z_back: -scene.chalk.length_m / 2.0 + inset(&scene.chalk, reading),
+            z_back: particles::z_back(&scene.chalk, reading),
             hull_surface: scene.chalk.representation == Representation::Uniform && reading != Reading::Literal,
             max_corrections: scene.run.max_corrections_per_step,
         }
@@ -271,9 +271,9 @@ impl Stick {
         self.sort_by_height();
     }
 
-    /// `[step.recede.consumed]` whether a body z is past the held end (`z < z_back`).
+    /// `[step.recede.consumed]` whether a body z is past the held end ([`particles::past_the_back`]).
     fn past_the_back(&self, z: f64) -> bool {
-        z < self.c.z_back
+        particles::past_the_back(z, self.c.z_back)
     }
 
     /// `[step.recede.consumed]` whether particle `i` is worn away: receded past the held end.

@@ -12,7 +12,7 @@
 use serde::Serialize;
 use serde_json::Value;
 
-use crate::model::particles::{generate, inset};
+use crate::model::particles::{generate, past_the_back, z_back};
 use crate::model::scene::ValidScene;
 use crate::model::stick::Stick;
 use crate::num::vec::{Vec3, dot};
@@ -270,7 +270,7 @@ impl Heights {
             normal,
             axis: scene.chalk.axis.vec3(),
             r: scene.chalk.particle_radius_m,
-            z_back: -scene.chalk.length_m / 2.0 + inset(&scene.chalk, scene.run.reading),
+            z_back: z_back(&scene.chalk, scene.run.reading),
             offsets,
         };
         h.sort();
@@ -288,7 +288,7 @@ impl Heights {
         self.body_z[i] -= 2.0 * self.r;
         self.offsets[i] -= self.axis * (2.0 * self.r);
         self.height[i] = dot(&self.offsets[i], &self.normal);
-        if self.body_z[i] < self.z_back {
+        if past_the_back(self.body_z[i], self.z_back) {
             self.active[i] = false;
         }
     }
