@@ -232,7 +232,9 @@ fn hull_compare_rows_are_the_library_hulls() {
     use chalk::geom::hull::convex_hull;
     use chalk::geom::predicates::{Exact, Float};
     let d = tmp("compare-rows");
+    let t0 = std::time::Instant::now();
     let (code, out, err) = chalk(&["hull-compare", "--scale", "0.05"], &d, None);
+    let wall_ms = t0.elapsed().as_secs_f64() * 1e3;
     assert_eq!(code, 0, "{err}");
     let rows: Vec<Vec<&str>> =
         out.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| set")).map(|l| l.split(" | ").collect()).collect();
@@ -260,6 +262,11 @@ fn hull_compare_rows_are_the_library_hulls() {
     }
     // the corpus has a set where the paper's repairs fire, so the last column is tested
     assert!(rows.iter().any(|r| r[2] == "float+paper" && r[6] != "0"));
+    // the times are milliseconds: the rows run one after another inside the command, so their
+    // sum is at most its wall time, and the exact hull of the 5000-point ball takes some
+    let ms: Vec<f64> = rows.iter().map(|r| r[7].parse().unwrap()).collect();
+    assert!(ms.iter().all(|t| *t >= 0.0) && ms.iter().sum::<f64>() <= wall_ms, "{ms:?} in {wall_ms} ms");
+    assert!(ms[0] > 0.0, "the ball's exact hull: {} ms", ms[0]);
 }
 
 /// `[cli.hull]` the hull commands' rarer failures and options: a file that is not UTF-8 (exit

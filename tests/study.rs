@@ -320,6 +320,21 @@ fn study_commands_write_reports() {
     assert_eq!(j["fits"].as_array().unwrap().len(), 8);
     let svg = std::fs::read_to_string(dir.join("c/convergence.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("relative error"));
+    // every quantity with a positive error on a ladder has its line, labelled, and each quantity
+    // its own colour (the strokes other than the axes' and text's black, and "none")
+    let mut plotted = std::collections::BTreeSet::new();
+    for r in j["rungs"].as_array().unwrap() {
+        for e in r["errors"].as_array().unwrap() {
+            if e[1].as_f64().is_some_and(|x| x > 0.0) {
+                let (q, ladder) = (e[0].as_str().unwrap(), r["ladder"].as_str().unwrap());
+                assert!(svg.contains(&format!("\n{q} ({ladder})\n</text>")), "{q} ({ladder})");
+                plotted.insert(q.to_string());
+            }
+        }
+    }
+    let colours: std::collections::BTreeSet<&str> =
+        svg.split("stroke=\"").skip(1).filter_map(|x| x.split('"').next()).filter(|c| *c != "#000000" && *c != "none").collect();
+    assert_eq!((plotted.len(), colours.len()), (4, 4), "{colours:?}");
     assert!(std::fs::read_to_string(dir.join("c/convergence.md")).unwrap().contains("finest rung of each ladder is its reference"));
     // the user's own file named like a report is not overwritten
     std::fs::write(dir.join("c/convergence.md"), "mine\n").unwrap();
