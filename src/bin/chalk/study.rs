@@ -433,7 +433,7 @@ mod tests {
 
     /// `[study.wear]` `wear.svg` leaves out a run whose volume is not finite (an infinite
     /// volume would make the frame infinite and the panel empty): the load panel draws the two
-    /// finite runs as two dots, the distance panel none.
+    /// finite runs as two dots, the distance panel none, as if the infinite run were not there.
     #[test]
     fn the_wear_plot_leaves_out_an_infinite_volume() {
         let row = |v: f64, n: f64| wear::WearRow {
@@ -452,8 +452,8 @@ mod tests {
         };
         let svg = wear_plot(&[row(1e-12, 0.5), row(4e-12, 1.0), row(f64::INFINITY, 2.0)]);
         assert_eq!(svg.matches("<circle").count(), 2, "{svg}");
-        let finite = wear_plot(&[row(1e-12, 0.5), row(4e-12, 1.0)]);
-        assert_eq!(finite.matches("<circle").count(), 2);
+        // and the infinite run changes nothing else: the plot is the one of the finite runs
+        assert_eq!(svg, wear_plot(&[row(1e-12, 0.5), row(4e-12, 1.0)]));
     }
 
     /// `[study.convergence]` a plot line takes the rungs of its own ladder only, as (wall time,
