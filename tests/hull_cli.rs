@@ -31,7 +31,6 @@ fn tmp(name: &str) -> common::TempDir {
     common::TempDir::new("hullcli", name)
 }
 
-/// A unit cube's 8 corners, its centre and a face centre, in rbox format.
 /// The wall and CPU milliseconds of `chalk hull`'s summary line (`kernel, W ms (cpu C ms)`),
 /// None when it does not give both.
 fn hull_times(err: &str) -> Option<(f64, f64)> {
@@ -39,6 +38,7 @@ fn hull_times(err: &str) -> Option<(f64, f64)> {
     Some((ms("kernel, ")?, ms(" ms (cpu ")?))
 }
 
+/// A unit cube's 8 corners, its centre and a face centre, in rbox format.
 const CUBE: &str = "3 rbox c plus two\n10\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n0 0 1\n1 0 1\n0 1 1\n1 1 1\n0.5 0.5 0.5\n0.5 0.5 1\n";
 
 /// `[cli.hull]` `[hull.format]` `[hull.canonical]`: stdin in rbox format; the OBJ lists every

@@ -196,8 +196,10 @@ pub fn cmd_hull(a: &HullArgs) -> Outcome {
             lines: vec![format!("{}: no hull: {e} ([hull.degenerate], [hull.input.range])", shown(&a.input))],
         },
     })?;
+    // the CPU clock is read first, so its interval lies inside the wall clock's
+    let cpu1 = thread_cpu_ns();
     let secs = t0.elapsed().as_secs_f64();
-    let cpu = match (cpu0, thread_cpu_ns()) {
+    let cpu = match (cpu0, cpu1) {
         (Some(a), Some(b)) => format!(" (cpu {:.1} ms)", b.saturating_sub(a) as f64 * 1e-6),
         _ => String::new(),
     };
@@ -240,11 +242,12 @@ pub fn cmd_hull(a: &HullArgs) -> Outcome {
     Ok(())
 }
 
-/// This thread's CPU time so far, ns (`clock_gettime(CLOCK_THREAD_CPUTIME_ID)`), to set the
-/// hull's time beside Qhull's `CPU seconds to compute hull (after input)` on a busy machine
-/// (`benches/qconvex.sh`); None where the clock is missing. (Linux's
-/// `/proc/thread-self/schedstat`, read before, advances only at the scheduler's ticks, 4 ms
-/// here: a hull of 0.3 ms read 0 in 19 of 20 tries and 3.988 ms in the 20th.)
+/// This thread's CPU time so far, ns, to set the hull's time beside Qhull's `CPU seconds to
+/// compute hull (after input)` on a busy machine (`benches/qconvex.sh`): the `cpu-time` crate's
+/// thread clock, `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` on Unix (Windows' `GetThreadTimes` is
+/// coarser); None when the clock gives an error. (Linux's `/proc/thread-self/schedstat`, read
+/// before, advances only at the scheduler's ticks, 4 ms here: a hull of 0.3 ms read 0 in 19 of
+/// 20 tries and 3.988 ms in the 20th.)
 fn thread_cpu_ns() -> Option<u64> {
     cpu_time::ThreadTime::try_now().ok().map(|t| t.as_duration().as_nanos() as u64)
 }

@@ -29,7 +29,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scene (or the built-in default scene) and write trace.jsonl, board.png, the mesh
+    /// Run a scene (or the built-in scene) and write trace.jsonl, board.png, the mesh
     /// and summary.json into DIR.
     Run(run::RunArgs),
     /// Write text (in a single-stroke font) or an SVG drawing on the board: the hand follows the

@@ -14,7 +14,7 @@ use crate::files::{EXIT_NON_FINITE, Failure, Outcome, ReadingArg, failure, load_
 /// `chalk run`.
 #[derive(clap::Args)]
 pub struct RunArgs {
-    /// Scene file (TOML 1.0); the built-in default scene when omitted.
+    /// Scene file (TOML 1.0); the built-in scene when omitted.
     scene: Option<PathBuf>,
     /// Output directory (created if missing).
     #[arg(long, short = 'o', required_unless_present = "explain")]

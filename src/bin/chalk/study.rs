@@ -38,7 +38,7 @@ pub struct WearArgs {
 /// `chalk study convergence`.
 #[derive(clap::Args)]
 pub struct ConvergenceArgs {
-    /// Scene file; the built-in default scene when omitted.
+    /// Scene file; the built-in scene when omitted.
     scene: Option<PathBuf>,
     /// Report directory (created if missing).
     #[arg(long, short = 'o')]

@@ -31,7 +31,7 @@ impl ModeArg {
 /// `chalk trace`.
 #[derive(clap::Args)]
 pub struct TraceArgs {
-    /// Scene file; the built-in default scene when omitted.
+    /// Scene file; the built-in scene when omitted.
     scene: Option<PathBuf>,
     /// Override the scene's run.reading.
     #[arg(long, value_enum)]
