@@ -9,8 +9,8 @@ fn scene(toml: &str) -> chalk::model::scene::ValidScene {
     Scene::from_toml_str(toml).unwrap()
 }
 
-/// `[study.convergence]` the fit recovers an order built into the data, exactly, and says
-/// nothing with fewer than two usable points.
+/// `[study.convergence]` the fit recovers an order built into the data, exactly, from two
+/// usable points up, and says nothing with fewer.
 #[test]
 fn order_fit_recovers_a_known_order() {
     let h = [0.1, 0.05, 0.025, 0.0125];
@@ -27,6 +27,10 @@ fn order_fit_recovers_a_known_order() {
     // zero and non-finite errors are left out
     assert!(study::fit_order(&h, &[0.0, 0.0, 0.0, 1.0]).is_none());
     assert!(study::fit_order(&[0.1, 0.1], &[1.0, 2.0]).is_none());
+    // two distinct h are enough: the line through them, error 4 times at twice the h is order 2
+    let two = study::fit_order(&[0.1, 0.2], &[1.0, 4.0]).unwrap();
+    assert_eq!(two.points, 2);
+    assert!((two.order - 2.0).abs() < 1e-12 && two.residual < 1e-12, "{two:?}");
     assert_eq!(study::fit_order(&h, &[f64::NAN, e[1], e[2], e[3]]).unwrap().points, 3);
     // so are a zero h (log 0 is not a point) and an infinite one; the rest still gives 1.5
     let z = study::fit_order(&[0.0, h[1], h[2], h[3], f64::INFINITY], &[1.0, e[1], e[2], e[3], 1.0]).unwrap();

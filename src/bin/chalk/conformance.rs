@@ -526,7 +526,7 @@ fn foreign_dir_problem(exe: &Path, scene: &Path, foreign: &Path) -> Vec<String> 
 
 #[cfg(test)]
 mod tests {
-    use super::{BATCH_IDS, batches, first_difference};
+    use super::{BATCH_IDS, CaseError, batches, first_difference};
     use chalk::model::scene::Start;
 
     fn start(receded: usize, flagged: usize, work: usize) -> Start {
@@ -563,5 +563,15 @@ mod tests {
         let small = [start(1, 0, 0), start(0, 1, 0), start(0, 0, 1)];
         assert_eq!(batches(&small).iter().map(|b| b.len()).collect::<Vec<_>>(), [3]);
         assert!(batches(&[]).is_empty());
+    }
+
+    /// The embedded scenes always parse (the conformance corpus's tests read each one), so this
+    /// path runs only if one is broken: it is then reported like bad input, exit 2 (the README's
+    /// exit codes), with the scene and the line it lacks.
+    #[test]
+    fn a_broken_embedded_case_is_bad_input() {
+        let f = crate::files::failure("embedded scenes", &CaseError::Missing { case: "x.toml".into(), key: "about" });
+        assert_eq!(f.code, 2);
+        assert!(f.lines.iter().any(|l| l.contains("x.toml") && l.contains("# about:")), "{:?}", f.lines);
     }
 }
