@@ -478,6 +478,35 @@ fn view_needs_the_traces_own_scene() {
     assert!(matches!(e, view::ViewError::BadId { id: 999_999, .. }), "{e}");
 }
 
+/// `[view.scene]` `[view.cli]`: without `--scene`, the scene is found by the trace's hash among
+/// the embedded conformance scenes (in each of their readings) and drawn; a trace of a scene
+/// chalk does not know gets none, and the page says to give `--scene`.
+#[test]
+fn view_finds_a_known_scene_by_its_hash() {
+    let d = tmp("known");
+    let cases = chalk::verify::conformance::cases().unwrap();
+    let case = cases.iter().find(|c| c.readings.len() > 1).expect("a case with two readings");
+    let r = *case.readings.last().unwrap();
+    let s = chalk::verify::conformance::scene_for(case, r).unwrap();
+    let text = chalk::verify::conformance::trace_text(&s).unwrap();
+    std::fs::write(d.join("k.jsonl"), &text).unwrap();
+    let (unknown, _) = traces(HOVER, 1);
+    std::fs::write(d.join("u.jsonl"), unknown).unwrap();
+    let o = chalk_cmd(&["view", "k.jsonl", "-o", "k.html"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let known = page_data(&std::fs::read_to_string(d.join("k.html")).unwrap());
+    let o = chalk_cmd(&["view", "u.jsonl", "-o", "u.html"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let none = page_data(&std::fs::read_to_string(d.join("u.html")).unwrap());
+    assert!(none["scene"].is_null());
+    assert!(none["notes"][0].as_str().unwrap().contains("--scene"));
+    // the found scene is the one the same page gets when it is given
+    let given = view::html_from_text(("k.jsonl", &text), None, Some(&s), None).unwrap();
+    assert!(!known["scene"].is_null(), "{}", known["notes"]);
+    assert_eq!(known["scene"], page_data(&given)["scene"]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 /// `[view.divergence]` `[view.cli]`: two traces of one scene that differ first at step K: `chalk
 /// view` reports K, the page carries it; traces of different scenes are refused with exit 2.
 #[test]
@@ -512,7 +541,8 @@ fn view_of_two_traces_marks_the_first_divergence() {
 
 /// `[view.cli]` `[cli.exit]` `[cli.outputs.safety]`: a missing trace, a malformed one (its line
 /// named), a scene that is not the trace's: exit 2 with the file's name, no page; `-o` does not
-/// replace a file chalk view did not write, nor an input; its own page it replaces.
+/// replace a file chalk view did not write, nor an input; its own page it replaces; a page in
+/// another directory goes there, which must exist.
 #[test]
 fn view_bad_input_exits_2_and_never_overwrites() {
     let d = tmp("viewbad");
@@ -544,6 +574,16 @@ fn view_bad_input_exits_2_and_never_overwrites() {
         let o = chalk_cmd(&["view", "a.jsonl", "-o", "v.html"], &d);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
+    // `-o` in another directory writes there, and only there; a directory that is not there is
+    // bad input, named
+    std::fs::create_dir(d.join("sub")).unwrap();
+    let o = chalk_cmd(&["view", "a.jsonl", "-o", "sub/w.html"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(d.join("sub/w.html").is_file() && !d.join("w.html").exists());
+    let o = chalk_cmd(&["view", "a.jsonl", "-o", "nodir/w.html"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("the directory nodir does not exist"));
+    assert!(!d.join("w.html").exists());
     let _ = std::fs::remove_dir_all(&d);
 }
 
