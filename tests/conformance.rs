@@ -394,6 +394,31 @@ fn trajectory_rows_run_jobs_at_a_time() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `[conformance.impl]` in step mode a row's steps run `--jobs` at a time and the rows one after
+/// another, so never more than `--jobs` runs of the implementation at once. Each run marks
+/// itself running, counts the marks, and stays a moment after its trace; no count is above 2.
+#[cfg(unix)]
+#[test]
+fn step_mode_runs_at_most_jobs_at_once() {
+    let dir = tmp("steps-at-once");
+    let exe = env!("CARGO_BIN_EXE_chalk");
+    let d = dir.display();
+    let count = script(
+        &dir,
+        "count.sh",
+        &format!(
+            "touch {d}/running.$$; ls {d} | grep -c '^running' >> {d}/seen; {exe} trace \"$@\"; s=$?; sleep 0.05; rm -f {d}/running.$$; exit $s"
+        ),
+    );
+    let o = conformance(&dir.join("rep"), &["--impl", &count, "--mode", "step", "--scene", "pushout", "--jobs", "2"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    assert_eq!(report_rows(&dir.join("rep")).len(), 2);
+    let seen: Vec<usize> = std::fs::read_to_string(dir.join("seen")).unwrap().lines().map(|l| l.trim().parse().unwrap()).collect();
+    assert!(seen.len() > 10, "one run per step: {}", seen.len());
+    assert!(seen.iter().all(|&n| (1..=2).contains(&n)), "runs at once: {seen:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 fn report_rows(out: &Path) -> Vec<Value> {
     report(out)["rows"].as_array().unwrap().clone()
 }

@@ -226,7 +226,8 @@ fn hull_streams_points_and_notes_all_vertices() {
 
 /// `[cli.hull]` `[hull.corpus]` `chalk hull-compare`'s table: one row per set and variant, the
 /// exact rows valid with the vertex and face counts of the library's exact hull of the same
-/// set, the float rows' counts those of the library's float hull (or 0 when it fails).
+/// set, the float rows' counts those of the library's float hull (or 0 when it fails); the last
+/// line counts the invalid exact hulls.
 #[test]
 fn hull_compare_rows_are_the_library_hulls() {
     use chalk::geom::hull::convex_hull;
@@ -260,6 +261,10 @@ fn hull_compare_rows_are_the_library_hulls() {
             .unwrap_or((0, 0, 0));
         assert_eq!((counts(&three[2]), three[2][6].parse::<usize>().unwrap()), ((pv, pf), fired), "{}", s.name);
     }
+    // the last line counts the exact rows found invalid (none), not the float ones (some are)
+    let invalid = |v: &str| rows.iter().filter(|r| r[2] == v && r[3].starts_with("INVALID")).count();
+    assert!(invalid("float") > 0 && invalid("float+paper") > 0);
+    assert_eq!(out.lines().last(), Some(format!("{} sets; exact hull invalid on {}", sets.len(), invalid("exact")).as_str()));
     // the corpus has a set where the paper's repairs fire, so the last column is tested
     assert!(rows.iter().any(|r| r[2] == "float+paper" && r[6] != "0"));
     // the times are milliseconds: the rows run one after another inside the command, so their

@@ -199,6 +199,39 @@ mod tests {
         assert_eq!(resume_at(3, 3), None);
     }
 
+    /// `[conformance.random]` the step the shrinking cuts at and resumes before: a divergence's
+    /// step (one at step 0, the initial state, counts as the first step, since a scene cut to
+    /// end at step 0 would run nothing), or for an error (no divergence) the scene's last step.
+    #[test]
+    fn a_failure_is_at_its_first_divergent_step() {
+        let s = chalk::model::scene::Scene::from_toml_str("[run]\nduration_s = 0.01\ntimestep_s = 0.001\n").unwrap();
+        let g = generated("random-1-0", "a test", s);
+        let row = |step: Option<u64>| Row {
+            scene: g.name.clone(),
+            reading: "physical".into(),
+            expect: Expect::Trace,
+            clauses: Vec::new(),
+            status: if step.is_some() { Status::Fail } else { Status::Error },
+            reason: String::new(),
+            first_divergence: step.map(|step| chalk::verify::compare::Divergence {
+                step,
+                field: "collisions".into(),
+                entity: String::new(),
+                reference: "1".into(),
+                other: "2".into(),
+                abs_err: None,
+                ulps: None,
+                tolerance: None,
+            }),
+            max_error: None,
+            tolerance: None,
+            charged: Vec::new(),
+        };
+        assert_eq!(failing_step(&g, &row(Some(7))), 7);
+        assert_eq!(failing_step(&g, &row(Some(0))), 1);
+        assert_eq!(failing_step(&g, &row(None)), 10);
+    }
+
     /// `[conformance.random]` `[cli.outputs.safety]` `shrunk/` may be written when it is
     /// missing, empty, or ours (it holds the marker); one holding a file of someone else's is
     /// refused.

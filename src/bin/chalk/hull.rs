@@ -387,14 +387,12 @@ pub fn cmd_hull_compare(a: &HullCompareArgs) -> Outcome {
     println!("| set | points | variant | result | vertices | faces | repairs fired | time ms | time / exact |");
     println!("|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
-    let mut exact_invalid = 0;
     for s in &sets {
         let mut exact_ms = f64::NAN;
         for (name, k, r) in variants {
             let (status, nv, nf, fired, best) = compare_row(&s.points, k, r);
             if name == "exact" {
                 exact_ms = best;
-                exact_invalid += usize::from(status.starts_with("INVALID"));
             }
             println!(
                 "| {} | {} | {name} | {status} | {nv} | {nf} | {fired} | {best:.2} | {:.2} |",
@@ -413,6 +411,8 @@ pub fn cmd_hull_compare(a: &HullCompareArgs) -> Outcome {
         std::fs::write(d.join("compare.json"), text)
             .map_err(|e| Failure::input(format!("{}: cannot write: {e}", d.join("compare.json").display())))?;
     }
+    let exact_invalid =
+        rows.iter().filter(|r| r["variant"] == "exact" && r["result"].as_str().is_some_and(|t| t.starts_with("INVALID"))).count();
     println!("{} sets; exact hull invalid on {exact_invalid}", sets.len());
     if exact_invalid > 0 { Err(Failure::verdict(Vec::new())) } else { Ok(()) }
 }
