@@ -329,11 +329,9 @@ mod tests {
         assert_eq!(rest.len(), 24);
     }
 
-    /// `[hull.prefilter]` the prefilter runs from `PREFILTER_MIN_POINTS` points on: 14 points at
-    /// the axes' and diagonals' ends around 50 near the centre lose those 50; one point fewer and
-    /// every point is kept.
-    #[test]
-    fn the_prefilter_runs_from_its_fewest_points() {
+    /// 14 points at the axes' ends (distance 1) and the corners of a cube (0.6): each is the
+    /// extreme of one of the prefilter's 14 directions.
+    fn axes_and_corners() -> Vec<[f64; 3]> {
         let mut p: Vec<[f64; 3]> = Vec::new();
         for k in 0..3 {
             for s in [-1.0, 1.0] {
@@ -349,12 +347,39 @@ mod tests {
                 }
             }
         }
+        p
+    }
+
+    /// `[hull.prefilter]` the prefilter runs from `PREFILTER_MIN_POINTS` points on: 14 points at
+    /// the axes' and diagonals' ends around 50 near the centre lose those 50; one point fewer and
+    /// every point is kept.
+    #[test]
+    fn the_prefilter_runs_from_its_fewest_points() {
+        let mut p = axes_and_corners();
         let mut g = SplitMix64::new(9);
         while p.len() < PREFILTER_MIN_POINTS {
             p.push([g.uniform(-0.1, 0.1), g.uniform(-0.1, 0.1), g.uniform(-0.1, 0.1)]);
         }
         assert_eq!(prefilter::<Exact>(&p), (0..14).collect::<Vec<u32>>());
         assert_eq!(prefilter::<Exact>(&p[..PREFILTER_MIN_POINTS - 1]).len(), PREFILTER_MIN_POINTS - 1);
+    }
+
+    /// `[hull.prefilter]` the margin is relative (`PREFILTER_MARGIN |e1| |e2| D`, the height's own
+    /// units), so the prefilter keeps the same points of a set scaled by a power of 2 that keeps
+    /// it within `[hull.input.range]` (every float operation scales exactly): 50 points inside the
+    /// small hull by less than the margin, just below its vertex (1, 0, 0), are kept at every
+    /// scale, as are the 14 extremes, and the centre is dropped (the prefilter ran).
+    #[test]
+    fn the_prefilter_keeps_the_same_points_at_every_scale() {
+        let mut p = axes_and_corners();
+        // at most 50 * 2^-45 = 1.4e-12 below the vertex: within 1e-12 D of its faces (D >= 2)
+        p.extend((1..=50).map(|i| [1.0 - f64::from(i) * 2f64.powi(-45), 0.0, 0.0]));
+        p.push([0.0; 3]);
+        let kept: Vec<u32> = (0..p.len() as u32 - 1).collect();
+        for k in [-20, 0, 20, 100] {
+            let scaled: Vec<[f64; 3]> = p.iter().map(|q| q.map(|c| c * 2f64.powi(k))).collect();
+            assert_eq!(prefilter::<Exact>(&scaled), kept, "scaled by 2^{k}");
+        }
     }
 
     /// `[hull.prefilter]`'s quick ball: on a ball of points offset from the origin, the ball

@@ -196,7 +196,9 @@ fn parse_doc(src: &str, batch: bool) -> Result<Vec<ValidScene>, SceneErrors> {
 /// Best guess at the `section.key` written on the line holding `offset`, for TOML syntax errors.
 fn key_at(src: &str, offset: usize) -> String {
     let offset = offset.min(src.len());
-    let line_start = src[..offset].rfind('\n').map_or(0, |i| i + 1);
+    // the line starts after the last newline before the offset (the text's start without one)
+    let before = &src[..offset];
+    let line_start = before.len() - before.rsplit('\n').next().unwrap_or_default().len();
     let line_end = src[offset..].find('\n').map_or(src.len(), |i| offset + i);
     let line = &src[line_start..line_end];
     let mut section = String::new();
