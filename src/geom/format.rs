@@ -440,4 +440,19 @@ mod tests {
         let e = parse_mesh("OFF\n").unwrap_err();
         assert_eq!((e.line, e.message.contains("count line")), (2, true), "{e}");
     }
+
+    /// `[hull.input.range]` faces index points with `u32` and `u32::MAX` means "no face", so a
+    /// hull has at most `u32::MAX - 1` points, indexed 0 to `u32::MAX - 2`: a Qhull `i` index
+    /// or an OFF vertex count past that is refused where it is read.
+    #[test]
+    fn indices_stop_below_the_no_face_mark() {
+        let last = u64::from(u32::MAX) - 2;
+        assert_eq!(parse_mesh(&format!("1\n0 1 {last}\n")).unwrap().faces, vec![[0, 1, u32::MAX - 2]]);
+        let e = parse_mesh(&format!("1\n0 1 {}\n", last + 1)).unwrap_err();
+        assert_eq!((e.line, e.message.as_str()), (2, "vertex index out of range"));
+        let e = parse_mesh(&format!("OFF\n{} 1 0\n", last + 2)).unwrap_err();
+        assert_eq!((e.line, e.message), (2, format!("{} vertices: at most {}", last + 2, last + 1)));
+        // one fewer passes the count and fails only for want of the vertices
+        assert!(parse_mesh(&format!("OFF\n{} 1 0\n", last + 1)).unwrap_err().message.contains("fewer follow"));
+    }
 }
