@@ -192,6 +192,8 @@ fn paper_repairs_fire_and_are_counted() {
     // a build that completes had every repair succeed, and repair B fills one hole for each
     // cluster repair A drops (E21)
     assert_eq!(h.repairs.clusters_dropped, h.repairs.holes_filled, "{:?}", h.repairs);
+    // each hole adds to the visible set at least the faces across its cluster's edges
+    assert!(h.repairs.hole_faces >= h.repairs.holes_filled, "{:?}", h.repairs);
     assert!(!validate(&pts, &h.faces).is_empty(), "repaired float hull happens to be valid");
 }
 
