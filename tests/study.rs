@@ -400,6 +400,14 @@ fn the_wear_reading_obeys_archard() {
     let base = chalk::write::builtin();
     let cases = study::wear::wear_cases(&base).unwrap();
     assert_eq!(cases.len(), 3 * 18);
+    // the twice-distance pair of each reading: twice the distance at twice the speed, so the stroke
+    // takes the same time (the lowering and lifting, at the hand's speed, take less)
+    let twice: Vec<_> = cases.iter().filter(|c| c.sweep == "twice-distance").collect();
+    assert_eq!(twice.len(), 3 * 2);
+    for p in twice.chunks(2) {
+        let speed = |c: &study::wear::WearCase| c.scene.hand.as_ref().unwrap().speed_m_s;
+        assert_eq!((p[1].value, speed(p[1])), (2.0 * p[0].value, 2.0 * speed(p[0])));
+    }
     let rows: Vec<_> = cases
         .iter()
         .filter(|c| {
