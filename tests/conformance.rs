@@ -70,6 +70,9 @@ fn self_conformance_passes_and_reports() {
     assert!(md.contains("| resting | physical | Trace | PASS |") && md.trim_end().ends_with("passed, 0 failed"));
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<td>worn-away</td>"));
+    // the hull rows match their golden and then pass `chalk hull --check` too ([cli.hull])
+    let hull = scene_rows(&rep, "hull");
+    assert!(!hull.is_empty() && hull.iter().all(|r| r["reason"] == "hulls as golden; chalk hull --check valid"), "{hull:?}");
     // teacher-forced against itself too
     let o = conformance(&out, &["--mode", "step", "--scene", "bonds-breaking", "--scene", "pushout"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
@@ -481,9 +484,16 @@ fn random_scenes_find_and_shrink_a_divergence() {
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
     assert!(!out.join("shrunk").exists());
 
-    // one collision too many on every step that has some
-    let buggy =
-        script(&dir, "buggy.sh", &format!("{exe} trace \"$@\" | perl -pe 's/\"collisions\":([1-9][0-9]*)/q(\"collisions\":).($1+1)/e'"));
+    // one collision too many on every step from step 2 on that has some: the shrunk scene's
+    // failing step is past its first, so its last try resumes just before it
+    let buggy = script(
+        &dir,
+        "buggy.sh",
+        &format!(
+            "echo >> {}/runs; {exe} trace \"$@\" | perl -pe 's/\"collisions\":([1-9][0-9]*)/q(\"collisions\":).($1+1)/e unless /^.\"step\":[01],/'",
+            dir.display()
+        ),
+    );
     let out = dir.join("buggy");
     let o = conformance(&out, &["--random", "12", "--seed", "7", "--impl", &buggy]);
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
@@ -496,10 +506,14 @@ fn random_scenes_find_and_shrink_a_divergence() {
     }
     let scene = std::fs::read_to_string(shrunk.join("scene.toml")).unwrap();
     assert!(scene.starts_with("# shrunk by chalk conformance --random from random-7-"), "{scene}");
+    assert!(scene.contains("\n[start]\n"), "the shrunk scene resumes: {scene}");
     // the shrinking loop tried candidates (not only the resumed start at the end)
     let note = rep["notes"][0].as_str().unwrap();
     let tries: usize = note.split("shrunk in ").nth(1).and_then(|t| t.split(' ').next()).and_then(|t| t.parse().ok()).expect(note);
     assert!(tries > 1, "{note}");
+    // each try is one run of the implementation, after one for each of the 12 scenes
+    let runs = std::fs::read_to_string(dir.join("runs")).unwrap().lines().count();
+    assert_eq!(runs, 12 + tries, "{note}");
     let records = std::fs::read_to_string(shrunk.join("reference.jsonl")).unwrap().lines().count() - 1;
     assert!((1..=2).contains(&records), "{records} steps left");
     let said: usize = note.split("to a scene of ").nth(1).and_then(|t| t.split(' ').next()).and_then(|t| t.parse().ok()).expect(note);
