@@ -168,26 +168,50 @@ fn validate_and_trace_read_a_batch() {
     }
 }
 
-/// `[cli.exit]` a reader that stops early (`chalk hull-compare | head -1`): chalk ends with 141
-/// and says nothing on stderr, never a panic.
-#[test]
-fn a_closed_stdout_ends_quietly() {
+/// `chalk ARGS` with a reader that takes its first line and goes away: the line, and the exit.
+fn first_line_then_close(args: &[&str], dir: &Path) -> (String, std::process::Output) {
     use std::io::{BufRead, BufReader};
     use std::process::Stdio;
     let mut c = Command::new(env!("CARGO_BIN_EXE_chalk"))
-        .args(["hull-compare", "--scale", "0.2"])
+        .args(args)
+        .current_dir(dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let mut first = String::new();
     BufReader::new(c.stdout.take().unwrap()).read_line(&mut first).unwrap();
-    assert!(first.starts_with("| set |"), "{first}");
     // the reader is dropped here: chalk's next lines go to a closed pipe
-    let o = c.wait_with_output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(141), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
+    (first, c.wait_with_output().unwrap())
+}
+
+/// `[cli.exit]` a reader that stops early (`chalk hull-compare | head -1`, and each command that
+/// streams to stdout: `points`, `hull` without `-o`, `trace`): chalk ends with 141 and says
+/// nothing on stderr (the hull's summary line aside), never a panic; a stdout that cannot be written for another reason (a full
+/// disk) is named, exit 2.
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    let d = tmp("closed");
+    let pts = chalk(&["points", "ball", "200000"], &d);
+    std::fs::write(d.join("ball.txt"), &pts.stdout).unwrap();
+    // every output below is larger than a pipe's buffer (64 KiB), so it meets the closed pipe
+    for (args, head) in [
+        (&["hull-compare", "--scale", "0.2"][..], "| set |"),
+        (&["points", "ball", "1000000"][..], "3 chalk points ball"),
+        (&["hull", "ball.txt"][..], "# convex hull by chalk"),
+        (&["trace"][..], "{\"format\""),
+    ] {
+        let (first, o) = first_line_then_close(args, &d);
+        assert!(first.starts_with(head), "{args:?}: {first}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(141), "{args:?}: {err}");
+        assert!(err.lines().all(|l| l.starts_with("chalk hull: ")), "{args:?}: {err}");
+    }
+    if let Ok(full) = std::fs::File::create("/dev/full") {
+        let o = Command::new(env!("CARGO_BIN_EXE_chalk")).args(["points", "ball", "1000"]).stdout(full).output().unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&o.stderr).starts_with("chalk: cannot write to stdout: "), "{o:?}");
+    }
 }
 
 /// `[cli.exit]` `[trace.scene_hash]` `[scene.format]` the smaller commands and options no other

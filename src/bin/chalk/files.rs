@@ -16,6 +16,22 @@ pub const EXIT_VERDICT: u8 = 1;
 pub const EXIT_INPUT: u8 = 2;
 /// `[cli.exit]` exit code of a run that stopped on a non-finite value.
 pub const EXIT_NON_FINITE: u8 = 3;
+/// `[cli.exit]` exit status when stdout is closed before the output is all written (`chalk
+/// hull-compare | head`): the reader has what it wanted, so no message, and the status a shell
+/// gives a program ended by SIGPIPE.
+pub const EXIT_BROKEN_PIPE: u8 = 141;
+
+/// `[cli.exit]` write to stdout with `write`, then flush, stopping at the first error: a reader
+/// that went away is [`EXIT_BROKEN_PIPE`], quietly; any other failure (a full disk) is named.
+pub fn to_stdout(write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> Outcome {
+    use std::io::Write;
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    match write(&mut out).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Failure::quiet(EXIT_BROKEN_PIPE)),
+        Err(e) => Err(Failure::input(format!("cannot write to stdout: {e}"))),
+    }
+}
 
 /// A command that did not succeed: what to print on stderr (each line after `chalk: `) and the
 /// exit code.

@@ -12,7 +12,7 @@ use chalk::geom::hull::{Hull, HullError, HullOptions, Repair, convex_hull_with};
 use chalk::geom::predicates::{Exact, Float};
 use chalk::geom::validate::{Violation, validate, validate_mesh};
 
-use crate::files::{EXIT_INPUT, Failure, Outcome, failure, read_text, shown};
+use crate::files::{Failure, Outcome, failure, read_text, shown, to_stdout};
 
 /// Orientation kernel (`[hull.kernel]`).
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum, Debug)]
@@ -159,11 +159,7 @@ fn write_out(out: Option<&Path>, text: &str) -> Outcome {
                 Failure::input(format!("-o {}: cannot write: {e}", o.display()))
             })
         }
-        None => {
-            use std::io::Write;
-            let mut so = std::io::stdout().lock();
-            so.write_all(text.as_bytes()).and_then(|_| so.flush()).map_err(|_| Failure::quiet(EXIT_INPUT))
-        }
+        None => to_stdout(|out| out.write_all(text.as_bytes())),
     }
 }
 
@@ -432,7 +428,6 @@ const MAX_GENERATED_POINTS: usize = 50_000_000;
 
 /// `chalk points KIND N [--seed S]`: rbox-format points on stdout.
 pub fn cmd_points(a: &PointsArgs) -> Outcome {
-    use std::io::Write;
     if a.list {
         for (k, about) in chalk::verify::corpus::KINDS {
             println!("{k:<16} {about}");
@@ -448,10 +443,9 @@ pub fn cmd_points(a: &PointsArgs) -> Outcome {
         let names: Vec<&str> = chalk::verify::corpus::KINDS.iter().map(|k| k.0).collect();
         return Err(Failure::input(format!("unknown kind `{kind}`; allowed: {}", names.join(", "))));
     };
-    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    let mut ok = writeln!(out, "3 chalk points {kind} {n} --seed {}", a.seed).and_then(|_| writeln!(out, "{}", pts.len())).is_ok();
-    for p in &pts {
-        ok &= writeln!(out, "{:?} {:?} {:?}", p[0], p[1], p[2]).is_ok();
-    }
-    if ok && out.flush().is_ok() { Ok(()) } else { Err(Failure::quiet(EXIT_INPUT)) }
+    to_stdout(|out| {
+        writeln!(out, "3 chalk points {kind} {n} --seed {}", a.seed)?;
+        writeln!(out, "{}", pts.len())?;
+        pts.iter().try_for_each(|p| writeln!(out, "{:?} {:?} {:?}", p[0], p[1], p[2]))
+    })
 }

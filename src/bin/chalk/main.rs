@@ -78,10 +78,7 @@ enum Command {
     HullCompare(hull::HullCompareArgs),
 }
 
-/// `[cli.exit]` exit status when stdout is closed before the output is all written (`chalk
-/// hull-compare | head`): the reader has what it wanted, so no panic message, and the status a
-/// shell gives a program ended by SIGPIPE.
-const EXIT_BROKEN_PIPE: u8 = 141;
+use files::EXIT_BROKEN_PIPE;
 
 /// Whether a panic's message is the standard library's for printing to a stdout whose reader
 /// went away.

@@ -1,13 +1,12 @@
 //! `chalk trace` and `chalk compare` (`[compare.modes]`, `[compare.tolerance]`): a scene's trace
 //! on stdout, and one trace judged against another.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use chalk::verify::compare::{self, Mode, Policy};
 use chalk::verify::conformance;
 
-use crate::files::{EXIT_INPUT, EXIT_NON_FINITE, Failure, Outcome, ReadingArg, load_scene_in, read_trace};
+use crate::files::{EXIT_NON_FINITE, Failure, Outcome, ReadingArg, load_scene_in, read_trace};
 
 /// `--mode`.
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -101,13 +100,9 @@ pub fn cmd_trace(a: &TraceArgs) -> Outcome {
     Ok(())
 }
 
-/// A trace on stdout; a closed pipe is an input failure, quietly.
+/// A trace on stdout (`[cli.exit]`: a closed pipe is exit 141, quietly).
 fn print_trace(text: &str) -> Outcome {
-    let mut w = std::io::stdout().lock();
-    if w.write_all(text.as_bytes()).and_then(|_| w.flush()).is_err() {
-        return Err(Failure::quiet(EXIT_INPUT));
-    }
-    Ok(())
+    crate::files::to_stdout(|w| w.write_all(text.as_bytes()))
 }
 
 /// `[conformance.batch]` the scene file at `path` as a batch (one scene per `[[start]]`, or the
