@@ -444,6 +444,24 @@ fn the_reversing_strokes_reverse_every_period() {
     }
 }
 
+/// `[study.stability]` the friction-by-orientation grid tilts the stick as its names say: its axis
+/// at 90, 60 (30 from perpendicular), 3 and 0 degrees to the board, its tip toward the board
+/// (the axis runs from the held end to the tip; the board's normal is +z), each with three frictions and two
+/// timesteps, in each of the three readings.
+#[test]
+fn the_orientation_grid_tilts_as_named() {
+    let cases = chalk::study::stability::stability_cases();
+    for (name, degrees) in [("perpendicular", 90.0), ("tilted-30", 60.0), ("grazing-3deg", 3.0), ("parallel", 0.0)] {
+        let of: Vec<_> = cases.iter().filter(|c| c.grid == "friction-x-orientation" && c.name.contains(&format!(" {name} "))).collect();
+        assert_eq!(of.len(), 3 * 2 * 3, "{name}: three frictions, two timesteps, three readings");
+        for c in of {
+            let a = c.scene.chalk.axis.get();
+            assert!(a[2] <= 0.0, "{}: {a:?}", c.name);
+            approx::assert_abs_diff_eq!((-a[2]).asin().to_degrees(), degrees, epsilon = 0.01);
+        }
+    }
+}
+
 /// `[study.wear]` `chalk study wear`: its four reports (54 runs: 18 for each of 3 readings; the
 /// plot with both panels), the verdicts on stdout without the table of runs; a file of the
 /// user's named like a report is refused before anything runs, and left as it was.
