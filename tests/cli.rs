@@ -187,14 +187,16 @@ fn first_line_then_close(args: &[&str], dir: &Path) -> (String, std::process::Ou
 
 /// `[cli.exit]` a reader that stops early (`chalk hull-compare | head -1`, and each command that
 /// streams to stdout: `points`, `hull` without `-o`, `trace`): chalk ends with 141 and says
-/// nothing on stderr (the hull's summary line aside), never a panic; a stdout that cannot be written for another reason (a full
-/// disk) is named, exit 2.
+/// nothing on stderr (the hull's summary line aside), never a panic; a stdout that cannot be
+/// written for another reason (a full disk) is named, exit 2, by a command that prints as well.
 #[test]
 fn a_closed_stdout_ends_quietly() {
     let d = tmp("closed");
     let pts = chalk(&["points", "ball", "200000"], &d);
     std::fs::write(d.join("ball.txt"), &pts.stdout).unwrap();
-    // every output below is larger than a pipe's buffer (64 KiB), so it meets the closed pipe
+    // each output meets the closed pipe: hull-compare's next row comes after that row's hulls are
+    // timed (seconds after the reader went), the others' outputs are megabytes, more than a pipe
+    // holds (64 KiB on Linux)
     for (args, head) in [
         (&["hull-compare", "--scale", "0.2"][..], "| set |"),
         (&["points", "ball", "1000000"][..], "3 chalk points ball"),
@@ -207,10 +209,15 @@ fn a_closed_stdout_ends_quietly() {
         assert_eq!(o.status.code(), Some(141), "{args:?}: {err}");
         assert!(err.lines().all(|l| l.starts_with("chalk hull: ")), "{args:?}: {err}");
     }
-    if let Ok(full) = std::fs::File::create("/dev/full") {
-        let o = Command::new(env!("CARGO_BIN_EXE_chalk")).args(["points", "ball", "1000"]).stdout(full).output().unwrap();
-        assert_eq!(o.status.code(), Some(2));
-        assert!(String::from_utf8_lossy(&o.stderr).starts_with("chalk: cannot write to stdout: "), "{o:?}");
+    // Linux's /dev/full: every write fails, "no space left"; both kinds of command say so, exit 2
+    // (one that streams through its own writer, one that prints)
+    #[cfg(target_os = "linux")]
+    for args in [&["points", "ball", "1000"][..], &["default-scene"][..]] {
+        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_chalk")).args(args).stdout(full).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.starts_with("chalk: cannot write to stdout: ") && !err.contains("panicked"), "{args:?}: {err}");
     }
 }
 

@@ -495,7 +495,8 @@ fn random_scenes_find_and_shrink_a_divergence() {
         ),
     );
     let out = dir.join("buggy");
-    let o = conformance(&out, &["--random", "12", "--seed", "7", "--impl", &buggy]);
+    // two jobs: the candidates are tried two at a time, on any machine
+    let o = conformance(&out, &["--random", "12", "--seed", "7", "--impl", &buggy, "--jobs", "2"]);
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
     let rep = report(&out);
     assert_eq!(clause_status(&rep, "contact.touching"), "FAIL");

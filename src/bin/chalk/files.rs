@@ -37,7 +37,7 @@ pub fn to_stdout(write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<
 /// exit code.
 #[derive(Debug)]
 pub struct Failure {
-    /// Exit code ([`EXIT_VERDICT`], [`EXIT_INPUT`], [`EXIT_NON_FINITE`]).
+    /// Exit code ([`EXIT_VERDICT`], [`EXIT_INPUT`], [`EXIT_NON_FINITE`], [`EXIT_BROKEN_PIPE`]).
     pub code: u8,
     /// The lines to print.
     pub lines: Vec<String>,

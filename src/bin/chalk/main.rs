@@ -2,7 +2,8 @@
 //! uses the library's public API only.
 //!
 //! Exit codes (`[cli.exit]`): 0 success; 1 a negative verdict (compare and check commands);
-//! 2 bad input or usage; 3 the simulation produced a non-finite value and stopped.
+//! 2 bad input or usage (and a stdout that cannot be written); 3 the simulation produced a
+//! non-finite value and stopped; 141 stdout closed by its reader before all was written.
 
 use std::process::ExitCode;
 
@@ -80,20 +81,20 @@ enum Command {
 
 use files::EXIT_BROKEN_PIPE;
 
-/// Whether a panic's message is the standard library's for printing to a stdout whose reader
-/// went away.
-fn is_broken_pipe(payload: &(dyn std::any::Any + Send)) -> bool {
+/// If a panic is the standard library's for printing to stdout that failed (`print!`), the
+/// error: its message after "failed printing to stdout: ".
+fn stdout_failure(payload: &(dyn std::any::Any + Send)) -> Option<String> {
     let msg = payload.downcast_ref::<String>().map(String::as_str).or_else(|| payload.downcast_ref::<&str>().copied());
-    msg.is_some_and(|m| m.starts_with("failed printing to stdout") && m.contains("Broken pipe"))
+    msg.and_then(|m| m.strip_prefix("failed printing to stdout: ")).map(str::to_string)
 }
 
-/// A panic hook that says nothing for a broken stdout (`main` then exits with
-/// [`EXIT_BROKEN_PIPE`], after the unwinding has cleaned up, e.g. conformance's work directory)
-/// and reports every other panic as the default hook does.
-fn quiet_on_broken_pipe() {
+/// A panic hook that says nothing for a failed stdout (`main` then exits as
+/// [`stdout_failure_exit`] says, after the unwinding has cleaned up, e.g. conformance's work
+/// directory) and reports every other panic as the default hook does.
+fn quiet_on_stdout_failure() {
     let default = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
-        if !is_broken_pipe(info.payload()) {
+        if stdout_failure(info.payload()).is_none() {
             default(info);
         }
     }));
@@ -135,7 +136,7 @@ fn dispatch(command: Command) -> files::Outcome {
 }
 
 fn main() -> ExitCode {
-    quiet_on_broken_pipe();
+    quiet_on_stdout_failure();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -147,14 +148,19 @@ fn main() -> ExitCode {
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command))) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(f)) => f.report(),
-        Err(payload) => broken_pipe_exit(payload).unwrap_or_else(|p| std::panic::resume_unwind(p)),
+        Err(payload) => stdout_failure_exit(payload).unwrap_or_else(|p| std::panic::resume_unwind(p)),
     }
 }
 
-/// A panic's exit: [`EXIT_BROKEN_PIPE`] for a broken stdout; any other panic is handed back,
-/// to go on unwinding.
-fn broken_pipe_exit(payload: Box<dyn std::any::Any + Send>) -> Result<ExitCode, Box<dyn std::any::Any + Send>> {
-    if is_broken_pipe(payload.as_ref()) { Ok(ExitCode::from(EXIT_BROKEN_PIPE)) } else { Err(payload) }
+/// `[cli.exit]` a panic's exit, as [`files::to_stdout`] gives for the commands that stream: a
+/// stdout whose reader went away is [`EXIT_BROKEN_PIPE`], quietly; one that failed otherwise (a
+/// full disk) is exit 2 with the error; any other panic is handed back, to go on unwinding.
+fn stdout_failure_exit(payload: Box<dyn std::any::Any + Send>) -> Result<ExitCode, Box<dyn std::any::Any + Send>> {
+    match stdout_failure(payload.as_ref()) {
+        Some(e) if e.contains("Broken pipe") => Ok(ExitCode::from(EXIT_BROKEN_PIPE)),
+        Some(e) => Ok(files::Failure::input(format!("cannot write to stdout: {e}")).report()),
+        None => Err(payload),
+    }
 }
 
 #[cfg(test)]
@@ -162,16 +168,20 @@ mod tests {
     use super::*;
 
     /// `[cli.exit]` a broken stdout's panic exits with 141, whether its message is a `String` or
-    /// a `&str`; any other panic, even one about stdout, goes on unwinding with its payload.
+    /// a `&str`; a stdout that failed otherwise exits 2; any other panic, even one naming a
+    /// broken pipe, goes on unwinding with its payload.
     #[test]
-    fn only_a_broken_stdout_exits_quietly() {
+    fn only_a_failed_stdout_exits_without_a_panic() {
         let broken = "failed printing to stdout: Broken pipe (os error 32)";
-        assert_eq!(broken_pipe_exit(Box::new(broken.to_string())).ok(), Some(ExitCode::from(141)));
-        assert_eq!(broken_pipe_exit(Box::new(broken)).ok(), Some(ExitCode::from(141)));
-        for other in ["index out of bounds", "failed printing to stdout: Permission denied", "Broken pipe"] {
-            let back = broken_pipe_exit(Box::new(other)).expect_err("not a broken pipe");
+        assert_eq!(stdout_failure_exit(Box::new(broken.to_string())).ok(), Some(ExitCode::from(141)));
+        assert_eq!(stdout_failure_exit(Box::new(broken)).ok(), Some(ExitCode::from(141)));
+        let full = "failed printing to stdout: No space left on device (os error 28)";
+        assert_eq!(stdout_failure_exit(Box::new(full)).ok(), Some(ExitCode::from(2)));
+        assert_eq!(stdout_failure(&full).as_deref(), Some("No space left on device (os error 28)"));
+        for other in ["index out of bounds", "failed printing to stderr: Broken pipe", "Broken pipe"] {
+            let back = stdout_failure_exit(Box::new(other)).expect_err("not a failed stdout");
             assert_eq!(back.downcast_ref::<&str>(), Some(&other));
         }
-        assert!(broken_pipe_exit(Box::new(7_u32)).is_err(), "a payload that is not a message");
+        assert!(stdout_failure_exit(Box::new(7_u32)).is_err(), "a payload that is not a message");
     }
 }
