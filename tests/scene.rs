@@ -452,6 +452,28 @@ fn a_batch_is_one_scene_per_start() {
         }
     }
     assert_eq!(chalk::verify::conformance::batch_text(&batch).unwrap(), alone);
+    // starts of another reading or seed get their own field ([particles.order]: it depends on
+    // the stick, the reading and the seed): a batch that mixes them is each start's trace run alone
+    use chalk::model::scene::Reading;
+    // (each start differs from the one before in one of the three; a uniform stick's field
+    // depends on the seed, a tip-rings one's does not; it is pressed into the board, so its
+    // field shows in its collisions)
+    let uniform = Scene::from_toml_str(
+        "[chalk]\nrepresentation = \"uniform\"\nparticles = 400\nlength_m = 0.04\ncenter_m = [0.0, 0.0, 0.0199]\n\n[motion]\napplied_force = [[0.0, 0.5, 0.0, -1.0]]\n\n[run]\nduration_s = 0.002\ntimestep_s = 0.0005\n",
+    ).unwrap();
+    let mixed = [
+        batch[0].with_reading(Reading::Literal),
+        batch[1].with_reading(Reading::Physical),
+        batch[2].with_reading(Reading::Physical).edit(|s| s.chalk.sides += 1).unwrap(),
+        uniform.clone(),
+        uniform.edit(|s| s.run.seed += 1).unwrap(),
+    ];
+    let mut alone = String::new();
+    for (k, b) in mixed.iter().enumerate() {
+        let (t, _) = chalk::verify::conformance::trace_run(b).unwrap();
+        alone.extend(t.lines().skip(usize::from(k > 0)).map(|l| format!("{l}\n")));
+    }
+    assert_eq!(chalk::verify::conformance::batch_text(&mixed).unwrap(), alone);
     // an ordinary scene is a batch of one; a [start] among [[start]] tables is a TOML error
     assert_eq!(Scene::batch_from_toml_str(&scene.to_toml()).unwrap().len(), 1);
     let e = Scene::batch_from_toml_str(&format!("{text}\n[start]\nstep = 1\n")).unwrap_err().to_string();
