@@ -584,6 +584,13 @@ fn view_bad_input_exits_2_and_never_overwrites() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("the directory nodir does not exist"));
     assert!(!d.join("w.html").exists());
+    // a file that is not text (so not a page of ours) is refused and kept as it was
+    let binary = [0xff_u8, 0xfe, 0x00, 0x80];
+    std::fs::write(d.join("b.html"), binary).unwrap();
+    let o = chalk_cmd(&["view", "a.jsonl", "-o", "b.html"], &d);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("exists and is not a page written by chalk view"));
+    assert_eq!(std::fs::read(d.join("b.html")).unwrap(), binary);
     let _ = std::fs::remove_dir_all(&d);
 }
 
