@@ -26,11 +26,14 @@ pub const EXIT_BROKEN_PIPE: u8 = 141;
 pub fn to_stdout(write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> Outcome {
     use std::io::Write;
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
-    match write(&mut out).and_then(|()| out.flush()) {
-        Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Failure::quiet(EXIT_BROKEN_PIPE)),
-        Err(e) => Err(Failure::input(format!("cannot write to stdout: {e}"))),
-    }
+    write(&mut out).and_then(|()| out.flush()).map_err(|e| stdout_failed(e.kind() == std::io::ErrorKind::BrokenPipe, e))
+}
+
+/// `[cli.exit]` the failure of a stdout that could not be written, the one mapping both
+/// [`to_stdout`] and a failed `print!` (the panic `main` catches) use: a reader that went away
+/// (`broken_pipe`) is [`EXIT_BROKEN_PIPE`], quietly; anything else is exit 2, naming `error`.
+pub fn stdout_failed(broken_pipe: bool, error: impl std::fmt::Display) -> Failure {
+    if broken_pipe { Failure::quiet(EXIT_BROKEN_PIPE) } else { Failure::input(format!("cannot write to stdout: {error}")) }
 }
 
 /// A command that did not succeed: what to print on stderr (each line after `chalk: `) and the

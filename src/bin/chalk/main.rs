@@ -78,9 +78,6 @@ enum Command {
     /// generated corpus of hard point sets; print validity, repairs and time for each.
     HullCompare(hull::HullCompareArgs),
 }
-
-use files::EXIT_BROKEN_PIPE;
-
 /// If a panic is the standard library's for printing to stdout that failed (`print!`), the
 /// error: its message after "failed printing to stdout: ".
 fn stdout_failure(payload: &(dyn std::any::Any + Send)) -> Option<String> {
@@ -152,13 +149,12 @@ fn main() -> ExitCode {
     }
 }
 
-/// `[cli.exit]` a panic's exit, as [`files::to_stdout`] gives for the commands that stream: a
-/// stdout whose reader went away is [`EXIT_BROKEN_PIPE`], quietly; one that failed otherwise (a
-/// full disk) is exit 2 with the error; any other panic is handed back, to go on unwinding.
+/// `[cli.exit]` a panic's exit: a failed `print!` exits as [`files::stdout_failed`] says (the
+/// same as [`files::to_stdout`] for the commands that stream); any other panic is handed back, to
+/// go on unwinding.
 fn stdout_failure_exit(payload: Box<dyn std::any::Any + Send>) -> Result<ExitCode, Box<dyn std::any::Any + Send>> {
     match stdout_failure(payload.as_ref()) {
-        Some(e) if e.contains("Broken pipe") => Ok(ExitCode::from(EXIT_BROKEN_PIPE)),
-        Some(e) => Ok(files::Failure::input(format!("cannot write to stdout: {e}")).report()),
+        Some(e) => Ok(files::stdout_failed(e.contains("Broken pipe"), e).report()),
         None => Err(payload),
     }
 }
