@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use chalk::model::board::Raster;
+use chalk::model::scene::Reading;
 use chalk::num::vec::Vec3;
 use chalk::render::camera::{Camera, view_from};
 use chalk::render::draw::{self, Dot, MeshStyle};
@@ -479,7 +480,7 @@ fn view_needs_the_traces_own_scene() {
 }
 
 /// `[view.scene]` `[view.cli]`: without `--scene`, the scene is found by the trace's hash among
-/// the embedded conformance scenes (in each of their readings) and drawn; a trace of a scene
+/// the embedded conformance scenes (in each of their readings) and the built-in scene, and drawn; a trace of a scene
 /// chalk does not know gets none, and the page says to give `--scene`.
 #[test]
 fn view_finds_a_known_scene_by_its_hash() {
@@ -504,6 +505,21 @@ fn view_finds_a_known_scene_by_its_hash() {
     let given = view::html_from_text(("k.jsonl", &text), None, Some(&s), None).unwrap();
     assert!(!known["scene"].is_null(), "{}", known["notes"]);
     assert_eq!(known["scene"], page_data(&given)["scene"]);
+    // the built-in scene is known too, in each reading (the literal one's trace is 100 MB, so
+    // the wear and physical readings): `chalk trace`'s output, viewed without `--scene`
+    for r in [Reading::Wear, Reading::Physical] {
+        let o = chalk_cmd(&["trace", "--reading", r.as_str()], &d);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = String::from_utf8(o.stdout).unwrap();
+        std::fs::write(d.join("b.jsonl"), &text).unwrap();
+        let o = chalk_cmd(&["view", "b.jsonl", "-o", "b.html"], &d);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let found = page_data(&std::fs::read_to_string(d.join("b.html")).unwrap());
+        let s = chalk::write::builtin().with_reading(r);
+        let given = view::html_from_text(("b.jsonl", &text), None, Some(&s), None).unwrap();
+        assert!(!found["scene"].is_null(), "{r:?}: {}", found["notes"]);
+        assert_eq!(found["scene"], page_data(&given)["scene"], "{r:?}");
+    }
     let _ = std::fs::remove_dir_all(&d);
 }
 
