@@ -2,6 +2,8 @@
 //! `[hull.kernel.float]`, `[hull.repair]`), with generators biased to degenerate input. The
 //! invariants themselves live in `chalk::verify::invariants`, shared with the fuzz targets.
 
+use chalk::geom::hull::{HullOptions, Repair, convex_hull_with};
+use chalk::geom::predicates::Float;
 use chalk::verify::invariants::{check_exact, check_float_vs_exact, check_order_invariance, points_literal, ulps};
 use proptest::prelude::*;
 
@@ -144,4 +146,6 @@ fn float_against_exact_runs_the_repairs() {
     let pts = chalk::verify::corpus::chalk_stick(12, false);
     let fired = check_float_vs_exact(&pts).expect("the invariant holds");
     assert!(fired > 0, "the paper's pass fired {fired} repairs");
+    let paper = HullOptions { repair: Repair::Paper, ..HullOptions::default() };
+    assert_eq!(fired, convex_hull_with::<Float>(&pts, &paper).expect("the repaired float hull").repairs.fired());
 }

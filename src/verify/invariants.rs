@@ -191,27 +191,35 @@ pub fn check_float_vs_exact(points: &[[f64; 3]]) -> Result<usize, InvariantError
     let mut fired = 0;
     for repair in [Repair::None, Repair::Paper] {
         let fl = convex_hull_with::<Float>(points, &HullOptions { repair, ..HullOptions::default() });
-        match (&exact, fl) {
-            (_, Err(HullError::Inconsistent { .. })) => {}
-            (Ok(e), Ok(f)) => {
-                fired = f.repairs.fired();
-                if validate(points, &f.faces).is_empty() && vertex_coords(points, &e.faces) != vertex_coords(points, &f.faces) {
-                    return Err(InvariantError::FloatVerticesDiffer { repair });
-                }
-            }
-            (Err(e), Ok(_)) if !matches!(e, HullError::Coplanar | HullError::Collinear | HullError::Coincident) => {
-                return Err(InvariantError::FloatBuiltRefused(e.clone()));
-            }
-            (Err(_), Ok(_)) => {} // the float kernel may see a spread where there is none
-            (Ok(_), Err(f)) => {
-                if !matches!(f, HullError::Coplanar | HullError::Collinear) {
-                    return Err(InvariantError::FloatUnexpected(f));
-                }
-            }
-            (Err(_), Err(_)) => {} // both refuse, whichever degeneracy each names
-        }
+        fired = judge_float(points, &exact, fl, repair)?.unwrap_or(fired);
     }
     Ok(fired)
+}
+
+/// The verdict of [`check_float_vs_exact`] on one float result `float` (built with `repair`)
+/// beside the `exact` one for `points` (the hulls' there; forged results in the tests, so that
+/// each way of failing is seen to fail). Ok: the repairs the float hull fired, if it built one.
+fn judge_float(
+    points: &[[f64; 3]],
+    exact: &Result<Hull, HullError>,
+    float: Result<Hull, HullError>,
+    repair: Repair,
+) -> Result<Option<usize>, InvariantError> {
+    let degenerate = |e: &HullError| matches!(e, HullError::Coplanar | HullError::Collinear | HullError::Coincident);
+    match (exact, float) {
+        (_, Err(HullError::Inconsistent { .. })) => Ok(None),
+        (Ok(e), Ok(f)) => {
+            if validate(points, &f.faces).is_empty() && vertex_coords(points, &e.faces) != vertex_coords(points, &f.faces) {
+                return Err(InvariantError::FloatVerticesDiffer { repair });
+            }
+            Ok(Some(f.repairs.fired()))
+        }
+        (Err(e), Ok(_)) if !degenerate(e) => Err(InvariantError::FloatBuiltRefused(e.clone())),
+        (Err(_), Ok(_)) => Ok(None), // the float kernel may see a spread where there is none
+        (Ok(_), Err(f)) if !matches!(f, HullError::Coplanar | HullError::Collinear) => Err(InvariantError::FloatUnexpected(f)),
+        (Ok(_), Err(_)) => Ok(None),  // the float kernel may see flat what is not
+        (Err(_), Err(_)) => Ok(None), // both refuse, whichever degeneracy each names
+    }
 }
 
 /// Insertion-order invariance: the exact canonical hull of `points` and of the same points in
@@ -297,6 +305,63 @@ mod tests {
         assert!(disagrees(judge(&tet, Err(HullError::Coincident)), "coincident"));
         assert!(unexpected(judge(&tet, Err(HullError::Inconsistent { point: 3, visible: 1, silhouette: 2 }))));
         assert!(unexpected(judge(&tet, Err(HullError::TooManyPoints(4)))));
+    }
+
+    /// `[hull.validate]` `[hull.degenerate]` the float-against-exact invariant fails each wrong
+    /// pair a float hull could give beside the exact one: a valid hull with other vertices, a
+    /// hull of input the exact hull refused for a reason other than a degeneracy, an error other
+    /// than `Inconsistent` or flatness where the exact hull built one; and it accepts the rest,
+    /// giving the repairs of the hulls it accepts.
+    #[test]
+    fn the_float_invariant_fails_every_wrong_pair() {
+        // a tetrahedron and the middle of its edge from corner 0 to corner 1, which the exact
+        // hull leaves out
+        let tet = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.5, 0.0, 0.0]];
+        let exact = convex_hull::<Exact>(&tet);
+        let good = exact.clone().unwrap();
+        assert_eq!(vertex_coords(&tet, &good.faces).len(), 4);
+        let judge = |e: &Result<Hull, HullError>, f, r| judge_float(&tet, e, f, r);
+        let mut repaired = good.clone();
+        repaired.repairs.holes_filled = 2;
+        repaired.repairs.clusters_dropped = 1;
+        assert_eq!(judge(&exact, Ok(repaired), Repair::Paper), Ok(Some(3)));
+        assert_eq!(judge(&exact, Ok(good.clone()), Repair::None), Ok(Some(0)));
+        // a valid hull with other vertices: the two faces on the edge 0-1 split at its middle
+        let mut other = good.clone();
+        other.faces = good
+            .faces
+            .iter()
+            .flat_map(|&f| match (0..3).find(|&i| [f[i], f[(i + 1) % 3]] == [0, 1] || [f[i], f[(i + 1) % 3]] == [1, 0]) {
+                Some(i) => vec![[f[i], 4, f[(i + 2) % 3]], [4, f[(i + 1) % 3], f[(i + 2) % 3]]],
+                None => vec![f],
+            })
+            .collect();
+        assert_eq!((other.faces.len(), validate(&tet, &other.faces)), (6, vec![]));
+        let differ = judge(&exact, Ok(other), Repair::Paper);
+        assert_eq!(differ, Err(InvariantError::FloatVerticesDiffer { repair: Repair::Paper }));
+        // an invalid float hull (a face missing) is the checker's to report, not this invariant's
+        let mut holed = good.clone();
+        holed.faces.pop();
+        assert_eq!(judge(&exact, Ok(holed), Repair::None), Ok(Some(0)));
+        let inconsistent = || Err(HullError::Inconsistent { point: 4, visible: 1, silhouette: 2 });
+        assert_eq!(judge(&exact, inconsistent(), Repair::Paper), Ok(None));
+        assert_eq!(judge(&Err(HullError::Coplanar), inconsistent(), Repair::Paper), Ok(None));
+        for d in [HullError::Coplanar, HullError::Collinear, HullError::Coincident] {
+            assert_eq!(judge(&Err(d.clone()), Ok(good.clone()), Repair::None), Ok(None), "{d}");
+            assert_eq!(judge(&Err(d.clone()), Err(HullError::Coplanar), Repair::None), Ok(None), "{d}");
+        }
+        for refused in [HullError::TooFewPoints(3), HullError::NonFinite { index: 1 }, HullError::TooManyPoints(5)] {
+            let r = judge(&Err(refused.clone()), Ok(good.clone()), Repair::None);
+            assert_eq!(r, Err(InvariantError::FloatBuiltRefused(refused)));
+        }
+        for flat in [HullError::Coplanar, HullError::Collinear] {
+            assert_eq!(judge(&exact, Err(flat.clone()), Repair::None), Ok(None), "{flat}");
+        }
+        for wrong in [HullError::Coincident, HullError::TooFewPoints(3), HullError::NonFinite { index: 0 }] {
+            assert_eq!(judge(&exact, Err(wrong.clone()), Repair::None), Err(InvariantError::FloatUnexpected(wrong)));
+        }
+        // on real points the float hull of this tetrahedron agrees and fires nothing
+        assert_eq!(check_float_vs_exact(&tet), Ok(0));
     }
 
     /// The float-against-exact invariant compares vertex sets by coordinates: the points the faces
