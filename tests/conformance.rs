@@ -397,6 +397,24 @@ fn trajectory_rows_run_jobs_at_a_time() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `[conformance.random]` the same seed gives the same scenes on every machine: the start of the
+/// stream of seed 7 is pinned (each scene's name, `[trace.scene_hash]` and regimes), so a change
+/// of the generator, or a platform whose arithmetic rounds otherwise, shows here. Written by
+/// the generator itself; what makes the scenes right is their tests in `verify::random`.
+#[test]
+fn the_random_stream_is_pinned() {
+    let body: String = (0..16)
+        .map(|i| {
+            let g = chalk::verify::random::generate(7, i);
+            format!("{} {} {}\n", g.name, g.scene.hash(), g.about)
+        })
+        .collect();
+    let mut settings = insta::Settings::clone_current();
+    settings.set_snapshot_path(concat!(env!("CARGO_MANIFEST_DIR"), "/golden/random"));
+    settings.set_prepend_module_to_snapshot(false);
+    settings.bind(|| insta::assert_snapshot!("stream-7", body));
+}
+
 /// `[conformance.impl]` in step mode a row's steps run `--jobs` at a time and the rows one after
 /// another, so never more than `--jobs` runs of the implementation at once. Each run marks
 /// itself running, counts the marks, and stays a moment after its trace; no count is above 2.

@@ -26,8 +26,11 @@ pub struct Generated {
     pub about: String,
 }
 
+// `[conformance.random]` the same scenes on every machine: the generator's logarithms, exponentials,
+// sines and cosines are CORE-MATH's, correctly rounded, not the platform's libm
+
 fn log_uniform(rng: &mut SplitMix64, lo: f64, hi: f64) -> f64 {
-    (rng.uniform(lo.ln(), hi.ln())).exp()
+    core_math::exp(rng.uniform(core_math::log(lo), core_math::log(hi)))
 }
 
 fn chance(rng: &mut SplitMix64, p: f64) -> bool {
@@ -45,7 +48,7 @@ fn tilted(rng: &mut SplitMix64, axis: Vec3, angle: f64) -> Vec3 {
     let u = u / norm(&u);
     let v = axis.cross(&u);
     let az = rng.uniform(0.0, std::f64::consts::TAU);
-    axis * angle.cos() + (u * az.cos() + v * az.sin()) * angle.sin()
+    axis * core_math::cos(angle) + (u * core_math::cos(az) + v * core_math::sin(az)) * core_math::sin(angle)
 }
 
 fn direction(v: Vec3, scale: f64) -> Direction {
@@ -96,7 +99,7 @@ fn draw_pose(rng: &mut SplitMix64, s: &mut Scene, words: &mut Vec<&'static str>)
         words.push("through");
     }
     let d = s.chalk.axis.vec3();
-    let lift = h0 - dot(&d, &n) * (l / 2.0) + big_r * theta.sin();
+    let lift = h0 - dot(&d, &n) * (l / 2.0) + big_r * core_math::sin(theta);
     let u = n.cross(&tilted(rng, n, 1.0));
     let u = u / norm(&u);
     let v = n.cross(&u);
