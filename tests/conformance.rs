@@ -415,6 +415,75 @@ fn the_random_stream_is_pinned() {
     settings.bind(|| insta::assert_snapshot!("stream-7", body));
 }
 
+/// `[conformance.impl]` `[cli.exit]` an interrupt ends every run of the implementation still
+/// going, with what it started, removes the work directory and exits 130 with a message, writing
+/// no report. Here SIGINT goes to chalk alone, as the terminal's Ctrl-C does (the runs are in
+/// groups of their own); each run starts a sleep in its group, notes its pid and waits for it.
+#[cfg(target_os = "linux")]
+#[test]
+fn an_interrupt_ends_the_runs_and_removes_the_work_directory() {
+    use std::time::{Duration, Instant};
+    let dir = tmp("interrupt");
+    let tmpdir = dir.join("tmp");
+    std::fs::create_dir_all(&tmpdir).unwrap();
+    let d = dir.display();
+    let slow = script(&dir, "slow.sh", &format!("sleep 300 & echo $! > {d}/n.$$; mv {d}/n.$$ {d}/sleep.$$; wait"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_chalk"))
+        .env("TMPDIR", &tmpdir)
+        .arg("conformance")
+        .arg("--out")
+        .arg(dir.join("out"))
+        .args(["--impl", &slow, "--scene", "resting", "--jobs", "2"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let sleeps = || -> Vec<String> {
+        let mut v: Vec<String> = entries(&dir)
+            .iter()
+            .filter(|n| n.starts_with("sleep."))
+            .map(|n| std::fs::read_to_string(dir.join(n)).unwrap().trim().to_string())
+            .collect();
+        v.sort();
+        v
+    };
+    let start = Instant::now();
+    while sleeps().len() < 2 && start.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let pids = sleeps();
+    assert_eq!(pids.len(), 2, "both rows' runs started");
+    // a process that is gone, or a zombie nobody reaped yet, is no longer running
+    let running = |pid: &str| {
+        std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| !s.rsplit(')').next().unwrap().trim_start().starts_with('Z'))
+    };
+    assert!(pids.iter().all(|p| running(p)), "the sleeps run before the interrupt");
+    assert!(Command::new("kill").args(["-s", "INT", &child.id().to_string()]).status().unwrap().success());
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if start.elapsed() > Duration::from_secs(30) {
+            let _ = child.kill();
+            panic!("chalk conformance did not end within 30 s of SIGINT");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted: 2 runs of the implementation ended"), "{stderr}");
+    let start = Instant::now();
+    while pids.iter().any(|p| running(p)) && start.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(!pids.iter().any(|p| running(p)), "a run's sleep outlived the interrupt");
+    assert_eq!(entries(&tmpdir), Vec::<String>::new(), "the work directory is left behind");
+    assert!(!dir.join("out").join("report.json").exists(), "a report of rows that did not run");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// `[conformance.impl]` in step mode a row's steps run `--jobs` at a time and the rows one after
 /// another, so never more than `--jobs` runs of the implementation at once. Each run marks
 /// itself running, counts the marks, and stays a moment after its trace; no count is above 2.

@@ -70,6 +70,7 @@ const MAX_JOBS: usize = 256;
 
 /// `chalk conformance`.
 pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
+    crate::process::end_runs_on_interrupt();
     let policy = crate::trace::policy(&a.tol)?;
     if !(a.timeout.is_finite() && a.timeout > 0.0 && a.timeout <= 86_400.0) {
         return Err(Failure::input(format!("--timeout must be a number of seconds in (0, 86400]; got {}", a.timeout)));

@@ -3,7 +3,8 @@
 //!
 //! Exit codes (`[cli.exit]`): 0 success; 1 a negative verdict (compare and check commands);
 //! 2 bad input or usage (and a stdout that cannot be written); 3 the simulation produced a
-//! non-finite value and stopped; 141 stdout closed by its reader before all was written.
+//! non-finite value and stopped; 130 `chalk conformance` interrupted (Ctrl-C, SIGTERM, SIGHUP);
+//! 141 stdout closed by its reader before all was written.
 
 use std::process::ExitCode;
 

@@ -5,8 +5,8 @@
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -22,10 +22,11 @@ pub struct WorkDir {
 }
 
 impl WorkDir {
-    /// Create it.
+    /// Create it (an interrupt removes it too: [`end_runs_on_interrupt`]).
     pub fn create() -> Result<WorkDir, Failure> {
         let path = std::env::temp_dir().join(format!("chalk-conformance-{}", std::process::id()));
         std::fs::create_dir_all(&path).map_err(|e| Failure::input(format!("cannot create {}: {e}", path.display())))?;
+        live().dirs.push(path.clone());
         Ok(WorkDir { path, serial: AtomicUsize::new(0) })
     }
 
@@ -49,8 +50,48 @@ impl WorkDir {
 
 impl Drop for WorkDir {
     fn drop(&mut self) {
+        let mut l = live();
+        l.dirs.retain(|d| d != &self.path);
         let _ = std::fs::remove_dir_all(&self.path);
     }
+}
+
+/// `[conformance.impl]` what an interrupt must end and remove: the process groups of the runs of
+/// the implementation still going (each group's id is its leader's pid) and the work directories.
+struct Live {
+    /// An interrupt came: start no more runs.
+    stopping: bool,
+    /// Groups of the runs going.
+    groups: Vec<u32>,
+    /// Work directories not yet removed.
+    dirs: Vec<PathBuf>,
+}
+
+static LIVE: Mutex<Live> = Mutex::new(Live { stopping: false, groups: Vec::new(), dirs: Vec::new() });
+
+fn live() -> MutexGuard<'static, Live> {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// `[conformance.impl]` `[cli.exit]` on Ctrl-C (SIGINT), SIGTERM or SIGHUP, end every run of the
+/// implementation still going with its process group (which is not the terminal's, so Ctrl-C
+/// alone would not reach it), start no more, remove the work directory, say so and exit 130.
+/// No report is written: the reports are written at the end, each through a rename.
+pub fn end_runs_on_interrupt() {
+    // the handler runs on a thread of its own, so it may lock and start `kill`
+    let _ = ctrlc::set_handler(|| {
+        let mut l = live();
+        l.stopping = true;
+        for &g in &l.groups {
+            kill_group_id(g);
+        }
+        for d in &l.dirs {
+            let _ = std::fs::remove_dir_all(d);
+        }
+        let ended = l.groups.len();
+        eprintln!("chalk: interrupted: {ended} runs of the implementation ended, no report written");
+        std::process::exit(i32::from(crate::files::EXIT_INTERRUPTED));
+    });
 }
 
 /// How one run of the implementation ended.
@@ -76,9 +117,16 @@ fn in_own_group(command: &mut Command) -> &mut Command {
 /// End the implementation and every process of its group, then reap it. The group's id is
 /// the child's pid (`process_group(0)`); the child is not reaped yet, so the id is still its.
 fn kill_group(child: &mut Child) {
+    kill_group_id(child.id());
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+/// Send SIGKILL to the process group `id`.
+fn kill_group_id(id: u32) {
     #[cfg(unix)]
     {
-        let group = format!("-{}", child.id());
+        let group = format!("-{id}");
         let quiet = |c: &mut Command| c.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::null()).status();
         // POSIX kill: a negative id after `--` is a process group; the shell's builtin where
         // there is no kill(1) (dash's takes `-s KILL --`, not `-KILL --`)
@@ -86,8 +134,8 @@ fn kill_group(child: &mut Child) {
             let _ = quiet(Command::new("sh").args(["-c", &format!("kill -s KILL -- {group}")]));
         }
     }
-    let _ = child.kill();
-    let _ = child.wait();
+    #[cfg(not(unix))]
+    let _ = id;
 }
 
 /// A pipe read to its end on a thread of its own (so a full stderr cannot block stdout).
@@ -103,20 +151,38 @@ fn read_all(mut pipe: impl Read + Send + 'static) -> JoinHandle<Vec<u8>> {
 pub fn run_cmd(cmd: &[String], scene: &Path, timeout: Duration) -> Ran {
     let mut command = Command::new(&cmd[0]);
     command.args(&cmd[1..]).arg(scene).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
-    let mut child = match in_own_group(&mut command).spawn() {
-        Ok(c) => c,
-        Err(e) => return Ran::NoStart(format!("cannot start {:?}: {e}", cmd[0])),
+    let mut child = {
+        // started and listed under one lock, so an interrupt ends every run it did not stop
+        let mut l = live();
+        if l.stopping {
+            return Ran::NoStart("interrupted".to_string());
+        }
+        match in_own_group(&mut command).spawn() {
+            Ok(c) => {
+                l.groups.push(c.id());
+                c
+            }
+            Err(e) => return Ran::NoStart(format!("cannot start {:?}: {e}", cmd[0])),
+        }
     };
+    let status = wait_within(&mut child, cmd, timeout);
+    live().groups.retain(|&g| g != child.id());
+    status
+}
+
+/// The rest of [`run_cmd`]: wait for `child` (killing its group when out of time) and collect
+/// its outputs.
+fn wait_within(child: &mut Child, cmd: &[String], timeout: Duration) -> Ran {
     let t_out = read_all(child.stdout.take().expect("piped"));
     let t_err = read_all(child.stderr.take().expect("piped"));
     let status = match child.wait_timeout(timeout) {
         Ok(Some(s)) => s,
         Ok(None) => {
-            kill_group(&mut child);
+            kill_group(child);
             return Ran::Timeout;
         }
         Err(e) => {
-            kill_group(&mut child);
+            kill_group(child);
             return Ran::NoStart(format!("waiting for {:?}: {e}", cmd[0]));
         }
     };
@@ -183,5 +249,33 @@ mod tests {
             rx.lock().unwrap().recv_timeout(Duration::from_secs(30)).map_or(-1, |()| 0)
         });
         assert_eq!(out, [0, 10], "item 0 saw item 1 start (0), or timed out (-1)");
+    }
+
+    /// `[conformance.impl]` a run's process group is listed for an interrupt while the run goes,
+    /// and not after it ended, by itself or out of time; a work directory while it exists; once
+    /// an interrupt came, no run starts.
+    #[cfg(unix)]
+    #[test]
+    fn runs_and_work_directories_are_listed_while_they_last() {
+        let cmd = |s: &str| vec!["sh".to_string(), "-c".to_string(), s.to_string()];
+        let run = std::thread::spawn(move || run_cmd(&cmd("sleep 0.5"), Path::new("scene.toml"), Duration::from_secs(30)));
+        let t = std::time::Instant::now();
+        while live().groups.is_empty() && t.elapsed() < Duration::from_secs(20) {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert_eq!(live().groups.len(), 1, "listed while it runs");
+        assert!(matches!(run.join().unwrap(), Ran::Ok(_)));
+        assert!(live().groups.is_empty(), "still listed after it ended");
+        assert!(matches!(run_cmd(&cmd("sleep 5"), Path::new("scene.toml"), Duration::from_millis(100)), Ran::Timeout));
+        assert!(live().groups.is_empty(), "still listed after its timeout");
+        let w = WorkDir::create().unwrap();
+        assert_eq!(live().dirs, std::slice::from_ref(&w.path));
+        drop(w);
+        assert!(live().dirs.is_empty());
+        // after an interrupt no run starts
+        live().stopping = true;
+        let r = run_cmd(&cmd("exit 0"), Path::new("scene.toml"), Duration::from_secs(30));
+        live().stopping = false;
+        assert!(matches!(&r, Ran::NoStart(m) if m == "interrupted"));
     }
 }
