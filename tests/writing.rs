@@ -347,6 +347,42 @@ fn drawings_are_fitted() {
     assert!(write::fit(&[vec![[1.0, 1.0]]], 0.04, [0.0, 0.0]).is_err());
 }
 
+/// `[write.text]` `[write.fit]` `[write.scene]` what has nothing to draw, or a height out of
+/// range, is refused by name: text of blanks, an empty drawing, strokes that are all empty, a
+/// height outside [MIN_HEIGHT_M, MAX_HEIGHT_M] (its ends accepted); empty strokes among others
+/// are dropped; a base scene's hand keeps its keys, and one without a hand gets every hand key
+/// at its default.
+#[test]
+fn nothing_to_draw_and_heights_out_of_range_are_refused() {
+    use write::WriteError::{Empty, Height};
+    let o = [0.0, 0.0];
+    assert_eq!(write::layout("  \n ", &write::FONT, 0.05, o).unwrap_err(), Empty("the text"));
+    assert_eq!(write::fit(&[], 0.05, o).unwrap_err(), Empty("the drawing"));
+    assert_eq!(write::fit(&[vec![], vec![]], 0.05, o).unwrap_err(), Empty("the drawing"));
+    let line = vec![vec![[0.0, 0.0], [1.0, 1.0]]];
+    for h in [write::MIN_HEIGHT_M, write::MAX_HEIGHT_M] {
+        assert!(write::layout("A", &write::FONT, h, o).is_ok() && write::fit(&line, h, o).is_ok(), "{h}");
+    }
+    for h in [write::MIN_HEIGHT_M.next_down(), write::MAX_HEIGHT_M.next_up(), f64::NAN, f64::INFINITY] {
+        assert!(matches!(write::layout("A", &write::FONT, h, o), Err(Height(x)) if x.to_bits() == h.to_bits()), "{h}");
+        assert!(matches!(write::fit(&line, h, o), Err(Height(x)) if x.to_bits() == h.to_bits()), "{h}");
+    }
+    let base = Scene::from_toml_str(write::BASE_SCENE).unwrap();
+    assert_eq!(write::scene(&base, vec![vec![], vec![]]).unwrap_err(), Empty("the strokes"));
+    let one = vec![vec![[0.02, 0.03], [0.05, 0.03]]];
+    let with_gaps = write::scene(&base, vec![vec![], one[0].clone(), vec![]]).unwrap();
+    assert_eq!(with_gaps, write::scene(&base, one.clone()).unwrap());
+    // without a hand in the base: the defaults of a scene whose [hand] gives only its strokes
+    let bare = base.edit(|s| s.hand = None).unwrap();
+    let s = write::scene(&bare, one.clone()).unwrap();
+    let defaults = Scene::from_toml_str("[hand]\nstrokes = [[[0.02, 0.03], [0.05, 0.03]]]\n").unwrap();
+    assert_eq!(s.hand, defaults.hand);
+    // with a hand in the base: its keys kept, its strokes replaced
+    let high = base.edit(|s| s.hand.as_mut().unwrap().lift_m = 0.004).unwrap();
+    let hand = write::scene(&high, one.clone()).unwrap().hand.clone().unwrap();
+    assert_eq!((hand.lift_m, hand.strokes), (0.004, one));
+}
+
 /// `[write.scene]`: the writing scene places the stick (translated, not turned) with its tip
 /// reference `lift_m` above the first point, at rest, and runs the schedule plus 50 ms.
 #[test]

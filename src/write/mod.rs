@@ -120,8 +120,10 @@ pub fn scene(base: &ValidScene, strokes: Strokes) -> Result<ValidScene, WriteErr
     }
     let strokes: Strokes = strokes.into_iter().filter(|s| !s.is_empty()).collect();
     let mut s = base.to_scene();
-    let hand = s.hand.take().unwrap_or_else(|| Hand::paper_defaults(strokes.clone()));
-    let hand = Hand { strokes, ..hand };
+    let hand = match s.hand.take() {
+        Some(h) => Hand { strokes, ..h },
+        None => Hand::paper_defaults(strokes),
+    };
     s.hand = Some(hand.clone());
     // place the tip above the first point: a trial placement gives the tip's offset
     let trial = s.clone().validate()?;
