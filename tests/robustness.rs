@@ -100,6 +100,13 @@ fn an_unreadable_trace_names_the_line() {
     let sim = chalk::Simulation::new(&Scene::paper()).unwrap();
     let text = format!("{}\n\nnot json\n", chalk::trace::encode_header(&sim.header()));
     assert!(chalk::trace::decode(&text).unwrap_err().to_string().starts_with("line 3: not JSON"));
+    // a header of another format is not a chalk trace, whatever else it holds
+    let header = chalk::trace::encode_header(&sim.header());
+    assert!(chalk::trace::decode(&format!("{header}\n")).is_ok());
+    let other = header.replacen("\"format\":\"chalk-trace\"", "\"format\":\"chalk-trace2\"", 1);
+    assert_ne!(other, header);
+    let e = chalk::trace::decode(&format!("{other}\n")).unwrap_err();
+    assert_eq!(e.to_string(), "line 1: format is \"chalk-trace2\", expected \"chalk-trace\"");
 }
 
 /// `[num.stability]` the reach of the spec's formula, written from its words: `T`, `v0`, `F`,

@@ -148,7 +148,7 @@
     return { tr, div, canvas, hud, ctx: canvas.getContext('2d') };
   });
   const notes = document.getElementById('notes');
-  for (const n of data.notes.concat(...data.traces.map((t) => t.notes))) {
+  for (const n of data.notes) {
     const p = document.createElement('p');
     p.className = 'warn';
     p.textContent = n;

@@ -207,7 +207,6 @@ struct TraceData {
     /// `RECORD_FLOATS` float32 per record, record 0 the initial state, base64.
     table: String,
     events: Vec<Events>,
-    notes: Vec<String>,
 }
 
 /// `[view.scene]` the scene as the page draws it.
@@ -375,7 +374,8 @@ fn states(h: &mut Heights, ev: &mut Events, r: &Value, last_touch: &mut Vec<u32>
     }
 }
 
-/// `[view.data]` one trace's table and events, the particles' states replayed with the scene.
+/// `[view.data]` one trace's table and events, the particles' states replayed with the scene
+/// (the one that made the trace: [`html`] checked it).
 fn trace_data(t: &Named, scene: Option<&ValidScene>) -> Result<TraceData, ViewError> {
     let hd = &t.trace.header;
     let mut table = Vec::with_capacity((t.trace.records.len() + 1) * RECORD_FLOATS);
@@ -421,13 +421,6 @@ fn trace_data(t: &Named, scene: Option<&ValidScene>) -> Result<TraceData, ViewEr
             events.push(ev);
         }
     }
-    let mut notes = Vec::new();
-    if scene.is_some_and(|s| s.hash() != hd.scene_hash) {
-        notes.push(format!(
-            "this trace's scene hash {} is not the scene's: its particles are drawn from the scene, its centre from the trace",
-            short(&hd.scene_hash)
-        ));
-    }
     Ok(TraceData {
         name: t.name.to_string(),
         reading: hd.reading.clone(),
@@ -437,12 +430,7 @@ fn trace_data(t: &Named, scene: Option<&ValidScene>) -> Result<TraceData, ViewEr
         records: t.trace.records.len() + 1,
         table: b64_f32(table.into_iter()),
         events,
-        notes,
     })
-}
-
-fn short(hash: &str) -> &str {
-    &hash[..hash.len().min(12)]
 }
 
 /// `[view.scene]` check that `scene` made the reference trace: its hash is the header's
