@@ -483,6 +483,9 @@ fn a_batch_is_one_scene_per_start() {
     assert!(e.contains("[conformance.batch]"), "{e}");
     let e = Scene::batch_from_toml_str("[[chalk]]\nradius_m = 0.005\n").unwrap_err().to_string();
     assert!(e.contains("chalk"), "{e}");
+    // a batch's starts are tables: an array of numbers under `start` is refused at its item
+    let e = Scene::batch_from_toml_str("start = [1, 2]\n").unwrap_err().to_string();
+    assert!(e.contains("each [[start]] must be a table") && e.contains("line 1, column 10"), "{e}");
     // a bad start is named by its position
     let bad = text.replacen("contacts = ", "contacts = 99999999", 2).replacen("contacts = 99999999", "contacts = ", 1);
     let e = Scene::batch_from_toml_str(&bad).unwrap_err().to_string();
