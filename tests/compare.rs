@@ -80,6 +80,13 @@ fn counts_ids_and_marks_are_named() {
     let d = c.first.unwrap();
     assert_eq!((d.step, d.field.as_str(), d.entity.as_str()), (step, "receded", "[0]"));
     assert_eq!(d.reference, id.to_string());
+    // an id list that is not a list (an implementation's `"receded": 7`) differs as a whole
+    rec["receded"] = Value::from(7);
+    lines[step as usize] = serde_json::to_string(&rec).unwrap();
+    let c = compare::compare(&r, &decode(&(lines.join("\n") + "\n")), &Policy::default(), Mode::Trajectory);
+    let d = c.first.unwrap();
+    assert_eq!((d.step, d.field.as_str(), d.entity.as_str(), d.other.as_str()), (step, "receded", "list", "7"));
+    assert!(d.reference.starts_with('['), "{}", d.reference);
     // a mark's y beyond tolerance
     let mut rec: Value = serde_json::from_str(text.lines().nth(step as usize).unwrap()).unwrap();
     rec["marks"][0][1] = Value::from(rec["marks"][0][1].as_f64().unwrap() + 1e-6);
