@@ -164,6 +164,9 @@ fn strip_cells(a: [f64; 2], b: [f64; 2], w: f64) -> Vec<((i64, i64), f64)> {
     let a = if (b[0] - a[0]).hypot(b[1] - a[1]) > MAX_STRIP_M { b } else { a };
     let (du, dv) = (b[0] - a[0], b[1] - a[1]);
     let len = du.hypot(dv);
+    // a strip longer than MAX_STRIP_M was laid at its end above: a longer one here is a bug,
+    // which would visit a cell per 0.1 mm of it (and in a test, hang rather than fail)
+    debug_assert!(len <= MAX_STRIP_M, "a strip of {len} m");
     // along e for `len` (or w for a square), across p for w
     let (e, p, along) = if len > 0.0 { ([du / len, dv / len], [-dv / len, du / len], len) } else { ([1.0, 0.0], [0.0, 1.0], w) };
     let start = if len > 0.0 { 0.0 } else { -w / 2.0 };
