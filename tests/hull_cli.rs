@@ -280,7 +280,7 @@ fn hull_compare_rows_are_the_library_hulls() {
 /// rewritten on a second run, never over a file of the user's); `points --list` and its N range.
 #[test]
 fn hull_commands_rarer_paths() {
-    use chalk::geom::hull::{HullError, convex_hull};
+    use chalk::geom::hull::{HullError, HullOptions, Repair, convex_hull, convex_hull_with};
     use chalk::geom::predicates::Float;
     let d = tmp("rarer");
     std::fs::write(d.join("latin1.txt"), b"0 0 0\n1 0 0\n0 1 0\n0 0 1 \xe9\n").unwrap();
@@ -298,6 +298,31 @@ fn hull_commands_rarer_paths() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("hard.txt: float kernel failed: ") && err.contains("no mesh written"), "{err}");
     assert!(!d.join("hard.obj").exists());
+    // a corpus set the float kernel builds a mesh of that is not its hull: `--check` says how,
+    // exits 1, and the mesh is written all the same (to look at)
+    for repair in [Repair::None, Repair::Paper] {
+        let opts = HullOptions { repair, ..HullOptions::default() };
+        let Some((set, wrong)) = chalk::verify::corpus::corpus(0.05).into_iter().find_map(|s| {
+            let h = convex_hull_with::<Float>(&s.points, &opts).ok()?;
+            let v = chalk::geom::validate::validate(&s.points, &h.faces);
+            (!v.is_empty()).then_some((s, v))
+        }) else {
+            panic!("the corpus has a set the float hull ({repair:?}) gets wrong")
+        };
+        let text: String = set.points.iter().map(|q| format!("{:?} {:?} {:?}\n", q[0], q[1], q[2])).collect();
+        std::fs::write(d.join("wrong.txt"), text).unwrap();
+        let r = if repair == Repair::None { "none" } else { "paper" };
+        let (code, _, err) = chalk(&["hull", "wrong.txt", "--kernel", "float", "--repair", r, "--check", "-o", "wrong.obj"], &d, None);
+        assert_eq!(code, 1, "{}: {err}", set.name);
+        let invalid: Vec<&str> = err.lines().filter(|l| l.starts_with("INVALID ")).collect();
+        assert_eq!(invalid.len(), wrong.len(), "{err}");
+        for (line, v) in invalid.iter().zip(&wrong) {
+            assert!(line.starts_with(&format!("INVALID {}: ", v.property())), "{line}");
+        }
+        assert!(!err.contains("valid: "), "{err}");
+        assert!(std::fs::read_to_string(d.join("wrong.obj")).unwrap().contains("\nf "));
+        std::fs::remove_file(d.join("wrong.obj")).unwrap();
+    }
     let (code, _, err) = chalk(&["hull", "-", "-o", "no/such/dir/out.obj"], &d, Some(CUBE));
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("-o no/such/dir/out.obj: cannot write"), "{err}");
