@@ -419,10 +419,19 @@ fn the_random_stream_is_pinned() {
 /// going, with what it started, removes the work directory and exits 130 with a message, writing
 /// no report. Here SIGINT goes to chalk alone, as the terminal's Ctrl-C does (the runs are in
 /// groups of their own); each run starts a sleep in its group, notes its pid and waits for it.
+/// Should the test fail, a guard kills chalk and the sleeps.
 #[cfg(target_os = "linux")]
 #[test]
 fn an_interrupt_ends_the_runs_and_removes_the_work_directory() {
     use std::time::{Duration, Instant};
+    struct Reap(Vec<u32>);
+    impl Drop for Reap {
+        fn drop(&mut self) {
+            for p in &self.0 {
+                let _ = Command::new("sh").args(["-c", &format!("kill -s KILL {p} 2>/dev/null")]).status();
+            }
+        }
+    }
     let dir = tmp("interrupt");
     let tmpdir = dir.join("tmp");
     std::fs::create_dir_all(&tmpdir).unwrap();
@@ -433,18 +442,19 @@ fn an_interrupt_ends_the_runs_and_removes_the_work_directory() {
         .arg("conformance")
         .arg("--out")
         .arg(dir.join("out"))
-        .args(["--impl", &slow, "--scene", "resting", "--jobs", "2"])
+        .args(["--impl", &slow, "--scene", "resting", "--jobs", "2", "--timeout", "30"])
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let sleeps = || -> Vec<String> {
-        let mut v: Vec<String> = entries(&dir)
+    let mut reap = Reap(vec![child.id()]);
+    let sleeps = || -> Vec<u32> {
+        let mut v: Vec<u32> = entries(&dir)
             .iter()
             .filter(|n| n.starts_with("sleep."))
-            .map(|n| std::fs::read_to_string(dir.join(n)).unwrap().trim().to_string())
+            .map(|n| std::fs::read_to_string(dir.join(n)).unwrap().trim().parse().unwrap())
             .collect();
-        v.sort();
+        v.sort_unstable();
         v
     };
     let start = Instant::now();
@@ -452,33 +462,29 @@ fn an_interrupt_ends_the_runs_and_removes_the_work_directory() {
         std::thread::sleep(Duration::from_millis(50));
     }
     let pids = sleeps();
+    reap.0.extend(&pids);
     assert_eq!(pids.len(), 2, "both rows' runs started");
-    // a process that is gone, or a zombie nobody reaped yet, is no longer running
-    let running = |pid: &str| {
-        std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| !s.rsplit(')').next().unwrap().trim_start().starts_with('Z'))
-    };
-    assert!(pids.iter().all(|p| running(p)), "the sleeps run before the interrupt");
-    assert!(Command::new("kill").args(["-s", "INT", &child.id().to_string()]).status().unwrap().success());
+    assert!(pids.iter().all(|&p| sleep_alive(p)), "the sleeps run before the interrupt");
+    assert!(Command::new("sh").args(["-c", &format!("kill -s INT {}", child.id())]).status().unwrap().success());
     let start = Instant::now();
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
             break s;
         }
-        if start.elapsed() > Duration::from_secs(30) {
-            let _ = child.kill();
-            panic!("chalk conformance did not end within 30 s of SIGINT");
-        }
+        assert!(start.elapsed() < Duration::from_secs(30), "chalk conformance did not end within 30 s of SIGINT");
         std::thread::sleep(Duration::from_millis(20));
     };
+    reap.0.remove(0); // chalk is reaped: its pid is no longer its
     let mut stderr = String::new();
     std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
     assert_eq!(status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains("interrupted: 2 runs of the implementation ended"), "{stderr}");
+    assert!(stderr.contains("chalk: interrupted: 2 running processes ended, no report written"), "{stderr}");
     let start = Instant::now();
-    while pids.iter().any(|p| running(p)) && start.elapsed() < Duration::from_secs(10) {
+    while pids.iter().any(|&p| sleep_alive(p)) && start.elapsed() < Duration::from_secs(10) {
         std::thread::sleep(Duration::from_millis(20));
     }
-    assert!(!pids.iter().any(|p| running(p)), "a run's sleep outlived the interrupt");
+    assert!(!pids.iter().any(|&p| sleep_alive(p)), "a run's sleep outlived the interrupt");
+    reap.0.clear();
     assert_eq!(entries(&tmpdir), Vec::<String>::new(), "the work directory is left behind");
     assert!(!dir.join("out").join("report.json").exists(), "a report of rows that did not run");
     let _ = std::fs::remove_dir_all(&dir);

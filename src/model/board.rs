@@ -166,7 +166,8 @@ fn strip_cells(a: [f64; 2], b: [f64; 2], w: f64) -> Vec<((i64, i64), f64)> {
     let len = du.hypot(dv);
     // a strip longer than MAX_STRIP_M was laid at its end above: a longer one here is a bug,
     // which would visit a cell per 0.1 mm of it (and in a test, hang rather than fail)
-    debug_assert!(len <= MAX_STRIP_M, "a strip of {len} m");
+    // (NaN passes: a step that goes non-finite ends the run as [num.stability] says, not here)
+    debug_assert!(len.is_nan() || len <= MAX_STRIP_M, "a strip of {len} m");
     // along e for `len` (or w for a square), across p for w
     let (e, p, along) = if len > 0.0 { ([du / len, dv / len], [-dv / len, du / len], len) } else { ([1.0, 0.0], [0.0, 1.0], w) };
     let start = if len > 0.0 { 0.0 } else { -w / 2.0 };

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::Duration;
 
 use chalk::model::scene::{Reading, ValidScene};
@@ -14,7 +14,7 @@ use chalk::verify::compare::{Mode, Policy};
 use chalk::verify::conformance::{self, Case, CaseError, Expect, Report, Row, Status};
 
 use crate::files::{self, EXIT_INPUT, EXIT_VERDICT, ExitStatus, Failure, Outcome, failure};
-use crate::process::{Ran, WorkDir, par_map, run_cmd, tail};
+use crate::process::{Ran, WorkDir, par_map, run_cmd, run_own, tail};
 
 /// `chalk conformance`.
 #[derive(clap::Args)]
@@ -106,6 +106,7 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
         Some(n) => crate::differential::random_rows(&ctx, n, a.seed, &a.out)?,
         None => (run_rows(&ctx, &chosen), Vec::new()),
     };
+    crate::process::rows_done();
     let all: Vec<String> = conformance::SPEC_CLAUSES.iter().map(|s| s.to_string()).collect();
     let name =
         a.implementation.as_deref().map_or_else(|| format!("chalk {} (self, in-process)", env!("CARGO_PKG_VERSION")), str::to_string);
@@ -393,7 +394,7 @@ fn reject_row(ctx: &Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
     // and the command line refuses it with exit 2 ([cli.exit])
     let exe = self_exe(case, reading)?;
     let path = or_error(case, reading, ctx.work.scene_file(&case.text))?;
-    let code = Command::new(exe).arg("trace").arg(&path).stdout(Stdio::null()).stderr(Stdio::null()).status().ok().and_then(|s| s.code());
+    let code = run_own(Command::new(exe).arg("trace").arg(&path)).ok().and_then(|o| o.status.code());
     if code != Some(2) {
         return Ok(Row::plain(case, reading, Status::Fail, format!("chalk trace exited {code:?} on an invalid scene; expected 2")));
     }
@@ -435,7 +436,7 @@ fn hull_row(ctx: &Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
     let pts: String = sim.stick().world_positions().iter().map(|p| format!("{:?} {:?} {:?}\n", p.x, p.y, p.z)).collect();
     let exe = self_exe(case, reading)?;
     let path = or_error(case, reading, ctx.work.scene_file(&pts))?;
-    let o = Command::new(exe).args(["hull", "--check", "--vertices", "hull", "-o"]).arg(ctx.work.join("stick.obj")).arg(&path).output();
+    let o = run_own(Command::new(exe).args(["hull", "--check", "--vertices", "hull", "-o"]).arg(ctx.work.join("stick.obj")).arg(&path));
     Ok(match o {
         Ok(o) if o.status.success() => Row::plain(case, reading, Status::Pass, "hulls as golden; chalk hull --check valid"),
         Ok(o) => Row::plain(case, reading, Status::Fail, format!("chalk hull --check: {}", tail(&String::from_utf8_lossy(&o.stderr)))),
@@ -455,8 +456,8 @@ fn run_row(ctx: &Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
     let path = or_error(case, reading, ctx.work.scene_file(&scene.to_toml()))?;
     let serial = ctx.work.serial();
     let out = ctx.work.join(format!("run-{serial}"));
-    let st = Command::new(&exe).arg("run").arg(&path).arg("--out").arg(&out).stderr(Stdio::null()).status();
-    if !st.is_ok_and(|s| s.success()) {
+    let st = run_own(Command::new(&exe).arg("run").arg(&path).arg("--out").arg(&out));
+    if !st.is_ok_and(|o| o.status.success()) {
         return Ok(Row::plain(case, reading, Status::Fail, "chalk run did not exit 0"));
     }
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap_or_default();
@@ -513,8 +514,8 @@ fn foreign_dir_problem(exe: &Path, scene: &Path, foreign: &Path) -> Vec<String> 
     let mut problems = Vec::new();
     let _ = std::fs::create_dir_all(foreign);
     let _ = std::fs::write(foreign.join("notes.txt"), "mine\n");
-    let st = Command::new(exe).arg("run").arg(scene).arg("--out").arg(foreign).stderr(Stdio::null()).status();
-    if st.ok().and_then(|s| s.code()) != Some(2) {
+    let st = run_own(Command::new(exe).arg("run").arg(scene).arg("--out").arg(foreign));
+    if st.ok().and_then(|o| o.status.code()) != Some(2) {
         problems.push("chalk run into a foreign non-empty directory did not exit 2".into());
     }
     if std::fs::read_to_string(foreign.join("notes.txt")).ok().as_deref() != Some("mine\n")

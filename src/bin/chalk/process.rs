@@ -2,7 +2,7 @@
 //! process group of its own, with a timeout; the work directory the scene files go to; and a
 //! small pool that runs independent jobs on `--jobs` threads, results in input order.
 
-use std::io::Read;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -25,8 +25,10 @@ impl WorkDir {
     /// Create it (an interrupt removes it too: [`end_runs_on_interrupt`]).
     pub fn create() -> Result<WorkDir, Failure> {
         let path = std::env::temp_dir().join(format!("chalk-conformance-{}", std::process::id()));
+        // created and listed under one lock, so an interrupt removes it whenever it comes
+        let mut l = live();
         std::fs::create_dir_all(&path).map_err(|e| Failure::input(format!("cannot create {}: {e}", path.display())))?;
-        live().dirs.push(path.clone());
+        l.dirs.push(path.clone());
         Ok(WorkDir { path, serial: AtomicUsize::new(0) })
     }
 
@@ -56,31 +58,39 @@ impl Drop for WorkDir {
     }
 }
 
-/// `[conformance.impl]` what an interrupt must end and remove: the process groups of the runs of
-/// the implementation still going (each group's id is its leader's pid) and the work directories.
+/// `[conformance.impl]` what an interrupt must end and remove: the process groups of the runs
+/// still going (the implementation's and this build's own commands; each group's id is its
+/// leader's pid) and the work directories.
 struct Live {
     /// An interrupt came: start no more runs.
     stopping: bool,
+    /// Every row has run: the reports are being written, an interrupt is too late to stop them.
+    reporting: bool,
     /// Groups of the runs going.
     groups: Vec<u32>,
     /// Work directories not yet removed.
     dirs: Vec<PathBuf>,
 }
 
-static LIVE: Mutex<Live> = Mutex::new(Live { stopping: false, groups: Vec::new(), dirs: Vec::new() });
+static LIVE: Mutex<Live> = Mutex::new(Live { stopping: false, reporting: false, groups: Vec::new(), dirs: Vec::new() });
 
 fn live() -> MutexGuard<'static, Live> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// `[conformance.impl]` `[cli.exit]` on Ctrl-C (SIGINT), SIGTERM or SIGHUP, end every run of the
-/// implementation still going with its process group (which is not the terminal's, so Ctrl-C
-/// alone would not reach it), start no more, remove the work directory, say so and exit 130.
-/// No report is written: the reports are written at the end, each through a rename.
+/// `[conformance.impl]` `[cli.exit]` on Ctrl-C (SIGINT), SIGTERM or SIGHUP while rows run, end
+/// every run still going with its process group (which is not the terminal's, so Ctrl-C alone
+/// would not reach it), start no more, remove the work directory, say so and exit 130, with no
+/// report written. Once [`rows_done`], an interrupt is ignored: the reports are being written
+/// (each through a rename), and the command ends as they say.
 pub fn end_runs_on_interrupt() {
-    // the handler runs on a thread of its own, so it may lock and start `kill`
+    // the handler runs on a thread of its own, so it may lock; nothing in it may panic (a
+    // panic would end that thread, and with it every later interrupt)
     let _ = ctrlc::set_handler(|| {
         let mut l = live();
+        if l.reporting {
+            return;
+        }
         l.stopping = true;
         for &g in &l.groups {
             kill_group_id(g);
@@ -89,9 +99,49 @@ pub fn end_runs_on_interrupt() {
             let _ = std::fs::remove_dir_all(d);
         }
         let ended = l.groups.len();
-        eprintln!("chalk: interrupted: {ended} runs of the implementation ended, no report written");
+        let _ = writeln!(std::io::stderr(), "chalk: interrupted: {ended} running processes ended, no report written");
         std::process::exit(i32::from(crate::files::EXIT_INTERRUPTED));
     });
+}
+
+/// `[conformance.impl]` every row has run: from here an interrupt no longer ends the command
+/// ([`end_runs_on_interrupt`]).
+pub fn rows_done() {
+    live().reporting = true;
+}
+
+/// Start `command` in a process group of its own and list the group for an interrupt, under
+/// one lock, so an interrupt ends every run it did not stop from starting. Err(None): an
+/// interrupt came, nothing started.
+fn start_listed(command: &mut Command) -> Result<Child, Option<std::io::Error>> {
+    let mut l = live();
+    if l.stopping {
+        return Err(None);
+    }
+    let c = in_own_group(command).spawn().map_err(Some)?;
+    l.groups.push(c.id());
+    Ok(c)
+}
+
+/// Take a run's group off the list (one entry: should its id come back for a later run, that
+/// run's entry stays).
+fn unlist(id: u32) {
+    let mut l = live();
+    if let Some(k) = l.groups.iter().position(|&g| g == id) {
+        l.groups.swap_remove(k);
+    }
+}
+
+/// Run one of this build's own commands (a self-check row's `chalk trace`, `hull`, `run`) to its
+/// end, stdin empty, stdout and stderr captured, listed as [`run_cmd`] lists the
+/// implementation's runs so that an interrupt ends it too.
+pub fn run_own(command: &mut Command) -> std::io::Result<std::process::Output> {
+    command.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
+    let child = start_listed(command).map_err(|e| e.unwrap_or_else(|| std::io::Error::other("interrupted")))?;
+    let id = child.id();
+    let out = child.wait_with_output();
+    unlist(id);
+    out
 }
 
 /// How one run of the implementation ended.
@@ -122,17 +172,12 @@ fn kill_group(child: &mut Child) {
     let _ = child.wait();
 }
 
-/// Send SIGKILL to the process group `id`.
+/// Send SIGKILL to the process group `id` (`killpg`; an id that is no group's is an error,
+/// ignored).
 fn kill_group_id(id: u32) {
     #[cfg(unix)]
-    {
-        let group = format!("-{id}");
-        let quiet = |c: &mut Command| c.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::null()).status();
-        // POSIX kill: a negative id after `--` is a process group; the shell's builtin where
-        // there is no kill(1) (dash's takes `-s KILL --`, not `-KILL --`)
-        if quiet(Command::new("kill").args(["-s", "KILL", "--", &group])).is_err() {
-            let _ = quiet(Command::new("sh").args(["-c", &format!("kill -s KILL -- {group}")]));
-        }
+    if let Ok(g) = i32::try_from(id) {
+        let _ = nix::sys::signal::killpg(nix::unistd::Pid::from_raw(g), nix::sys::signal::Signal::SIGKILL);
     }
     #[cfg(not(unix))]
     let _ = id;
@@ -151,22 +196,13 @@ fn read_all(mut pipe: impl Read + Send + 'static) -> JoinHandle<Vec<u8>> {
 pub fn run_cmd(cmd: &[String], scene: &Path, timeout: Duration) -> Ran {
     let mut command = Command::new(&cmd[0]);
     command.args(&cmd[1..]).arg(scene).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
-    let mut child = {
-        // started and listed under one lock, so an interrupt ends every run it did not stop
-        let mut l = live();
-        if l.stopping {
-            return Ran::NoStart("interrupted".to_string());
-        }
-        match in_own_group(&mut command).spawn() {
-            Ok(c) => {
-                l.groups.push(c.id());
-                c
-            }
-            Err(e) => return Ran::NoStart(format!("cannot start {:?}: {e}", cmd[0])),
-        }
+    let mut child = match start_listed(&mut command) {
+        Ok(c) => c,
+        Err(None) => return Ran::NoStart("interrupted".to_string()),
+        Err(Some(e)) => return Ran::NoStart(format!("cannot start {:?}: {e}", cmd[0])),
     };
     let status = wait_within(&mut child, cmd, timeout);
-    live().groups.retain(|&g| g != child.id());
+    unlist(child.id());
     status
 }
 
@@ -253,7 +289,8 @@ mod tests {
 
     /// `[conformance.impl]` a run's process group is listed for an interrupt while the run goes,
     /// and not after it ended, by itself or out of time; a work directory while it exists; once
-    /// an interrupt came, no run starts.
+    /// an interrupt came, no run starts. (The one test of the binary that touches the global
+    /// list: a second would race it.)
     #[cfg(unix)]
     #[test]
     fn runs_and_work_directories_are_listed_while_they_last() {
