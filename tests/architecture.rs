@@ -144,20 +144,25 @@ fn the_library_does_no_io() {
 }
 
 /// The command line's crates (every `dep:` of the `cli` feature: clap, indicatif, plotters,
-/// wait-timeout, usvg, cpu-time) are optional dependencies enabled only by that feature, and
-/// the library never names them, so `cargo build --lib --no-default-features` builds without
-/// them.
+/// wait-timeout, ctrlc, nix on Unix, usvg, cpu-time) are optional dependencies enabled only by
+/// that feature, and the library never names them, so `cargo build --lib --no-default-features`
+/// builds without them.
 #[test]
 fn cli_dependencies_stay_out_of_the_library() {
     let manifest: toml::Table = std::fs::read_to_string(root().join("Cargo.toml")).unwrap().parse().unwrap();
     let deps = manifest["dependencies"].as_table().unwrap();
     let cli: Vec<&str> = manifest["features"]["cli"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
     let cli_only: Vec<&str> = cli.iter().filter_map(|v| v.strip_prefix("dep:")).collect();
-    for d in ["clap", "indicatif", "plotters", "wait-timeout", "usvg", "cpu-time"] {
+    for d in ["clap", "indicatif", "plotters", "wait-timeout", "ctrlc", "nix", "usvg", "cpu-time"] {
         assert!(cli_only.contains(&d), "the cli feature enables {d}");
     }
+    // a dependency of every platform, or of some (`[target.'cfg(unix)'.dependencies]`)
+    let targets = manifest.get("target").and_then(|t| t.as_table());
+    let declared = |d: &str| {
+        deps.get(d).or_else(|| targets?.values().find_map(|t| t.get("dependencies")?.get(d))).unwrap_or_else(|| panic!("{d} is declared"))
+    };
     for d in &cli_only {
-        let optional = deps[*d].get("optional").and_then(|v| v.as_bool()) == Some(true);
+        let optional = declared(d).get("optional").and_then(|v| v.as_bool()) == Some(true);
         assert!(optional, "{d} must be an optional dependency");
     }
     // no other feature turns them on, and the library's default build is the only one with the binary
