@@ -298,6 +298,18 @@ fn chalk_write_writes_and_refuses_bad_input() {
     assert_eq!(scene.hand.as_ref().unwrap().strokes, strokes, "scene.toml holds the laid-out strokes");
     let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("hi/summary.json")).unwrap()).unwrap();
     assert!(summary["worn_volume_m3"].as_f64().unwrap() > 0.0 && summary["coverage"].as_f64().unwrap() > 0.5, "{summary}");
+    // a base scene of the user's keeps its keys (here the hand's lift), `--reading` overrides
+    // its reading, and a blank text has nothing to draw
+    let base = write::BASE_SCENE.replace("[hand]\n", "[hand]\nlift_m = 0.004\n");
+    std::fs::write(dir.join("base.toml"), base).unwrap();
+    let o = chalk(&["write", "hi", "--scene", "base.toml", "--reading", "physical", "--out", "b", "--height-m", "0.02"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let b = Scene::from_toml_str(&std::fs::read_to_string(dir.join("b/scene.toml")).unwrap()).unwrap();
+    assert_eq!((b.run.reading, b.hand.as_ref().unwrap().lift_m), (Reading::Physical, 0.004));
+    assert_eq!(b.hand.as_ref().unwrap().strokes, strokes);
+    let o = chalk(&["write", " ", "--out", "w"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("TEXT: the text: nothing to draw"), "{}", String::from_utf8_lossy(&o.stderr));
     let o = chalk(&["write", "caf\u{e9}", "--out", "x"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("at character 3"), "{}", String::from_utf8_lossy(&o.stderr));

@@ -134,16 +134,16 @@ fn base(a: &WriteArgs) -> Result<ValidScene, Failure> {
 /// `chalk write`.
 pub fn cmd_write(a: &WriteArgs) -> Outcome {
     let base = base(a)?;
-    let strokes = match (&a.text, &a.svg) {
-        (_, Some(svg)) => {
+    // clap asks for TEXT or --svg, not both; without either the text is empty, nothing to draw
+    let strokes = match &a.svg {
+        Some(svg) => {
             let raw = svg_strokes(svg)?;
             write::fit(&raw, a.height_m, [0.0, 0.0]).map_err(|e| Failure::input(format!("--svg {}: {e}", svg.display())))?
         }
-        (Some(text), None) => {
-            let text = text.replace("\\n", "\n");
+        None => {
+            let text = a.text.as_deref().unwrap_or_default().replace("\\n", "\n");
             write::layout(&text, &write::FONT, a.height_m, [0.0, 0.0]).map_err(|e| Failure::input(format!("TEXT: {e}")))?
         }
-        (None, None) => return Err(Failure::input("give TEXT or --svg FILE")),
     };
     let scene = write::scene(&base, strokes).map_err(|e| Failure::input(format!("the writing scene: {e}")))?;
     let toml = format!("# written by `chalk write` {}: the scene it ran ([write.scene])\n{}", env!("CARGO_PKG_VERSION"), scene.to_toml());
