@@ -352,6 +352,21 @@ fn study_commands_write_reports() {
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("c2/convergence.json")).unwrap()).unwrap();
     assert_eq!(j["repeats"], 2);
     assert_eq!(j["rungs"].as_array().unwrap().len(), 4);
+    // each count just outside its range is refused by name, nothing written (the accepted ends
+    // 2 and 2 are run above)
+    for (dt, res, rep, says) in [
+        ("1", "2", "1", "--dt-rungs must be in [2, 10] and --resolution-rungs in [2, 6]; got 1 and 2"),
+        ("11", "2", "1", "got 11 and 2"),
+        ("2", "1", "1", "got 2 and 1"),
+        ("2", "7", "1", "got 2 and 7"),
+        ("2", "2", "0", "--repeats must be in [1, 50]; got 0"),
+        ("2", "2", "51", "--repeats must be in [1, 50]; got 51"),
+    ] {
+        let o = convergence(dt, res, rep, "refused");
+        assert_eq!(o.status.code(), Some(2), "{dt} {res} {rep}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(!dir.join("refused").exists());
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
