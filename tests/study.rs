@@ -367,6 +367,15 @@ fn study_commands_write_reports() {
         assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{}", String::from_utf8_lossy(&o.stderr));
         assert!(!dir.join("refused").exists());
     }
+    // the upper ends are accepted: the counts pass, and the command goes on to read the scene
+    let o = chalk()
+        .args(["study", "convergence", "missing.toml", "--dt-rungs", "10", "--resolution-rungs", "6", "--repeats", "50", "--out", "m"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("missing.toml") && !err.contains("must be in"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
