@@ -273,6 +273,16 @@ fn chalk_figures_writes_the_seven_and_refuses_foreign_dirs() {
     assert!(d.join("empty/figure-6.png").exists());
     let o = chalk_cmd(&["figures", "--out", "h", "--only", "9"], &d);
     assert_eq!(o.status.code(), Some(2));
+    // a file at --out is not a directory: refused and kept
+    std::fs::write(d.join("plain"), "mine").unwrap();
+    let o = chalk_cmd(&["figures", "--out", "plain", "--only", "6"], &d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--out plain: exists and is not a directory"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(std::fs::read_to_string(d.join("plain")).unwrap(), "mine");
     let _ = std::fs::remove_dir_all(&d);
 }
 
