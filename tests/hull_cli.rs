@@ -287,6 +287,11 @@ fn hull_commands_rarer_paths() {
     let (code, _, err) = chalk(&["hull", "latin1.txt"], &d, None);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("latin1.txt: not UTF-8 text"), "{err}");
+    // a directory opens, and then cannot be read
+    std::fs::create_dir_all(d.join("adir")).unwrap();
+    let (code, _, err) = chalk(&["hull", "adir"], &d, None);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("adir: cannot read: "), "{err}");
     // a corpus set the float kernel fails on
     let failing = chalk::verify::corpus::corpus(0.05)
         .into_iter()
