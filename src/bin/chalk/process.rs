@@ -287,6 +287,20 @@ mod tests {
         assert_eq!(out, [0, 10], "item 0 saw item 1 start (0), or timed out (-1)");
     }
 
+    /// `[conformance.impl]` once every row has run, an interrupt is ignored, so the reports are
+    /// all written and the command ends as they say: here the handler is installed in this
+    /// test binary, the rows declared done and SIGINT raised, and the binary lives on (the
+    /// handler would end it with 130).
+    #[cfg(unix)]
+    #[test]
+    fn an_interrupt_after_the_rows_is_ignored() {
+        end_runs_on_interrupt();
+        rows_done();
+        nix::sys::signal::raise(nix::sys::signal::Signal::SIGINT).unwrap();
+        std::thread::sleep(Duration::from_secs(1));
+        assert!(live().reporting, "still here, still reporting");
+    }
+
     /// `[conformance.impl]` a run's process group is listed for an interrupt while the run goes,
     /// and not after it ended, by itself or out of time; a work directory while it exists; once
     /// an interrupt came, no run starts. (The one test of the binary that touches the global
