@@ -21,7 +21,7 @@ pub const EXIT_NON_FINITE: u8 = 3;
 /// gives a program ended by SIGPIPE.
 pub const EXIT_BROKEN_PIPE: u8 = 141;
 /// `[cli.exit]` exit status of `chalk conformance` ended by Ctrl-C, SIGTERM or SIGHUP (what a
-/// shell reports for a program ended by SIGINT), after it ended the implementation's runs.
+/// shell reports for a program ended by SIGINT), after it ended the runs still going.
 pub const EXIT_INTERRUPTED: u8 = 130;
 
 /// `[cli.exit]` write to stdout with `write`, then flush, stopping at the first error: a reader

@@ -79,6 +79,7 @@ enum Command {
     /// generated corpus of hard point sets; print validity, repairs and time for each.
     HullCompare(hull::HullCompareArgs),
 }
+
 /// If a panic is the standard library's for printing to stdout that failed (`print!`), the
 /// error: its message after "failed printing to stdout: ".
 fn stdout_failure(payload: &(dyn std::any::Any + Send)) -> Option<String> {

@@ -1,6 +1,7 @@
 //! Running an outside implementation (`[conformance.impl]`): one process per scene file, in a
-//! process group of its own, with a timeout; the work directory the scene files go to; and a
-//! small pool that runs independent jobs on `--jobs` threads, results in input order.
+//! process group of its own, with a timeout; what an interrupt ends (those groups, and this
+//! build's own commands) and removes (the work directory the scene files go to); and a small
+//! pool that runs independent jobs on `--jobs` threads, results in input order.
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
