@@ -106,7 +106,7 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
         Some(n) => crate::differential::random_rows(&ctx, n, a.seed, &a.out)?,
         None => (run_rows(&ctx, &chosen), Vec::new()),
     };
-    crate::process::rows_done();
+    crate::process::runs_done();
     let all: Vec<String> = conformance::SPEC_CLAUSES.iter().map(|s| s.to_string()).collect();
     let name =
         a.implementation.as_deref().map_or_else(|| format!("chalk {} (self, in-process)", env!("CARGO_PKG_VERSION")), str::to_string);

@@ -164,7 +164,11 @@ fn steps_run(s: &ValidScene, sim: &chalk::Simulation) -> u64 {
     sim.stop_step() - s.start.as_ref().map_or(0, |st| st.step)
 }
 
+/// Write the shrunk scene and both traces under `dir`: the last runs have ended, so from here an
+/// interrupt is ignored and the files (and then the reports) are written whole
+/// (`[conformance.impl]`).
 fn write_shrunk(dir: &Path, g: &Generated, best: &Generated, o: &Outcome, tries: usize) -> Result<String, Failure> {
+    crate::process::runs_done();
     files::create_dir(dir)?;
     files::write_atomic(dir, SHRUNK_MARKER, b"written by chalk conformance --random\n")?;
     let s = &best.scene;
@@ -249,6 +253,30 @@ mod tests {
         std::fs::create_dir_all(d.join("theirs")).unwrap();
         std::fs::write(d.join("theirs/notes.txt"), "mine").unwrap();
         assert!(check_shrunk_dir(&d.join("theirs")).is_err());
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// `[conformance.impl]` `[conformance.random]` writing `shrunk/` comes after the last run,
+    /// so it first makes an interrupt ignored: the files are written whole. They are the
+    /// marker and the four named files, the scene headed by what failed. (This sets the
+    /// binary's global state, which only the interrupt tests read, and both want it set.)
+    #[test]
+    fn writing_the_shrunk_scene_ignores_interrupts_and_writes_every_file() {
+        let d = std::env::temp_dir().join(format!("chalk-shrunk-write-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        let s = chalk::model::scene::Scene::from_toml_str("[run]\nduration_s = 0.01\ntimestep_s = 0.001\n").unwrap();
+        let g = generated("random-1-0", "a test", s);
+        let row = Row::plain(&case_of(&g, g.scene.run.reading), g.scene.run.reading, Status::Error, "it broke");
+        let o = Outcome { row, ours: "our trace".into(), theirs: "their output".into() };
+        let note = write_shrunk(&d, &g, &g, &o, 3).unwrap();
+        assert!(crate::process::interrupts_ignored());
+        assert!(note.starts_with("random-1-0: ") && note.contains("shrunk in 3 tries to a scene of 10 steps and "), "{note}");
+        assert!(d.join(SHRUNK_MARKER).exists());
+        let read = |f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+        assert!(read("scene.toml").starts_with("# shrunk by chalk conformance --random from random-1-0 (a test): "));
+        assert_eq!(read("original.toml"), g.scene.to_toml());
+        assert_eq!(read("reference.jsonl"), "our trace");
+        assert_eq!(read("implementation.txt"), "their output");
         let _ = std::fs::remove_dir_all(&d);
     }
 

@@ -82,7 +82,7 @@ fn live() -> MutexGuard<'static, Live> {
 /// `[conformance.impl]` `[cli.exit]` on Ctrl-C (SIGINT), SIGTERM or SIGHUP while rows run, end
 /// every run still going with its process group (which is not the terminal's, so Ctrl-C alone
 /// would not reach it), start no more, remove the work directory, say so and exit 130, with no
-/// report written. Once [`rows_done`], an interrupt is ignored: the reports are being written
+/// report written. Once [`runs_done`], an interrupt is ignored: `shrunk/` and the reports are being written
 /// (each through a rename), and the command ends as they say.
 pub fn end_runs_on_interrupt() {
     // the handler runs on a thread of its own, so it may lock; nothing in it may panic (a
@@ -105,10 +105,17 @@ pub fn end_runs_on_interrupt() {
     });
 }
 
-/// `[conformance.impl]` every row has run: from here an interrupt no longer ends the command
-/// ([`end_runs_on_interrupt`]).
-pub fn rows_done() {
+/// `[conformance.impl]` every run has ended (the rows, and a `--random` scene's shrinking):
+/// from here an interrupt no longer ends the command ([`end_runs_on_interrupt`]), so what it
+/// writes next (`shrunk/`, the reports) is written whole. Called again, it does nothing more.
+pub fn runs_done() {
     live().reporting = true;
+}
+
+/// Whether [`runs_done`] was called: an interrupt is ignored from then on.
+#[cfg(test)]
+pub fn interrupts_ignored() -> bool {
+    live().reporting
 }
 
 /// Start `command` in a process group of its own and list the group for an interrupt, under
@@ -288,15 +295,15 @@ mod tests {
         assert_eq!(out, [0, 10], "item 0 saw item 1 start (0), or timed out (-1)");
     }
 
-    /// `[conformance.impl]` once every row has run, an interrupt is ignored, so the reports are
+    /// `[conformance.impl]` once every run has ended, an interrupt is ignored, so the reports are
     /// all written and the command ends as they say: here the handler is installed in this
-    /// test binary, the rows declared done and SIGINT raised, and the binary lives on (the
+    /// test binary, the runs declared done and SIGINT raised, and the binary lives on (the
     /// handler would end it with 130).
     #[cfg(unix)]
     #[test]
     fn an_interrupt_after_the_rows_is_ignored() {
         end_runs_on_interrupt();
-        rows_done();
+        runs_done();
         nix::sys::signal::raise(nix::sys::signal::Signal::SIGINT).unwrap();
         std::thread::sleep(Duration::from_secs(1));
         assert!(live().reporting, "still here, still reporting");
