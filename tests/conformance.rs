@@ -493,6 +493,8 @@ fn an_interrupt_ends_the_runs_and_removes_the_work_directory() {
 /// `[conformance.impl]` in step mode a row's steps run `--jobs` at a time and the rows one after
 /// another, so never more than `--jobs` runs of the implementation at once. Each run marks
 /// itself running, counts the marks, and stays a moment after its trace; no count is above 2.
+/// And they do run `--jobs` at a time: the first two runs wait (up to 5 s) until both have
+/// started, and say so when they gave up; neither gives up.
 #[cfg(unix)]
 #[test]
 fn step_mode_runs_at_most_jobs_at_once() {
@@ -503,7 +505,8 @@ fn step_mode_runs_at_most_jobs_at_once() {
         &dir,
         "count.sh",
         &format!(
-            "touch {d}/running.$$; ls {d} | grep -c '^running' >> {d}/seen; {exe} trace \"$@\"; s=$?; sleep 0.05; rm -f {d}/running.$$; exit $s"
+            "touch {d}/started.$$; if [ $(ls {d} | grep -c '^started') -le 2 ]; then i=0; while [ $(ls {d} | grep -c '^started') -lt 2 ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i+1)); done; [ $i -lt 50 ] || echo alone >> {d}/alone; fi; \
+             touch {d}/running.$$; ls {d} | grep -c '^running' >> {d}/seen; {exe} trace \"$@\"; s=$?; sleep 0.05; rm -f {d}/running.$$; exit $s"
         ),
     );
     let o = conformance(&dir.join("rep"), &["--impl", &count, "--mode", "step", "--scene", "pushout", "--jobs", "2"]);
@@ -512,6 +515,7 @@ fn step_mode_runs_at_most_jobs_at_once() {
     let seen: Vec<usize> = std::fs::read_to_string(dir.join("seen")).unwrap().lines().map(|l| l.trim().parse().unwrap()).collect();
     assert!(seen.len() > 10, "one run per step: {}", seen.len());
     assert!(seen.iter().all(|&n| (1..=2).contains(&n)), "runs at once: {seen:?}");
+    assert!(!dir.join("alone").exists(), "a first run ran alone: the steps ran one at a time");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
