@@ -299,6 +299,24 @@ mod tests {
         (inner_planes(&small, &sub_pts, diam).unwrap(), sub_pts)
     }
 
+    /// `[hull.prefilter]` a small hull with a sliver face gives no planes (so every point is
+    /// kept): a tetrahedron 1000 across whose face on z = 0 has the sine `2e-9`, below
+    /// `SLIVER_MIN_SINE` (the test is of the sine, whatever the size). Its fat twin (that corner
+    /// moved to `(500, 500, 0)`) gives a plane a face, and none when the margin is not finite
+    /// (an infinite diameter).
+    #[test]
+    fn a_sliver_face_or_an_infinite_margin_gives_no_planes() {
+        let planes = |p: &[[f64; 3]], diam: f64| {
+            let small = build::<Exact>(p, &[0, 1, 2, 3], Repair::None).unwrap();
+            inner_planes(&small, p, diam).map(|v| v.len())
+        };
+        let sliver = [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0], [500.0, 1e-6, 0.0], [500.0, 500.0, 1000.0]];
+        let fat = [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0], [500.0, 500.0, 0.0], [500.0, 500.0, 1000.0]];
+        assert_eq!(planes(&sliver, 1e4), None);
+        assert_eq!(planes(&fat, 1e4), Some(4));
+        assert_eq!(planes(&fat, f64::INFINITY), None);
+    }
+
     /// `[hull.prefilter]` the extremes: the point of largest float dot product in each of the 14
     /// directions, the first on ties (both passes share the rule): with (1, 0, 0) listed twice,
     /// the first copy is the extreme along +x and along the four diagonals it ties on, and the
