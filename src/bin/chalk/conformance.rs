@@ -528,8 +528,17 @@ fn foreign_dir_problem(exe: &Path, scene: &Path, foreign: &Path) -> Vec<String> 
 
 #[cfg(test)]
 mod tests {
-    use super::{BATCH_IDS, CaseError, batches, first_difference};
+    use super::{BATCH_IDS, CaseError, batches, first_difference, foreign_dir_problem, output_problems};
     use chalk::model::scene::Start;
+    use std::path::{Path, PathBuf};
+
+    /// A fresh directory of this test's own under the system's temporary directory.
+    fn fresh(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("chalk-conformance-unit-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
 
     fn start(receded: usize, flagged: usize, work: usize) -> Start {
         Start {
@@ -565,6 +574,59 @@ mod tests {
         let small = [start(1, 0, 0), start(0, 1, 0), start(0, 0, 1)];
         assert_eq!(batches(&small).iter().map(|b| b.len()).collect::<Vec<_>>(), [3]);
         assert!(batches(&[]).is_empty());
+    }
+
+    /// `[cli.outputs.safety]` the self-check of `chalk run`'s refusal finds a build that exits
+    /// other than 2 into a foreign directory, or exits 2 but writes there (a new file, or its
+    /// file changed); a build that exits 2 and leaves it alone passes. Each `chalk` here is a
+    /// script (`run SCENE --out DIR`: the directory is `$4`).
+    #[cfg(unix)]
+    #[test]
+    fn the_foreign_directory_check_finds_a_build_that_touches_it() {
+        use std::os::unix::fs::PermissionsExt;
+        let d = fresh("foreign");
+        let problems = |name: &str, body: &str| {
+            let exe = d.join(name);
+            std::fs::write(&exe, format!("#!/bin/sh\n{body}\n")).unwrap();
+            std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
+            foreign_dir_problem(&exe, Path::new("scene.toml"), &d.join(format!("{name}-dir")))
+        };
+        assert_eq!(problems("refuses", "exit 2"), Vec::<String>::new());
+        assert_eq!(problems("accepts", "exit 0"), ["chalk run into a foreign non-empty directory did not exit 2"]);
+        assert_eq!(problems("adds", "echo x > \"$4/summary.json\"; exit 2"), ["chalk run touched a foreign directory"]);
+        assert_eq!(problems("changes", "echo y > \"$4/notes.txt\"; exit 2"), ["chalk run touched a foreign directory"]);
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// `[plan.outputs]` `[output.formats]` the self-check of `chalk run`'s files: an empty
+    /// directory lacks `board.png` (the scene has it on), a PLY and an OBJ; a tetrahedron's
+    /// points and its outward hull pass; the hull with a face's corners swapped (inward) is
+    /// not the valid hull; and `board.png` is found when the scene has it off.
+    #[test]
+    fn the_output_check_finds_missing_and_wrong_files() {
+        let d = fresh("outputs");
+        let on = chalk::model::scene::Scene::from_toml_str("[output]\nboard_png = true\n").unwrap();
+        let off = chalk::model::scene::Scene::from_toml_str("[output]\nboard_png = false\n").unwrap();
+        assert_eq!(
+            output_problems(&on, &d),
+            [
+                "board.png written although switched off (or missing although on)",
+                "chalk.ply is not a PLY file",
+                "chalk.obj does not parse: empty mesh file",
+            ]
+        );
+        std::fs::write(d.join("board.png"), "").unwrap();
+        let ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
+        std::fs::write(d.join("chalk.ply"), ply).unwrap();
+        let obj = |last: &str| format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf {last}\n");
+        std::fs::write(d.join("chalk.obj"), obj("2 3 4")).unwrap();
+        assert_eq!(output_problems(&on, &d), Vec::<String>::new());
+        std::fs::write(d.join("chalk.obj"), obj("3 2 4")).unwrap();
+        let p = output_problems(&on, &d);
+        assert!(p.len() == 1 && p[0].starts_with("chalk.obj is not the valid hull of chalk.ply: "), "{p:?}");
+        std::fs::write(d.join("chalk.obj"), obj("2 3 4")).unwrap();
+        assert_eq!(output_problems(&off, &d), ["board.png written although switched off (or missing although on)"]);
+        let _ = std::fs::remove_dir_all(&d);
     }
 
     /// The embedded scenes always parse (the conformance corpus's tests read each one), so this
