@@ -252,6 +252,20 @@ pub fn convex_hull_with<K: Kernel>(points: &[[f64; 3]], opts: &HullOptions) -> R
 mod tests {
     use super::*;
 
+    /// `[hull.algorithm]` `Hull::inserted` counts the eyes (the counts of
+    /// `[hull.algorithm.order]`): for points in convex position every point but the first
+    /// simplex's four is inserted once, with either kernel. 20 points on the moment curve
+    /// `(t, t^2, t^3)` are each a vertex of their hull (a cyclic polytope, integer coordinates),
+    /// whose `2n - 4` faces are triangles.
+    #[test]
+    fn every_vertex_but_the_simplexs_is_inserted_once() {
+        use crate::geom::predicates::{Exact, Float};
+        let p: Vec<[f64; 3]> = (1..=20).map(f64::from).map(|t| [t, t * t, t * t * t]).collect();
+        for h in [convex_hull::<Exact>(&p).unwrap(), convex_hull::<Float>(&p).unwrap()] {
+            assert_eq!((h.inserted, h.faces.len(), h.vertices().len()), (16, 36, 20));
+        }
+    }
+
     /// `[hull.input.range]` the point limit is inclusive.
     #[test]
     fn the_point_limit_is_inclusive() {
