@@ -122,7 +122,9 @@ fn boundary_cycle(faces: &[[u32; 3]], nb: &[[u32; 3]], facet_of: &[usize], fs: &
             // (a float facet's boundary may stop at a vertex: not one cycle)
             let Some(&w) = next.get(&v) else { break };
             v = w;
-            if v == s || cycle.len() > next.len() {
+            // a walk that has visited as many vertices as there are edges is done: back at
+            // `s` it is the whole boundary, else it is not one cycle through `s`
+            if v == s || cycle.len() == next.len() {
                 break;
             }
         }
@@ -219,7 +221,8 @@ mod tests {
     /// `[hull.canonical]` a facet's boundary: two faces sharing an edge have the four-vertex cycle
     /// from the smallest vertex; two faces of one facet that touch only at a vertex (only in a
     /// broken float hull) have a boundary through that vertex twice, not one simple cycle, even
-    /// when the edges kept last close a cycle through every vertex.
+    /// when the edges kept last close a cycle through every vertex; nor do two apart, or a
+    /// boundary whose walk from its start runs into a loop without it.
     #[test]
     fn a_boundary_through_a_vertex_twice_is_not_simple() {
         // face 2 stands for the rest of the hull (another facet)
@@ -235,6 +238,17 @@ mod tests {
         let faces = [[1, 0, 5], [0, 1, 2], [0, 3, 1], [7, 8, 9]];
         let nb = [[3, 1, 1], [3, 3, 3], [3, 3, 0], [0, 0, 0]];
         assert_eq!(boundary_cycle(&faces, &nb, &[0, 0, 0, 3], &[0, 1, 2]), None);
+        // two triangles apart: the walk from 0 is back at 0 after three of the six edges,
+        // and going round again would meet all six counts, but it is not one cycle
+        let apart = [[0, 1, 2], [3, 4, 5], [7, 8, 9]];
+        let nb = [[2, 2, 2], [2, 2, 2], [0, 0, 0]];
+        assert_eq!(boundary_cycle(&apart, &nb, &[0, 0, 2], &[0, 1]), None);
+        // a walk that runs into a loop away from its start: boundary edges 0-1 and 1-2 of face
+        // 0, 2-3 and 3-1 of face 1 (their edge 1-2 inside), so 1, 2, 3 go round without 0;
+        // the walk stops after as many vertices as edges, and it is not one cycle
+        let rho = [[0, 1, 2], [2, 3, 1], [7, 8, 9]];
+        let nb = [[2, 2, 1], [2, 2, 0], [0, 0, 0]];
+        assert_eq!(boundary_cycle(&rho, &nb, &[0, 0, 2], &[0, 1]), None);
     }
 
     /// `[hull.canonical]` names: each kept vertex by the smallest candidate index with its
