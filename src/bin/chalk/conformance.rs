@@ -579,11 +579,13 @@ mod tests {
     /// `[cli.outputs.safety]` the self-check of `chalk run`'s refusal finds a build that exits
     /// other than 2 into a foreign directory, or exits 2 but writes there (a new file, or its
     /// file changed); a build that exits 2 and leaves it alone passes. Each `chalk` here is a
-    /// script (`run SCENE --out DIR`: the directory is `$4`).
+    /// script (`run SCENE --out DIR`: the directory is `$4`), run as the build's own commands
+    /// are, listed for an interrupt (so under [`crate::process::global_state_for_test`]).
     #[cfg(unix)]
     #[test]
     fn the_foreign_directory_check_finds_a_build_that_touches_it() {
         use std::os::unix::fs::PermissionsExt;
+        let _g = crate::process::global_state_for_test();
         let d = fresh("foreign");
         let problems = |name: &str, body: &str| {
             let exe = d.join(name);

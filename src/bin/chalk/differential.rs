@@ -258,10 +258,12 @@ mod tests {
 
     /// `[conformance.impl]` `[conformance.random]` writing `shrunk/` comes after the last run,
     /// so it first makes an interrupt ignored: the files are written whole. They are the
-    /// marker and the four named files, the scene headed by what failed. (This sets the
-    /// binary's global state, which only the interrupt tests read, and both want it set.)
+    /// marker and the four named files, the scene headed by what failed. (Under
+    /// [`crate::process::global_state_for_test`], which starts it with interrupts not ignored.)
     #[test]
     fn writing_the_shrunk_scene_ignores_interrupts_and_writes_every_file() {
+        let _g = crate::process::global_state_for_test();
+        assert!(!crate::process::interrupts_ignored());
         let d = std::env::temp_dir().join(format!("chalk-shrunk-write-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         let s = chalk::model::scene::Scene::from_toml_str("[run]\nduration_s = 0.01\ntimestep_s = 0.001\n").unwrap();

@@ -65,7 +65,8 @@ impl Drop for WorkDir {
 struct Live {
     /// An interrupt came: start no more runs.
     stopping: bool,
-    /// Every row has run: the reports are being written, an interrupt is too late to stop them.
+    /// Every run has ended (the rows, a `--random` scene's shrinking): `shrunk/` and the
+    /// reports are being written, an interrupt is too late to stop them.
     reporting: bool,
     /// Groups of the runs going.
     groups: Vec<u32>,
@@ -79,7 +80,7 @@ fn live() -> MutexGuard<'static, Live> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// `[conformance.impl]` `[cli.exit]` on Ctrl-C (SIGINT), SIGTERM or SIGHUP while rows run, end
+/// `[conformance.impl]` `[cli.exit]` on Ctrl-C (SIGINT), SIGTERM or SIGHUP while runs go, end
 /// every run still going with its process group (which is not the terminal's, so Ctrl-C alone
 /// would not reach it), start no more, remove the work directory, say so and exit 130, with no
 /// report written. Once [`runs_done`], an interrupt is ignored: `shrunk/` and the reports are being written
@@ -116,6 +117,18 @@ pub fn runs_done() {
 #[cfg(test)]
 pub fn interrupts_ignored() -> bool {
     live().reporting
+}
+
+/// The unit tests that touch the global list of runs (by running a command) or its flags hold
+/// this lock, so that none sees another's entries (`cargo test` runs them as threads of one
+/// process); it starts them from no interrupt and no reporting, as a command starts.
+#[cfg(test)]
+pub fn global_state_for_test() -> MutexGuard<'static, ()> {
+    static LOCK: Mutex<()> = Mutex::new(());
+    let guard = LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    let mut l = live();
+    (l.stopping, l.reporting) = (false, false);
+    guard
 }
 
 /// Start `command` in a process group of its own and list the group for an interrupt, under
@@ -302,6 +315,7 @@ mod tests {
     #[cfg(unix)]
     #[test]
     fn an_interrupt_after_the_rows_is_ignored() {
+        let _g = global_state_for_test();
         end_runs_on_interrupt();
         runs_done();
         nix::sys::signal::raise(nix::sys::signal::Signal::SIGINT).unwrap();
@@ -311,11 +325,12 @@ mod tests {
 
     /// `[conformance.impl]` a run's process group is listed for an interrupt while the run goes,
     /// and not after it ended, by itself or out of time; a work directory while it exists; once
-    /// an interrupt came, no run starts. (The one test of the binary that touches the global
-    /// list: a second would race it.)
+    /// an interrupt came, no run starts. (Under [`global_state_for_test`], since other tests
+    /// run commands too.)
     #[cfg(unix)]
     #[test]
     fn runs_and_work_directories_are_listed_while_they_last() {
+        let _g = global_state_for_test();
         let cmd = |s: &str| vec!["sh".to_string(), "-c".to_string(), s.to_string()];
         let run = std::thread::spawn(move || run_cmd(&cmd("sleep 0.5"), Path::new("scene.toml"), Duration::from_secs(30)));
         let t = std::time::Instant::now();

@@ -244,8 +244,9 @@ mod tests {
         let nb = [[2, 2, 2], [2, 2, 2], [0, 0, 0]];
         assert_eq!(boundary_cycle(&apart, &nb, &[0, 0, 2], &[0, 1]), None);
         // a walk that runs into a loop away from its start: boundary edges 0-1 and 1-2 of face
-        // 0, 2-3 and 3-1 of face 1 (their edge 1-2 inside), so 1, 2, 3 go round without 0;
-        // the walk stops after as many vertices as edges, and it is not one cycle
+        // 0 (its 2-0 inside), 2-3 and 3-1 of face 1 (its 1-2 inside), so 1, 2, 3 go round
+        // without 0; the walk stops after as many vertices as edges (without the guard it
+        // would not stop), and it is not one cycle
         let rho = [[0, 1, 2], [2, 3, 1], [7, 8, 9]];
         let nb = [[2, 2, 1], [2, 2, 0], [0, 0, 0]];
         assert_eq!(boundary_cycle(&rho, &nb, &[0, 0, 2], &[0, 1]), None);

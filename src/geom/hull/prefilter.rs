@@ -300,8 +300,8 @@ mod tests {
     }
 
     /// `[hull.prefilter]` a small hull with a sliver face gives no planes (so every point is
-    /// kept): a tetrahedron 1000 across whose face on z = 0 has the sine `2e-9`, below
-    /// `SLIVER_MIN_SINE` (the test is of the sine, whatever the size). Its fat twin (that corner
+    /// kept): a tetrahedron 1000 across whose face on z = 0 has a sine of at most `4e-9` at
+    /// each corner, below `SLIVER_MIN_SINE` (the test is of the sine, whatever the size). Its fat twin (that corner
     /// moved to `(500, 500, 0)`) gives a plane a face, and none when the margin is not finite
     /// (an infinite diameter).
     #[test]
