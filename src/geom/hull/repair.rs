@@ -134,7 +134,9 @@ fn walk_cycles(e0: usize, ends: &[(u32, u32)], leaving: &mut HashMap<u32, Vec<us
             }
             c.size.insert(cycle[0], cycle.len());
             at.insert(w, path.len());
-            if path.is_empty() && w == start && leaving.get(&w).is_none_or(|l| l.is_empty()) {
+            // an empty path is back at the start (the cycle split off began at index 0, which
+            // only the start has): the walk ends when no edge leaves it
+            if path.is_empty() && leaving.get(&w).is_none_or(|l| l.is_empty()) {
                 return Some(());
             }
         } else {
