@@ -394,11 +394,16 @@ fn reject_row(ctx: &Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
     // and the command line refuses it with exit 2 ([cli.exit])
     let exe = self_exe(case, reading)?;
     let path = or_error(case, reading, ctx.work.scene_file(&case.text))?;
-    let code = run_own(Command::new(exe).arg("trace").arg(&path)).ok().and_then(|o| o.status.code());
-    if code != Some(2) {
-        return Ok(Row::plain(case, reading, Status::Fail, format!("chalk trace exited {code:?} on an invalid scene; expected 2")));
+    if let Some(problem) = own_refusal_problem(&exe, &path) {
+        return Ok(Row::plain(case, reading, Status::Fail, problem));
     }
     Ok(equal_row(case, reading, golden, &got, "errors"))
+}
+
+/// `[cli.exit]` this build's `chalk trace` on an invalid scene must exit 2: what is wrong if not.
+fn own_refusal_problem(exe: &Path, scene: &Path) -> Option<String> {
+    let code = run_own(Command::new(exe).arg("trace").arg(scene)).ok().and_then(|o| o.status.code());
+    (code != Some(2)).then(|| format!("chalk trace exited {code:?} on an invalid scene; expected 2"))
 }
 
 /// `[conformance.impl]` how an outside implementation answered an invalid scene: a refusal is
@@ -436,12 +441,18 @@ fn hull_row(ctx: &Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
     let pts: String = sim.stick().world_positions().iter().map(|p| format!("{:?} {:?} {:?}\n", p.x, p.y, p.z)).collect();
     let exe = self_exe(case, reading)?;
     let path = or_error(case, reading, ctx.work.scene_file(&pts))?;
-    let o = run_own(Command::new(exe).args(["hull", "--check", "--vertices", "hull", "-o"]).arg(ctx.work.join("stick.obj")).arg(&path));
-    Ok(match o {
-        Ok(o) if o.status.success() => Row::plain(case, reading, Status::Pass, "hulls as golden; chalk hull --check valid"),
-        Ok(o) => Row::plain(case, reading, Status::Fail, format!("chalk hull --check: {}", tail(&String::from_utf8_lossy(&o.stderr)))),
-        Err(e) => Row::plain(case, reading, Status::Error, format!("chalk hull: {e}")),
-    })
+    let (status, reason) = own_hull_check(&exe, &path, &ctx.work.join("stick.obj"));
+    Ok(Row::plain(case, reading, status, reason))
+}
+
+/// `[cli.hull]` this build's `chalk hull --check` on the points in `points`, writing `obj`: PASS
+/// if it exits 0, FAIL with the end of its stderr if not, ERROR if it cannot be run.
+fn own_hull_check(exe: &Path, points: &Path, obj: &Path) -> (Status, String) {
+    match run_own(Command::new(exe).args(["hull", "--check", "--vertices", "hull", "-o"]).arg(obj).arg(points)) {
+        Ok(o) if o.status.success() => (Status::Pass, "hulls as golden; chalk hull --check valid".to_string()),
+        Ok(o) => (Status::Fail, format!("chalk hull --check: {}", tail(&String::from_utf8_lossy(&o.stderr)))),
+        Err(e) => (Status::Error, format!("chalk hull: {e}")),
+    }
 }
 
 /// `expect: run`: `chalk run`'s summary against its golden, its files, and its refusal of a
@@ -528,17 +539,13 @@ fn foreign_dir_problem(exe: &Path, scene: &Path, foreign: &Path) -> Vec<String> 
 
 #[cfg(test)]
 mod tests {
-    use super::{BATCH_IDS, CaseError, batches, first_difference, foreign_dir_problem, output_problems};
+    use super::{
+        BATCH_IDS, CaseError, batches, first_difference, foreign_dir_problem, output_problems, own_hull_check, own_refusal_problem,
+    };
+    use crate::files::scratch::{fresh, script};
     use chalk::model::scene::Start;
-    use std::path::{Path, PathBuf};
-
-    /// A fresh directory of this test's own under the system's temporary directory.
-    fn fresh(name: &str) -> PathBuf {
-        let d = std::env::temp_dir().join(format!("chalk-conformance-unit-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        d
-    }
+    use chalk::verify::conformance::Status;
+    use std::path::Path;
 
     fn start(receded: usize, flagged: usize, work: usize) -> Start {
         Start {
@@ -584,19 +591,60 @@ mod tests {
     #[cfg(unix)]
     #[test]
     fn the_foreign_directory_check_finds_a_build_that_touches_it() {
-        use std::os::unix::fs::PermissionsExt;
         let _g = crate::process::global_state_for_test();
         let d = fresh("foreign");
-        let problems = |name: &str, body: &str| {
-            let exe = d.join(name);
-            std::fs::write(&exe, format!("#!/bin/sh\n{body}\n")).unwrap();
-            std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
-            foreign_dir_problem(&exe, Path::new("scene.toml"), &d.join(format!("{name}-dir")))
-        };
+        let problems =
+            |name: &str, body: &str| foreign_dir_problem(&script(&d, name, body), Path::new("scene.toml"), &d.join(format!("{name}-dir")));
         assert_eq!(problems("refuses", "exit 2"), Vec::<String>::new());
         assert_eq!(problems("accepts", "exit 0"), ["chalk run into a foreign non-empty directory did not exit 2"]);
         assert_eq!(problems("adds", "echo x > \"$4/summary.json\"; exit 2"), ["chalk run touched a foreign directory"]);
         assert_eq!(problems("changes", "echo y > \"$4/notes.txt\"; exit 2"), ["chalk run touched a foreign directory"]);
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// `[cli.exit]` the self-check of this build's refusal of an invalid scene: `chalk trace
+    /// SCENE` must exit 2; exit 0, exit 1 and a build that cannot be started are each named.
+    /// The script that exits 2 does so only when given `trace` and the scene's path.
+    #[cfg(unix)]
+    #[test]
+    fn the_refusal_check_finds_a_build_that_does_not_exit_2() {
+        let _g = crate::process::global_state_for_test();
+        let d = fresh("refusal");
+        let scene = d.join("bad.toml");
+        let problem = |name: &str, body: &str| own_refusal_problem(&script(&d, name, body), &scene);
+        let refuses = format!(r#"[ "$*" = "trace {}" ] || exit 9; exit 2"#, scene.display());
+        assert_eq!(problem("refuses", &refuses), None);
+        assert_eq!(problem("accepts", "exit 0").as_deref(), Some("chalk trace exited Some(0) on an invalid scene; expected 2"));
+        assert_eq!(problem("fails", "exit 1").as_deref(), Some("chalk trace exited Some(1) on an invalid scene; expected 2"));
+        assert_eq!(
+            own_refusal_problem(&d.join("missing"), &scene).as_deref(),
+            Some("chalk trace exited None on an invalid scene; expected 2")
+        );
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// `[cli.hull]` the self-check of this build's `chalk hull --check --vertices hull -o OBJ
+    /// POINTS`: exit 0 passes; another exit fails, quoting the last lines of its stderr; a build
+    /// that cannot be started is an error. Each script fails unless given those arguments.
+    #[cfg(unix)]
+    #[test]
+    fn the_hull_check_reports_a_build_that_fails_it() {
+        let _g = crate::process::global_state_for_test();
+        let d = fresh("hull-check");
+        let (points, obj) = (d.join("points.xyz"), d.join("stick.obj"));
+        let args = format!(
+            r#"[ "$*" = "hull --check --vertices hull -o {} {}" ] || {{ echo "wrong arguments: $*" >&2; exit 7; }}"#,
+            obj.display(),
+            points.display()
+        );
+        let check = |name: &str, rest: &str| own_hull_check(&script(&d, name, &format!("{args}\n{rest}")), &points, &obj);
+        assert_eq!(check("valid", "exit 0"), (Status::Pass, "hulls as golden; chalk hull --check valid".to_string()));
+        assert_eq!(
+            check("invalid", "echo one >&2; echo two >&2; echo three >&2; echo 'not convex' >&2; exit 1"),
+            (Status::Fail, "chalk hull --check: two / three / not convex".to_string())
+        );
+        let (status, reason) = own_hull_check(&d.join("missing"), &points, &obj);
+        assert!(status == Status::Error && reason.starts_with("chalk hull: "), "{status:?} {reason}");
         let _ = std::fs::remove_dir_all(&d);
     }
 

@@ -241,8 +241,7 @@ mod tests {
     /// refused.
     #[test]
     fn shrunk_is_refused_only_when_it_holds_a_strangers_files() {
-        let d = std::env::temp_dir().join(format!("chalk-shrunk-dir-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
+        let d = crate::files::scratch::fresh("shrunk-dir");
         assert!(check_shrunk_dir(&d.join("missing")).is_ok());
         std::fs::create_dir_all(d.join("empty")).unwrap();
         assert!(check_shrunk_dir(&d.join("empty")).is_ok(), "an empty directory");
@@ -264,8 +263,7 @@ mod tests {
     fn writing_the_shrunk_scene_ignores_interrupts_and_writes_every_file() {
         let _g = crate::process::global_state_for_test();
         assert!(!crate::process::interrupts_ignored());
-        let d = std::env::temp_dir().join(format!("chalk-shrunk-write-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
+        let d = crate::files::scratch::fresh("shrunk-write");
         let s = chalk::model::scene::Scene::from_toml_str("[run]\nduration_s = 0.01\ntimestep_s = 0.001\n").unwrap();
         let g = generated("random-1-0", "a test", s);
         let row = Row::plain(&case_of(&g, g.scene.run.reading), g.scene.run.reading, Status::Error, "it broke");

@@ -229,3 +229,29 @@ pub fn finish_progress(pb: indicatif::ProgressBar) {
     debug_assert_eq!(Some(pb.position()), pb.length(), "a progress bar's length is the number of items it counts");
     pb.finish_and_clear();
 }
+
+/// What the binary's unit tests share: a directory of a test's own, and a script standing in for
+/// a `chalk` build.
+#[cfg(test)]
+pub mod scratch {
+    use std::path::{Path, PathBuf};
+
+    /// A fresh, empty directory for the test `name` under the system's temporary directory
+    /// (named with this process's id, so two test runs do not share it).
+    pub fn fresh(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("chalk-unit-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).expect("a scratch directory");
+        d
+    }
+
+    /// An executable `sh` script `dir/name` running `body`, to run where a build's path goes.
+    #[cfg(unix)]
+    pub fn script(dir: &Path, name: &str, body: &str) -> PathBuf {
+        use std::os::unix::fs::PermissionsExt;
+        let exe = dir.join(name);
+        std::fs::write(&exe, format!("#!/bin/sh\n{body}\n")).expect("a script");
+        std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).expect("an executable script");
+        exe
+    }
+}
