@@ -446,7 +446,8 @@ fn hull_row(ctx: &Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
 }
 
 /// `[cli.hull]` this build's `chalk hull --check` on the points in `points`, writing `obj`: PASS
-/// if it exits 0, FAIL with the end of its stderr if not, ERROR if it cannot be run.
+/// if it exits 0, FAIL with the end of its stderr if not, ERROR if it cannot be run. (It runs
+/// after the hull matched its golden, so a PASS's reason says both.)
 fn own_hull_check(exe: &Path, points: &Path, obj: &Path) -> (Status, String) {
     match run_own(Command::new(exe).args(["hull", "--check", "--vertices", "hull", "-o"]).arg(obj).arg(points)) {
         Ok(o) if o.status.success() => (Status::Pass, "hulls as golden; chalk hull --check valid".to_string()),
@@ -539,13 +540,17 @@ fn foreign_dir_problem(exe: &Path, scene: &Path, foreign: &Path) -> Vec<String> 
 
 #[cfg(test)]
 mod tests {
-    use super::{
-        BATCH_IDS, CaseError, batches, first_difference, foreign_dir_problem, output_problems, own_hull_check, own_refusal_problem,
-    };
-    use crate::files::scratch::{fresh, script};
+    use super::{BATCH_IDS, CaseError, batches, first_difference, output_problems};
+    use crate::files::scratch::fresh;
     use chalk::model::scene::Start;
-    use chalk::verify::conformance::Status;
-    use std::path::Path;
+    // what the tests that run scripts standing in for a build use
+    #[cfg(unix)]
+    use {
+        super::{foreign_dir_problem, own_hull_check, own_refusal_problem},
+        crate::files::scratch::script,
+        chalk::verify::conformance::Status,
+        std::path::Path,
+    };
 
     fn start(receded: usize, flagged: usize, work: usize) -> Start {
         Start {
