@@ -654,6 +654,27 @@ mod tests {
     use crate::geom::predicates::Exact;
     use crate::num::rng::SplitMix64;
 
+    /// `[hull.algorithm.cones]` `[hull.input.range]` the cone centre is the tetrahedron's mean
+    /// with weights 0.1, 0.2, 0.3, 0.4, kept when each coordinate is 0 or within the input range:
+    /// a centre with an exact 0 coordinate is kept; one whose coordinate is below the range
+    /// (the float residue of a mean that would be 0, at 2^-170) is not.
+    #[test]
+    fn the_cone_centre_may_be_zero_but_not_below_the_input_range() {
+        let mean =
+            |c: &[[f64; 3]; 4]| -> [f64; 3] { std::array::from_fn(|k| (0.1 * c[0][k] + 0.2 * c[1][k]) + (0.3 * c[2][k] + 0.4 * c[3][k])) };
+        let zero = [[-4.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]];
+        assert_eq!(mean(&zero), [0.0, 0.2, 0.3]);
+        let s = 2f64.powi(-170);
+        let tiny = [[s, 0.0, 0.0], [s, s, 0.0], [s, 0.0, s], [-1.5 * s, 0.0, 0.0]];
+        let x = mean(&tiny)[0];
+        assert!(x != 0.0 && x.abs() < crate::geom::hull::MIN_COORD, "{x:e}");
+        for (c, want) in [(zero, Some(mean(&zero))), (tiny, None)] {
+            let mut b = Builder::<Exact>::new(&c);
+            b.steps_1_to_3_initial_tetrahedron([0, 1, 2, 3], &[0, 1, 2, 3]);
+            assert_eq!(b.inner_center([0, 1, 2, 3]), want, "{c:?}");
+        }
+    }
+
     /// Where `q` lies in the cone `conv(c, (u, v, e))` seen from `c`, by solving
     /// `q - c = a (u - c) + b (v - c) + g (e - c)` (Cramer's rule in floats): `Some(true)` when all
     /// three coefficients are clearly positive, `Some(false)` when one is clearly negative, None
