@@ -468,11 +468,7 @@ fn run_row(ctx: &Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
     let path = or_error(case, reading, ctx.work.scene_file(&scene.to_toml()))?;
     let serial = ctx.work.serial();
     let out = ctx.work.join(format!("run-{serial}"));
-    let st = run_own(Command::new(&exe).arg("run").arg(&path).arg("--out").arg(&out));
-    if !st.is_ok_and(|o| o.status.success()) {
-        return Ok(Row::plain(case, reading, Status::Fail, "chalk run did not exit 0"));
-    }
-    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap_or_default();
+    let summary = own_run_summary(&exe, &path, &out).map_err(|e| Row::plain(case, reading, Status::Fail, e))?;
     let got = conformance::run_text(&summary).map_err(|e| Row::plain(case, reading, Status::Fail, e.to_string()))?;
     let row = equal_row(case, reading, golden, &got, "summary.json");
     if row.status != Status::Pass {
@@ -486,6 +482,17 @@ fn run_row(ctx: &Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
     } else {
         Row::plain(case, reading, Status::Fail, problems.join("; "))
     })
+}
+
+/// `[conformance.scenes]` (`expect: run`) this build's `chalk run SCENE --out OUT`: the text of
+/// its `summary.json`, or what went wrong (an exit other than 0, with the end of its stderr; a
+/// build that cannot be started; no `summary.json` to read).
+fn own_run_summary(exe: &Path, scene: &Path, out: &Path) -> Result<String, String> {
+    let o = run_own(Command::new(exe).arg("run").arg(scene).arg("--out").arg(out)).map_err(|e| format!("chalk run: {e}"))?;
+    if !o.status.success() {
+        return Err(format!("chalk run {}, not exit 0: {}", exit_text(o.status.code()), tail(&String::from_utf8_lossy(&o.stderr))));
+    }
+    std::fs::read_to_string(out.join("summary.json")).map_err(|e| format!("chalk run exited 0 but its summary.json cannot be read: {e}"))
 }
 
 /// `[plan.outputs]` an output switched off is not written; `[output.formats]` the rest are:
@@ -546,7 +553,7 @@ mod tests {
     // what the tests that run scripts standing in for a build use
     #[cfg(unix)]
     use {
-        super::{foreign_dir_problem, own_hull_check, own_refusal_problem},
+        super::{foreign_dir_problem, own_hull_check, own_refusal_problem, own_run_summary},
         crate::files::scratch::script,
         chalk::verify::conformance::Status,
         std::path::Path,
@@ -650,6 +657,29 @@ mod tests {
         );
         let (status, reason) = own_hull_check(&d.join("missing"), &points, &obj);
         assert!(status == Status::Error && reason.starts_with("chalk hull: "), "{status:?} {reason}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// `[conformance.scenes]` the self-check of this build's `chalk run SCENE --out OUT` gives
+    /// the summary it wrote; a build that exits 1 is named with its exit and the end of its
+    /// stderr, one that exits 0 without a summary and one that cannot be started are named too.
+    /// Each script fails unless given those arguments.
+    #[cfg(unix)]
+    #[test]
+    fn the_run_check_reads_the_summary_or_names_the_failure() {
+        let _g = crate::process::global_state_for_test();
+        let d = fresh("run-check");
+        let (scene, out) = (d.join("scene.toml"), d.join("out"));
+        let args =
+            format!(r#"[ "$*" = "run {} --out {}" ] || {{ echo "wrong arguments: $*" >&2; exit 7; }}"#, scene.display(), out.display());
+        let summary = |name: &str, rest: &str| own_run_summary(&script(&d, name, &format!("{args}\n{rest}")), &scene, &out);
+        assert_eq!(summary("writes", "mkdir -p \"$4\" && echo '{\"steps\": 3}' > \"$4/summary.json\""), Ok("{\"steps\": 3}\n".to_string()));
+        assert_eq!(summary("fails", "echo 'bad scene' >&2; exit 1"), Err("chalk run exit 1, not exit 0: bad scene".to_string()));
+        std::fs::remove_dir_all(&out).unwrap();
+        let e = summary("silent", "exit 0").unwrap_err();
+        assert!(e.starts_with("chalk run exited 0 but its summary.json cannot be read: "), "{e}");
+        let e = own_run_summary(&d.join("missing"), &scene, &out).unwrap_err();
+        assert!(e.starts_with("chalk run: "), "{e}");
         let _ = std::fs::remove_dir_all(&d);
     }
 
