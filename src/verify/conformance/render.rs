@@ -131,6 +131,43 @@ mod tests {
     use crate::verify::compare::{Mode, Policy};
     use crate::verify::conformance::report;
 
+    /// A row of the physical reading's trace check with this status and reason, and no more.
+    fn plain(scene: &str, status: Status, reason: &str) -> Row {
+        Row {
+            scene: scene.into(),
+            reading: "physical".into(),
+            expect: crate::verify::conformance::cases::Expect::Trace,
+            clauses: Vec::new(),
+            status,
+            reason: reason.into(),
+            first_divergence: None,
+            max_error: None,
+            tolerance: None,
+            charged: Vec::new(),
+        }
+    }
+
+    /// `[conformance.report]` both renderings list the failing rows (FAIL, ERROR, TIMEOUT) under
+    /// Failures, each by its failure line, and not a passing or skipped one; a report with none
+    /// has no Failures section.
+    #[test]
+    fn the_failures_section_lists_the_failing_rows_only() {
+        let rows = |statuses: &[Status]| {
+            statuses.iter().enumerate().map(|(k, &st)| plain(&format!("s{k}"), st, &format!("why {k}"))).collect::<Vec<_>>()
+        };
+        let all = rows(&[Status::Pass, Status::Fail, Status::Skip, Status::Error, Status::Timeout]);
+        let rep = report("impl", Mode::Trajectory, &Policy::default(), all, &[]);
+        let (html, md) = (render_html(&rep), render_md(&rep));
+        let want = ["FAIL s1 physical: why 1", "ERROR s3 physical: why 3", "TIMEOUT s4 physical: why 4"];
+        let md_list: String = want.iter().map(|l| format!("- {l}\n")).collect();
+        assert!(md.contains(&format!("## Failures\n\n{md_list}\n|")), "{md}");
+        let html_list: String = want.iter().map(|l| format!("<li>{l}</li>")).collect();
+        assert!(html.contains(&format!("<h2>Failures</h2>\n<ul>{html_list}</ul>\n<table>")), "{html}");
+        let rep = report("impl", Mode::Trajectory, &Policy::default(), rows(&[Status::Pass, Status::Skip]), &[]);
+        let (html, md) = (render_html(&rep), render_md(&rep));
+        assert!(!md.contains("Failures") && !html.contains("Failures"), "{md}\n{html}");
+    }
+
     /// `[conformance.report]` the run's notes (a shrunk scene and where it went) are listed in
     /// both renderings, escaped in HTML, and a report without notes lists none.
     #[test]
@@ -151,16 +188,9 @@ mod tests {
     #[test]
     fn the_roll_up_lists_each_clause_once() {
         let row = |scene: &str, status: Status, clauses: &[&str], charged: &[&str]| Row {
-            scene: scene.into(),
-            reading: "physical".into(),
-            expect: crate::verify::conformance::cases::Expect::Trace,
             clauses: clauses.iter().map(|c| c.to_string()).collect(),
-            status,
-            reason: String::new(),
-            first_divergence: None,
-            max_error: None,
-            tolerance: None,
             charged: charged.iter().map(|c| c.to_string()).collect(),
+            ..plain(scene, status, "")
         };
         let rows = vec![
             row("a", Status::Pass, &["step.normal", "board.mark"], &[]),
@@ -200,16 +230,10 @@ mod tests {
     #[test]
     fn a_rows_largest_error_and_tolerance_are_shown() {
         let row = |max_error: Option<(String, f64, String)>, tolerance: Option<crate::verify::compare::Tolerance>| Row {
-            scene: "resting".into(),
-            reading: "physical".into(),
-            expect: crate::verify::conformance::cases::Expect::Trace,
             clauses: vec!["contact.touching".into()],
-            status: Status::Pass,
-            reason: String::new(),
-            first_divergence: None,
             max_error,
             tolerance,
-            charged: Vec::new(),
+            ..plain("resting", Status::Pass, "")
         };
         let tol = crate::verify::compare::Tolerance { atol: 1e-9, rtol: 1e-6 };
         let rows = vec![row(Some(("center_m".into(), 2.5e-12, "step 7 z".into())), Some(tol)), row(None, None)];
