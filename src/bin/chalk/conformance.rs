@@ -554,7 +554,7 @@ mod tests {
     #[cfg(unix)]
     use {
         super::{foreign_dir_problem, own_hull_check, own_refusal_problem, own_run_summary},
-        crate::files::scratch::script,
+        crate::files::scratch::{script, script_given},
         chalk::verify::conformance::Status,
         std::path::Path,
     };
@@ -616,16 +616,16 @@ mod tests {
 
     /// `[cli.exit]` the self-check of this build's refusal of an invalid scene: `chalk trace
     /// SCENE` must exit 2; exit 0, exit 1 and a build that cannot be started are each named.
-    /// The script that exits 2 does so only when given `trace` and the scene's path.
+    /// Each script fails unless given `trace` and the scene's path.
     #[cfg(unix)]
     #[test]
     fn the_refusal_check_finds_a_build_that_does_not_exit_2() {
         let _g = crate::process::global_state_for_test();
         let d = fresh("refusal");
         let scene = d.join("bad.toml");
-        let problem = |name: &str, body: &str| own_refusal_problem(&script(&d, name, body), &scene);
-        let refuses = format!(r#"[ "$*" = "trace {}" ] || exit 9; exit 2"#, scene.display());
-        assert_eq!(problem("refuses", &refuses), None);
+        let args = format!("trace {}", scene.display());
+        let problem = |name: &str, body: &str| own_refusal_problem(&script_given(&d, name, &args, body), &scene);
+        assert_eq!(problem("refuses", "exit 2"), None);
         assert_eq!(problem("accepts", "exit 0").as_deref(), Some("chalk trace exited Some(0) on an invalid scene; expected 2"));
         assert_eq!(problem("fails", "exit 1").as_deref(), Some("chalk trace exited Some(1) on an invalid scene; expected 2"));
         assert_eq!(
@@ -644,12 +644,8 @@ mod tests {
         let _g = crate::process::global_state_for_test();
         let d = fresh("hull-check");
         let (points, obj) = (d.join("points.xyz"), d.join("stick.obj"));
-        let args = format!(
-            r#"[ "$*" = "hull --check --vertices hull -o {} {}" ] || {{ echo "wrong arguments: $*" >&2; exit 7; }}"#,
-            obj.display(),
-            points.display()
-        );
-        let check = |name: &str, rest: &str| own_hull_check(&script(&d, name, &format!("{args}\n{rest}")), &points, &obj);
+        let args = format!("hull --check --vertices hull -o {} {}", obj.display(), points.display());
+        let check = |name: &str, body: &str| own_hull_check(&script_given(&d, name, &args, body), &points, &obj);
         assert_eq!(check("valid", "exit 0"), (Status::Pass, "hulls as golden; chalk hull --check valid".to_string()));
         assert_eq!(
             check("invalid", "echo one >&2; echo two >&2; echo three >&2; echo 'not convex' >&2; exit 1"),
@@ -670,9 +666,8 @@ mod tests {
         let _g = crate::process::global_state_for_test();
         let d = fresh("run-check");
         let (scene, out) = (d.join("scene.toml"), d.join("out"));
-        let args =
-            format!(r#"[ "$*" = "run {} --out {}" ] || {{ echo "wrong arguments: $*" >&2; exit 7; }}"#, scene.display(), out.display());
-        let summary = |name: &str, rest: &str| own_run_summary(&script(&d, name, &format!("{args}\n{rest}")), &scene, &out);
+        let args = format!("run {} --out {}", scene.display(), out.display());
+        let summary = |name: &str, body: &str| own_run_summary(&script_given(&d, name, &args, body), &scene, &out);
         assert_eq!(summary("writes", "mkdir -p \"$4\" && echo '{\"steps\": 3}' > \"$4/summary.json\""), Ok("{\"steps\": 3}\n".to_string()));
         assert_eq!(summary("fails", "echo 'bad scene' >&2; exit 1"), Err("chalk run exit 1, not exit 0: bad scene".to_string()));
         std::fs::remove_dir_all(&out).unwrap();

@@ -254,4 +254,11 @@ pub mod scratch {
         std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).expect("an executable script");
         exe
     }
+
+    /// A [`script`] that runs `body` only when given exactly the arguments `args` (joined by
+    /// spaces); given others, it names them on stderr and exits 7.
+    #[cfg(unix)]
+    pub fn script_given(dir: &Path, name: &str, args: &str, body: &str) -> PathBuf {
+        script(dir, name, &format!("[ \"$*\" = \"{args}\" ] || {{ echo \"wrong arguments: $*\" >&2; exit 7; }}\n{body}"))
+    }
 }
