@@ -340,19 +340,29 @@ fn write_sets(d: &Path, sets: &[chalk::verify::corpus::PointSet]) -> Outcome {
 /// Hulls at most this slow (ms) are timed three times, the best kept.
 const RETIME_BELOW_MS: f64 = 2000.0;
 
-/// One variant on one set: the best of up to three timed runs, and its verdict.
-fn compare_row(points: &[[f64; 3]], k: KernelArg, r: RepairArg) -> (String, usize, usize, usize, f64) {
+/// The best (ms) of up to three calls of `time`, each a timed run: once the best so far is
+/// slower than [`RETIME_BELOW_MS`] (so every run so far was), none is repeated.
+fn best_of_three(mut time: impl FnMut() -> f64) -> f64 {
     let mut best = f64::INFINITY;
-    let mut result = None;
     for _ in 0..3 {
-        let t0 = Instant::now();
-        let h = run_hull(points, k, r);
-        best = best.min(t0.elapsed().as_secs_f64() * 1e3);
-        result = Some(h);
+        best = best.min(time());
         if best > RETIME_BELOW_MS {
             break;
         }
     }
+    best
+}
+
+/// One variant on one set: the best of up to three timed runs, and its verdict.
+fn compare_row(points: &[[f64; 3]], k: KernelArg, r: RepairArg) -> (String, usize, usize, usize, f64) {
+    let mut result = None;
+    let best = best_of_three(|| {
+        let t0 = Instant::now();
+        let h = run_hull(points, k, r);
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        result = Some(h);
+        ms
+    });
     let (status, nv, nf, fired) = match result.expect("ran") {
         Ok(h) => {
             let v = validate(points, &h.faces);
@@ -448,4 +458,30 @@ pub fn cmd_points(a: &PointsArgs) -> Outcome {
         writeln!(out, "{}", pts.len())?;
         pts.iter().try_for_each(|p| writeln!(out, "{:?} {:?} {:?}", p[0], p[1], p[2]))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{RETIME_BELOW_MS, best_of_three};
+
+    /// hull-compare's timing: a hull at most [`RETIME_BELOW_MS`] slow is timed three times and
+    /// the best kept (a slow run after a fast one changes nothing); one slower than that at its
+    /// first run is not timed again. Each case gives the timings the runs would take and
+    /// checks the best and the runs made.
+    #[test]
+    fn a_hull_is_timed_again_only_while_at_most_the_limit() {
+        let timed = |times: &[f64]| {
+            let mut runs = 0;
+            let best = best_of_three(|| {
+                runs += 1;
+                times[runs - 1]
+            });
+            (best, runs)
+        };
+        assert_eq!(timed(&[5.0, 3.0, 4.0]), (3.0, 3));
+        assert_eq!(timed(&[5.0, 9000.0, 4.0]), (4.0, 3));
+        assert_eq!(timed(&[RETIME_BELOW_MS, RETIME_BELOW_MS, 1.0]), (1.0, 3));
+        assert_eq!(timed(&[RETIME_BELOW_MS.next_up()]), (RETIME_BELOW_MS.next_up(), 1));
+        assert_eq!(timed(&[9000.0]), (9000.0, 1));
+    }
 }
