@@ -416,14 +416,14 @@ fn points_outside_within(all: &[[f64; 3]], n_input: usize, faces: &[[u32; 3]], m
 /// Larger walks more points (never a different verdict); below about `2.4e-15` it is unsound.
 pub const INNER_BALL_ERR: f64 = 1e-12;
 
-/// Relative shrink of the inner ball's radius (dimensionless), so of its radius squared by
-/// twice that. It covers the rounding of the squared distance `|q - o|^2` that the test
+/// Relative shrink of the inner ball (dimensionless), applied to its radius and again to the
+/// radius squared. It covers the rounding of the squared distance `|q - o|^2` that the test
 /// computes (three differences, three products, two sums: a relative error below `5u`, about
 /// 6e-16), of `r^2`, and of the subtraction in each face's lower bound; 1e-12 is over 1000
 /// times that. Larger only walks more points; below `5u` a point just outside the ball's
-/// sphere could be counted inside. (It was applied to the radius squared a second time, a
-/// margin nothing needs: that shrink's sign, flipped, changed no verdict of any test, as the
-/// bound says it cannot.)
+/// sphere could be counted inside. The two shrinks are two margins, each enough alone, so a
+/// mutant that flips either one changes no verdict (both are listed as equivalent in
+/// `.cargo/mutants.toml`, each relying on the other).
 pub const INNER_BALL_SHRINK: f64 = 1e-12;
 
 /// Point location in a closed convex mesh: the cone from an interior point `o` through each face
@@ -578,7 +578,7 @@ impl<'a> Locator<'a> {
         let mut count = 0;
         let mut last = 0u32;
         let mut salt = WALK_SEED;
-        let r2 = self.r_in * self.r_in;
+        let r2 = self.r_in * self.r_in * (1.0 - INNER_BALL_SHRINK);
         for (pi, q) in self.all[..n_input].iter().enumerate() {
             let d = sub(q, &self.o);
             if dot(&d, &d) < r2 {

@@ -187,8 +187,9 @@ fn strip_cells(a: [f64; 2], b: [f64; 2], w: f64) -> Vec<((i64, i64), f64)> {
         let (u0, u1) = row_extent(&corners, j as f64 * c, (j + 1) as f64 * c);
         // a convex polygon's extent in a band lies within its own u range (to rounding): one
         // beyond it is a bug, which would visit the cells out to it (in a test, hang, not fail).
-        // Every band from j0 to j1 meets the polygon, so no extent is empty; two checks, not
-        // one of `&&`, so that neither half can be dropped unseen
+        // An end band can miss the polygon by the rounding of j * c: its extent is
+        // then empty, (inf, -inf), which passes both checks and visits nothing. Two checks,
+        // not one of `&&`, so that neither half can be dropped unseen
         debug_assert!(u_min - 1e-9 <= u0, "row {j}: extent {u0}..{u1} starts before {u_min}");
         debug_assert!(u1 <= u_max + 1e-9, "row {j}: extent {u0}..{u1} ends after {u_max}");
         for i in (u0 / c).floor() as i64..=(u1 / c).floor() as i64 {
