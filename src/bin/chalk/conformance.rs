@@ -288,11 +288,7 @@ fn trace_row(ctx: &Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
         if ctx.cmd.is_none() {
             return Ok(equal_row(case, reading, golden, &ours, "trace hash and totals"));
         }
-        // our live trace is the reference only if it still hashes to the golden
-        if golden.trim_end() != ours.trim_end() {
-            return Err(Row::plain(case, reading, Status::Error, "this build's own trace no longer matches its golden hash"));
-        }
-        t
+        live_reference(case, reading, golden, &ours, t)?
     } else {
         golden.to_string()
     };
@@ -310,6 +306,16 @@ fn trace_row(ctx: &Ctx, case: &Case, reading: Reading) -> Result<Row, Row> {
         row.reason = format!("{} (against this build's live trace, which matches the golden hash)", row.reason);
     }
     Ok(row)
+}
+
+/// `[conformance.golden]` an `expect: hash` case run against an implementation: our live trace
+/// `live` is the reference only while its hash and totals `ours` still match the golden, so a
+/// build whose model changed gives an ERROR row, not a verdict on the implementation.
+fn live_reference(case: &Case, reading: Reading, golden: &str, ours: &str, live: String) -> Result<String, Row> {
+    if golden.trim_end() != ours.trim_end() {
+        return Err(Row::plain(case, reading, Status::Error, "this build's own trace no longer matches its golden hash"));
+    }
+    Ok(live)
 }
 
 /// The trace to judge: ours or the implementation's, whole or teacher-forced (`[compare.modes]`).
@@ -547,15 +553,15 @@ fn foreign_dir_problem(exe: &Path, scene: &Path, foreign: &Path) -> Vec<String> 
 
 #[cfg(test)]
 mod tests {
-    use super::{BATCH_IDS, CaseError, batches, first_difference, output_problems};
+    use super::{BATCH_IDS, CaseError, batches, first_difference, live_reference, output_problems};
     use crate::files::scratch::fresh;
-    use chalk::model::scene::Start;
+    use chalk::model::scene::{Reading, Start};
+    use chalk::verify::conformance::{Case, Expect, Status};
     // what the tests that run scripts standing in for a build use
     #[cfg(unix)]
     use {
         super::{foreign_dir_problem, own_hull_check, own_refusal_problem, own_run_summary},
         crate::files::scratch::{script, script_given},
-        chalk::verify::conformance::Status,
         std::path::Path,
     };
 
@@ -580,6 +586,26 @@ mod tests {
         assert_eq!(first_difference("a\nb\nc\n", "a\nx\ny\n"), ("b", "x"));
         assert_eq!(first_difference("a\nb", "a"), ("b", "(end)"));
         assert_eq!(first_difference("a\n", "a\nb\n"), ("(end)", "b"));
+    }
+
+    /// `[conformance.golden]` an `expect: hash` case against an implementation keeps this build's
+    /// live trace as the reference while its hash body matches the golden (trailing whitespace
+    /// aside), and is an ERROR row, naming why, once it does not.
+    #[test]
+    fn a_live_trace_whose_hash_left_the_golden_is_an_error() {
+        let case = Case {
+            name: "long".into(),
+            about: String::new(),
+            clauses: vec!["conformance.golden".into()],
+            readings: vec![Reading::Physical],
+            expect: Expect::Hash,
+            text: String::new(),
+        };
+        let keep = live_reference(&case, Reading::Physical, "sha256 ab\n", "sha256 ab", "live".into());
+        assert_eq!(keep.map_err(|r| r.reason), Ok("live".to_string()));
+        let row = live_reference(&case, Reading::Physical, "sha256 ab\n", "sha256 cd\n", "live".into()).unwrap_err();
+        assert_eq!((row.status, row.scene.as_str()), (Status::Error, "long"));
+        assert_eq!(row.reason, "this build's own trace no longer matches its golden hash");
     }
 
     /// `[conformance.batch]` consecutive starts go in groups of at most [`BATCH_IDS`] ids, counting
