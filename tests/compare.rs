@@ -576,14 +576,16 @@ fn the_largest_error_is_placed_at_its_first_step() {
     assert_eq!(c.stats["center"].max_at, "step 4 x");
 }
 
-/// `[compare.tolerance]` an exact quantity counts one value compared per record, as a float does
-/// (a trace against itself: every record's `collisions` and `contacts`, none diverged).
+/// `[compare.tolerance]` an exact quantity, and a list of ids as a whole, counts one value
+/// compared per record, as a float does (a trace against itself: every record's `collisions`,
+/// `contacts`, `broken` and `receded`, none diverged).
 #[test]
 fn an_exact_quantity_counts_one_value_a_record() {
     let a = decode(&reference());
     let c = compare::compare(&a, &a, &Policy::default(), Mode::Trajectory);
     assert!(c.passed(), "{:?}", c.first);
-    for q in ["collisions", "contacts"] {
+    assert!(a.records.iter().all(|r| r["receded"].is_array() && r["broken"].is_array()), "every record lists its ids");
+    for q in ["collisions", "contacts", "broken", "receded"] {
         assert_eq!((c.stats[q].compared, c.stats[q].diverged), (a.records.len() as u64, 0), "{q}");
     }
 }
