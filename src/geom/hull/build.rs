@@ -725,11 +725,20 @@ mod tests {
     /// `[hull.algorithm]` an outside point goes to the new face of largest float height, the
     /// first of them on ties: (2, 0, 2) is at the same height (3, in whole numbers, so exactly)
     /// over the octahedron's faces (1, 0, 0), (0, +-1, 0), (0, 0, 1), and it goes to whichever is
-    /// listed first.
+    /// listed first; (2, 0.5, 2), seen by both at heights 3.5 and 2.5 (in the same units), goes
+    /// to the higher one in either order.
     #[test]
-    fn a_point_goes_to_the_first_of_two_equally_high_new_faces() {
-        let p: Vec<[f64; 3]> =
-            vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [2.0, 0.0, 2.0]];
+    fn a_point_goes_to_the_highest_new_face_the_first_on_ties() {
+        let p: Vec<[f64; 3]> = vec![
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [2.0, 0.0, 2.0],
+            [2.0, 0.5, 2.0],
+        ];
         let b = build::<Exact>(&p, &[0, 1, 2, 3, 4, 5], Repair::None).expect("an octahedron");
         let face = |vs: [u32; 3]| {
             (0..b.faces.len() as u32).find(|&f| b.faces[f as usize].alive && vs.iter().all(|v| b.faces[f as usize].v.contains(v))).unwrap()
@@ -739,6 +748,9 @@ mod tests {
         assert_eq!(rf.height::<Exact>(&p[6]), rg.height::<Exact>(&p[6]), "a tie");
         assert_eq!(b.new_face_seeing(6, 6, &[f, g], &[rf, rg], None), Some(f));
         assert_eq!(b.new_face_seeing(6, 6, &[g, f], &[rg, rf], None), Some(g));
+        assert!(rf.height::<Exact>(&p[7]) > rg.height::<Exact>(&p[7]) && rg.height::<Exact>(&p[7]) > 0.0);
+        assert_eq!(b.new_face_seeing(7, 7, &[f, g], &[rf, rg], None), Some(f));
+        assert_eq!(b.new_face_seeing(7, 7, &[g, f], &[rg, rf], None), Some(f));
     }
 
     /// `[hull.algorithm]` E20, the silhouette check, on the faces of an octahedron: one face's
