@@ -277,7 +277,8 @@ fn hull_compare_rows_are_the_library_hulls() {
 /// `[cli.hull]` the hull commands' rarer failures and options: a file that is not UTF-8 (exit
 /// 2), a float hull that fails (exit 1, named, no mesh written), an `-o` that cannot be
 /// written (exit 2); `hull-compare`'s `--scale` range, its DIR of sets (with `--add`ed files,
-/// rewritten on a second run, never over a file of the user's); `points --list` and its N range.
+/// rewritten on a second run, never over a file of the user's; each row's time over its set's
+/// exact time); `points --list` and its N range.
 #[test]
 fn hull_commands_rarer_paths() {
     use chalk::geom::hull::{HullError, HullOptions, Repair, convex_hull, convex_hull_with};
@@ -348,6 +349,14 @@ fn hull_commands_rarer_paths() {
     assert_eq!(written.iter().filter(|f| f.ends_with(".txt")).count(), n + 1, "{written:?}");
     let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("sets/compare.json")).unwrap()).unwrap();
     assert_eq!((report["generator"].as_str(), report["rows"].as_array().map(Vec::len)), (Some("chalk hull-compare"), Some(3 * (n + 1))));
+    // each row's time over its set's exact time (the set's first row, whose ratio is 1)
+    for three in report["rows"].as_array().unwrap().chunks(3) {
+        let exact_ms = three[0]["time_ms"].as_f64().unwrap();
+        assert!(three[0]["variant"] == "exact" && exact_ms > 0.0, "{three:?}");
+        for r in three {
+            assert_eq!(r["time_over_exact"].as_f64(), Some(r["time_ms"].as_f64().unwrap() / exact_ms), "{r}");
+        }
+    }
     // a compare.json of the user's is not overwritten either
     std::fs::create_dir_all(d.join("theirs")).unwrap();
     std::fs::write(d.join("theirs/compare.json"), "{}\n").unwrap();
