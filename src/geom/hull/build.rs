@@ -722,6 +722,11 @@ mod tests {
         }
     }
 
+    /// The unit octahedron's corners: +-x, +-y, +-z.
+    fn octahedron() -> Vec<[f64; 3]> {
+        vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]
+    }
+
     /// `[hull.algorithm]` an outside point goes to the new face of largest float height, the
     /// first of them on ties: (2, 0, 2) is at the same height (3, in whole numbers, so exactly)
     /// over the octahedron's faces (1, 0, 0), (0, +-1, 0), (0, 0, 1), and it goes to whichever is
@@ -729,16 +734,8 @@ mod tests {
     /// to the higher one in either order.
     #[test]
     fn a_point_goes_to_the_highest_new_face_the_first_on_ties() {
-        let p: Vec<[f64; 3]> = vec![
-            [1.0, 0.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, -1.0, 0.0],
-            [0.0, 0.0, 1.0],
-            [0.0, 0.0, -1.0],
-            [2.0, 0.0, 2.0],
-            [2.0, 0.5, 2.0],
-        ];
+        let mut p = octahedron();
+        p.extend([[2.0, 0.0, 2.0], [2.0, 0.5, 2.0]]);
         let b = build::<Exact>(&p, &[0, 1, 2, 3, 4, 5], Repair::None).expect("an octahedron");
         let face = |vs: [u32; 3]| {
             (0..b.faces.len() as u32).find(|&f| b.faces[f as usize].alive && vs.iter().all(|v| b.faces[f as usize].v.contains(v))).unwrap()
@@ -759,8 +756,7 @@ mod tests {
     /// of two opposite faces (two cycles) are not.
     #[test]
     fn one_cycle_accepts_a_single_simple_cycle_only() {
-        let p: Vec<[f64; 3]> =
-            vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+        let p = octahedron();
         let b = build::<Exact>(&p, &[0, 1, 2, 3, 4, 5], Repair::None).expect("an octahedron");
         let live: Vec<u32> = (0..b.faces.len() as u32).filter(|&f| b.faces[f as usize].alive).collect();
         assert_eq!(live.len(), 8);
