@@ -118,31 +118,48 @@ fn generated(name: &str, about: &str, scene: ValidScene) -> Generated {
     Generated { name: name.to_string(), scene, about: about.to_string() }
 }
 
+/// `[conformance.random]` the greedy shrink: the candidates of the best so far are judged `jobs`
+/// at a time, in order; the first that `first_kept` finds to fail the same way becomes the best,
+/// and its own candidates are next. It ends when a whole list keeps none, or once `max`
+/// candidates have been judged in all (the last batch cut to fit). The best and that number.
+fn shrink_greedy<B, C>(
+    mut best: B,
+    jobs: usize,
+    max: usize,
+    candidates: impl Fn(&B) -> Vec<C>,
+    mut first_kept: impl FnMut(&[C]) -> Option<B>,
+) -> (B, usize) {
+    let mut tries = 0;
+    'shrink: loop {
+        let cands = candidates(&best);
+        let mut rest = &cands[..];
+        while !rest.is_empty() && tries < max {
+            let (chunk, next) = rest.split_at(jobs.max(1).min(rest.len()).min(max - tries));
+            tries += chunk.len();
+            if let Some(b) = first_kept(chunk) {
+                best = b;
+                continue 'shrink;
+            }
+            rest = next;
+        }
+        return (best, tries);
+    }
+}
+
 /// Shrink the failing scene, write it and both traces under `dir`, and say what was found.
 fn shrink_and_write(ctx: &Ctx, g: &Generated, o: &Outcome, dir: &Path) -> Result<String, Failure> {
     let kind = o.row.status;
-    let (mut best, mut best_out) = (g.clone(), Outcome { row: o.row.clone(), ours: o.ours.clone(), theirs: o.theirs.clone() });
-    let mut tries = 0;
-    'shrink: while tries < MAX_SHRINK_TRIES {
-        let first = failing_step(&best, &best_out.row);
-        let cands = shrink_candidates(&best.scene, first);
-        for chunk in cands.chunks(ctx.jobs.max(1)) {
-            tries += chunk.len();
-            let judged = par_map(ctx.jobs, chunk, |s| {
-                let c = generated(&g.name, &g.about, s.clone());
-                let out = judge(ctx, &c);
-                (c, out)
-            });
-            if let Some((c, out)) = judged.into_iter().find(|(_, out)| same_kind(out.row.status, kind)) {
-                (best, best_out) = (c, out);
-                continue 'shrink;
-            }
-            if tries >= MAX_SHRINK_TRIES {
-                break 'shrink;
-            }
-        }
-        break;
-    }
+    let start = (g.clone(), Outcome { row: o.row.clone(), ours: o.ours.clone(), theirs: o.theirs.clone() });
+    let candidates = |(b, out): &(Generated, Outcome)| shrink_candidates(&b.scene, failing_step(b, &out.row));
+    let first_kept = |chunk: &[ValidScene]| {
+        let judged = par_map(ctx.jobs, chunk, |s| {
+            let c = generated(&g.name, &g.about, s.clone());
+            let out = judge(ctx, &c);
+            (c, out)
+        });
+        judged.into_iter().find(|(_, out)| same_kind(out.row.status, kind))
+    };
+    let ((mut best, mut best_out), mut tries) = shrink_greedy(start, ctx.jobs, MAX_SHRINK_TRIES, candidates, first_kept);
     // resume from our own state just before the failing step
     let from = best.scene.start.as_ref().map_or(0, |st| st.step);
     if let Some(at) = resume_at(failing_step(&best, &best_out.row), from)
@@ -190,6 +207,41 @@ fn write_shrunk(dir: &Path, g: &Generated, best: &Generated, o: &Outcome, tries:
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `[conformance.random]` the greedy shrink follows a kept candidate at once and stops after
+    /// `max` candidates in all, however they are batched: kept every time, one candidate a list,
+    /// 4 tries take 10 to 6; none kept, a list of 5 is judged in batches of 2, 2 and 1; with
+    /// `max` 4, batches of 3 and a cut one of 1; `max` 0 judges none.
+    #[test]
+    fn the_shrink_follows_a_kept_candidate_and_stops_at_its_limit() {
+        let down = |b: &u32| vec![b - 1];
+        assert_eq!(shrink_greedy(10u32, 1, 4, down, |c: &[u32]| Some(c[0])), (6, 4));
+        assert_eq!(shrink_greedy(10u32, 3, 4, down, |c: &[u32]| Some(c[0])), (6, 4));
+        let five = |_: &u32| vec![1u32, 2, 3, 4, 5];
+        let mut seen = Vec::new();
+        assert_eq!(
+            shrink_greedy(0u32, 2, 400, five, |c: &[u32]| {
+                seen.push(c.to_vec());
+                None
+            }),
+            (0, 5)
+        );
+        assert_eq!(seen, [vec![1, 2], vec![3, 4], vec![5]]);
+        seen.clear();
+        assert_eq!(
+            shrink_greedy(0u32, 3, 4, five, |c: &[u32]| {
+                seen.push(c.to_vec());
+                None
+            }),
+            (0, 4)
+        );
+        assert_eq!(seen, [vec![1, 2, 3], vec![4]]);
+        assert_eq!(shrink_greedy(7u32, 2, 0, five, |_: &[u32]| Some(1)), (7, 0));
+        // a kept candidate in a later batch: 0 -> 4 (the second batch's), whose list keeps none
+        let kept = |c: &[u32]| c.iter().copied().find(|&v| v == 4);
+        let once = |b: &u32| if *b == 0 { vec![1u32, 2, 3, 4, 5] } else { vec![9] };
+        assert_eq!(shrink_greedy(0u32, 2, 400, once, kept), (4, 5));
+    }
 
     /// `[conformance.random]` the shrunk scene's last try resumes just before its failing step,
     /// and only when that leaves steps out: not for a failure at the first step it runs.
