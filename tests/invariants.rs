@@ -20,8 +20,17 @@ fn fuzzer_bytes_decode_four_ways() {
     // 2: base point (byte % 6; 10 % 6 = 4 is (1, 1, 1)) moved by (signed byte % 8) ulps a coordinate
     let p = points_from_bytes(&[2, 1, 3, 255, 0, 10, 0, 0, 0]);
     assert_eq!(p, vec![[1.0f64.next_up().next_up().next_up(), 0.0f64.next_down(), 0.0], [1.0, 1.0, 1.0]]);
-    // 3: 2^20 plus a signed byte times 2^-40
-    assert_eq!(points_from_bytes(&[3, 1, 0, 254]), vec![[1048576.0 + 2f64.powi(-40), 1048576.0, 1048576.0 - 2.0 * 2f64.powi(-40)]]);
+    // 3: 2^20 plus a signed byte times 2^-32, each value exact: one ulp of 2^20 above it and
+    // two under (four of the binade below; the bits written out), and 256 distinct values in all
+    assert_eq!(
+        points_from_bytes(&[3, 1, 0, 254]),
+        vec![[f64::from_bits(0x4130_0000_0000_0001), 1048576.0, f64::from_bits(0x412F_FFFF_FFFF_FFFC)]]
+    );
+    let all: Vec<u8> = std::iter::once(3).chain((0..=255u8).flat_map(|b| [b, 0, 0])).collect();
+    let mut xs: Vec<u64> = points_from_bytes(&all).iter().map(|p| p[0].to_bits()).collect();
+    xs.sort_unstable();
+    xs.dedup();
+    assert_eq!(xs.len(), 256);
     assert_eq!(points_from_bytes(&[7, 1, 0, 254]), points_from_bytes(&[3, 1, 0, 254]));
 }
 

@@ -61,7 +61,8 @@ pub enum InvariantError {
 /// Points from fuzzer bytes. The first byte picks a decoding, biased to degenerate input:
 /// 0: coordinates from single bytes as small integers (many coplanar and collinear points,
 /// duplicates); 1: raw f64 bits (anything, NaN included); 2: a few base points plus k-ulp
-/// perturbations; 3: small integers times 2^-40 offset by 2^20 (large offsets, tiny features).
+/// perturbations; 3: 2^20 plus small integers times 2^-32, its ulp (a large offset, features a few
+/// ulps across; each value exact).
 pub fn points_from_bytes(data: &[u8]) -> Vec<[f64; 3]> {
     let Some((&mode, rest)) = data.split_first() else { return Vec::new() };
     match mode % 4 {
@@ -78,7 +79,7 @@ pub fn points_from_bytes(data: &[u8]) -> Vec<[f64; 3]> {
                 })
                 .collect()
         }
-        _ => rest.chunks_exact(3).map(|c| [0, 1, 2].map(|k| 1048576.0 + (c[k] as i8 as f64) * 2f64.powi(-40))).collect(),
+        _ => rest.chunks_exact(3).map(|c| [0, 1, 2].map(|k| 1048576.0 + (c[k] as i8 as f64) * 2f64.powi(-32))).collect(),
     }
 }
 
