@@ -61,8 +61,8 @@ pub enum InvariantError {
 /// Points from fuzzer bytes. The first byte picks a decoding, biased to degenerate input:
 /// 0: coordinates from single bytes as small integers (many coplanar and collinear points,
 /// duplicates); 1: raw f64 bits (anything, NaN included); 2: a few base points plus k-ulp
-/// perturbations; 3: 2^20 plus small integers times 2^-32, its ulp (a large offset, features a few
-/// ulps across; each value exact).
+/// perturbations; 3: 2^20 plus a signed byte times 2^-32, the ulp of 2^20 (a large offset,
+/// features of 1 to 255 such steps; each value exact).
 pub fn points_from_bytes(data: &[u8]) -> Vec<[f64; 3]> {
     let Some((&mode, rest)) = data.split_first() else { return Vec::new() };
     match mode % 4 {
