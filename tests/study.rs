@@ -399,8 +399,8 @@ fn wear_power_fit() {
     let noisy: Vec<f64> = y.iter().enumerate().map(|(i, v)| v * if i % 2 == 0 { 1.3 } else { 0.8 }).collect();
     assert!(chalk::study::wear::power_fit(&x, &noisy).unwrap().r2 < 0.99);
     // far from 1 and narrow (x over 4 % from 1e300, y near 1e-300): both logs are centred on
-    // their means before they are multiplied, so the exponent and R^2 keep 10 digits (a product with a
-    // mean added instead of subtracted, equal in exact arithmetic, is off by about 2e-7 here)
+    // their means before they are multiplied, so the exponent and R^2 keep 10 digits (a product
+    // with a mean added instead of subtracted, equal in exact arithmetic, is off by about 2e-7)
     let far: Vec<f64> = (0..5).map(|k| 1e300 * 1.01f64.powi(k)).collect();
     let tiny: Vec<f64> = far.iter().map(|v| 1e-300 * (v / 1e300).powf(1.5)).collect();
     let h = chalk::study::wear::power_fit(&far, &tiny).unwrap();

@@ -218,24 +218,17 @@ mod tests {
         assert_eq!(shrink_greedy(10u32, 1, 4, down, |c: &[u32]| Some(c[0])), (6, 4));
         assert_eq!(shrink_greedy(10u32, 3, 4, down, |c: &[u32]| Some(c[0])), (6, 4));
         let five = |_: &u32| vec![1u32, 2, 3, 4, 5];
-        let mut seen = Vec::new();
-        assert_eq!(
-            shrink_greedy(0u32, 2, 400, five, |c: &[u32]| {
+        // none kept: the result and the batches judged
+        let batches = |jobs: usize, max: usize| {
+            let mut seen = Vec::new();
+            let got = shrink_greedy(0u32, jobs, max, five, |c: &[u32]| {
                 seen.push(c.to_vec());
                 None
-            }),
-            (0, 5)
-        );
-        assert_eq!(seen, [vec![1, 2], vec![3, 4], vec![5]]);
-        seen.clear();
-        assert_eq!(
-            shrink_greedy(0u32, 3, 4, five, |c: &[u32]| {
-                seen.push(c.to_vec());
-                None
-            }),
-            (0, 4)
-        );
-        assert_eq!(seen, [vec![1, 2, 3], vec![4]]);
+            });
+            (got, seen)
+        };
+        assert_eq!(batches(2, 400), ((0, 5), vec![vec![1, 2], vec![3, 4], vec![5]]));
+        assert_eq!(batches(3, 4), ((0, 4), vec![vec![1, 2, 3], vec![4]]));
         assert_eq!(shrink_greedy(7u32, 2, 0, five, |_: &[u32]| Some(1)), (7, 0));
         // a kept candidate in a later batch: 0 -> 4 (the second batch's), whose list keeps none
         let kept = |c: &[u32]| c.iter().copied().find(|&v| v == 4);
