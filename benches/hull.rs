@@ -8,7 +8,7 @@ fn main() {
     divan::main();
 }
 
-fn set(name: &str) -> Vec<[f64; 3]> {
+fn set(name: &str) -> Vec<chalk::num::vec::Vec3> {
     match name {
         "ball-1e5" => chalk::verify::corpus::ball(100_000, 1),
         "sphere-2e4" => chalk::verify::corpus::sphere(20_000, 2),

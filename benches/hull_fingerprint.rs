@@ -18,7 +18,7 @@ use chalk::verify::invariants::points_from_bytes;
 use sha2::{Digest, Sha256};
 
 fn main() {
-    let mut sets: Vec<(String, Vec<[f64; 3]>)> = Vec::new();
+    let mut sets: Vec<(String, Vec<chalk::num::vec::Vec3>)> = Vec::new();
     for &(kind, _) in corpus::KINDS {
         for (n, seeds) in [(10usize, 1..4u64), (100, 1..4), (1000, 1..3), (20_000, 1..2), (100_000, 1..2)] {
             for seed in seeds {
@@ -56,7 +56,7 @@ fn main() {
 }
 
 /// `faces=<n> sha=<16 hex> <verdict>` or `error <message>`.
-fn line<K: Kernel>(p: &[[f64; 3]]) -> String {
+fn line<K: Kernel>(p: &[chalk::num::vec::Vec3]) -> String {
     match convex_hull::<K>(p) {
         Ok(h) => format!("faces={} sha={} {}", h.faces.len(), sha(&h), verdict(p, &h)),
         Err(e @ HullError::Inconsistent { .. }) => format!("error {e}"),
@@ -74,7 +74,7 @@ fn sha(h: &Hull) -> String {
     s.finalize().iter().take(8).map(|b| format!("{b:02x}")).collect()
 }
 
-fn verdict(p: &[[f64; 3]], h: &Hull) -> String {
+fn verdict(p: &[chalk::num::vec::Vec3], h: &Hull) -> String {
     let v = validate(p, &h.faces);
     if v.is_empty() { "valid".into() } else { v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join("; ") }
 }

@@ -120,7 +120,7 @@ fn mesh_is_the_valid_hull_of_the_stick() {
     let mesh = chalk::geom::format::parse_mesh(&text).unwrap();
     let mut sim = chalk::Simulation::new(&chalk::Scene::paper()).unwrap();
     sim.run_to_end();
-    let pts: Vec<[f64; 3]> = sim.stick().world_positions().iter().map(|p| [p.x, p.y, p.z]).collect();
+    let pts = sim.stick().world_positions();
     let v = chalk::geom::validate::validate_mesh(&pts, &mesh.vertices, &mesh.faces);
     assert!(v.is_empty(), "{v:?}");
     // 32 sides, two end rings: the corners of a prism

@@ -1,14 +1,15 @@
 //! The hull's point sets, kind by kind: `[hull.corpus]`. Each generator is checked for the
 //! property its name promises, so a changed or deleted kind fails here, not in a benchmark.
 
+use chalk::num::vec::Vec3;
 use chalk::verify::corpus::{self, KINDS, generate};
 
-fn norm(p: &[f64; 3]) -> f64 {
+fn norm(p: &Vec3) -> f64 {
     (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt()
 }
 
-fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])
+fn dist(a: &Vec3, b: &Vec3) -> f64 {
+    norm(&Vec3::new(a[0] - b[0], a[1] - b[1], a[2] - b[2]))
 }
 
 /// `[hull.corpus]` the random kinds: count, where the points lie, determinism, and a different
@@ -38,7 +39,7 @@ fn each_random_kind_is_what_it_says() {
     assert!(cluster.iter().any(|p| (p[0] - 1.0).abs() > 4e-4), "spans the cube");
     let dup = corpus::duplicates(300, 1);
     assert_eq!(dup.len(), 900);
-    let mut sorted: Vec<[u64; 3]> = dup.iter().map(|p| p.map(f64::to_bits)).collect();
+    let mut sorted: Vec<[u64; 3]> = dup.iter().map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).collect();
     sorted.sort_unstable();
     for t in sorted.chunks(3) {
         assert!(t[0] == t[1] && t[1] == t[2], "each point three times");
@@ -56,7 +57,7 @@ fn each_exact_kind_is_what_it_says() {
     let l = corpus::lattice(4);
     assert_eq!(l.len(), 64);
     assert!(l.iter().all(|p| p.iter().all(|&c| c.fract() == 0.0 && (0.0..=3.0).contains(&c))));
-    assert!(l.contains(&[3.0, 0.0, 2.0]));
+    assert!(l.contains(&Vec3::new(3.0, 0.0, 2.0)));
     let f = corpus::cube_faces(5, 1);
     assert_eq!(f.len(), 6 * 25);
     for (i, p) in f.iter().enumerate() {
@@ -79,14 +80,14 @@ fn the_chalk_sticks_and_the_kinds() {
         let s = corpus::chalk_stick(6, uniform);
         let n = s.len() as f64;
         assert!((200.0..=700.0).contains(&n), "{n} points for k = 6");
-        let axis = [0.3, 0.1, -1.0];
+        let axis = Vec3::new(0.3, 0.1, -1.0);
         let a = axis.map(|c| c / norm(&axis));
         // the centroid lies on the axis; every point within 5 mm of the axis line through it
-        let m = [0, 1, 2].map(|i| s.iter().map(|p| p[i]).sum::<f64>() / n);
+        let m = Vec3::from_fn(|i, _| s.iter().map(|p| p[i]).sum::<f64>() / n);
         for p in &s {
-            let d = [p[0] - m[0], p[1] - m[1], p[2] - m[2]];
+            let d = Vec3::new(p[0] - m[0], p[1] - m[1], p[2] - m[2]);
             let along = d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
-            let off = [d[0] - along * a[0], d[1] - along * a[1], d[2] - along * a[2]];
+            let off = Vec3::new(d[0] - along * a[0], d[1] - along * a[1], d[2] - along * a[2]);
             assert!(norm(&off) <= 0.005 + 1e-3, "{} m off the axis", norm(&off));
         }
     }

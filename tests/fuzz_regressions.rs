@@ -11,6 +11,7 @@
 use std::path::Path;
 
 use chalk::geom::format;
+use chalk::num::vec::Vec3;
 use chalk::verify::invariants::{self, bytes_literal, points_literal};
 
 /// The stored crash inputs (`fuzz/artifacts/<target>/<file>`) and the test that holds each.
@@ -65,16 +66,19 @@ fn every_stored_crash_has_a_named_test() {
 #[test]
 fn failure_inputs_print_as_rust() {
     let nan = f64::from_bits(0x7ff8_0000_0000_0001);
-    let pts = [[0.0, -0.0, 1e-300], [f64::INFINITY, f64::NEG_INFINITY, nan], [0.1, -2.5, 3.0000000000000004]];
+    let pts = [Vec3::new(0.0, -0.0, 1e-300), Vec3::new(f64::INFINITY, f64::NEG_INFINITY, nan), Vec3::new(0.1, -2.5, 3.0000000000000004)];
     let text = points_literal(&pts);
     assert_eq!(
         text,
-        "&[[0.0, -0.0, 1e-300], [f64::INFINITY, f64::NEG_INFINITY, f64::from_bits(0x7ff8000000000001)], [0.1, -2.5, 3.0000000000000004]]"
+        "&[Vec3::new(0.0, -0.0, 1e-300), Vec3::new(f64::INFINITY, f64::NEG_INFINITY, f64::from_bits(0x7ff8000000000001)), Vec3::new(0.1, -2.5, 3.0000000000000004)]"
     );
     // the same, as the compiler reads it
-    let pasted: &[[f64; 3]] =
-        &[[0.0, -0.0, 1e-300], [f64::INFINITY, f64::NEG_INFINITY, f64::from_bits(0x7ff8000000000001)], [0.1, -2.5, 3.0000000000000004]];
-    assert!(pasted.iter().flatten().zip(pts.iter().flatten()).all(|(a, b)| a.to_bits() == b.to_bits()));
+    let pasted: &[Vec3] = &[
+        Vec3::new(0.0, -0.0, 1e-300),
+        Vec3::new(f64::INFINITY, f64::NEG_INFINITY, f64::from_bits(0x7ff8000000000001)),
+        Vec3::new(0.1, -2.5, 3.0000000000000004),
+    ];
+    assert!(pasted.iter().flat_map(|p| p.iter()).zip(pts.iter().flat_map(|p| p.iter())).all(|(a, b)| a.to_bits() == b.to_bits()));
     assert_eq!(bytes_literal(b"3 1\n\x00\xff\"\\"), r#"b"3 1\n\x00\xff\"\\""#);
     assert_eq!(bytes_literal(FACET_COUNT_USIZE_MAX), r#"b"18446744073709551615\n""#);
 }

@@ -7,24 +7,25 @@ use chalk::geom::hull::{HullError, HullOptions, Repair, convex_hull, convex_hull
 use chalk::geom::predicates::{Exact, Float, Kernel, Orientation};
 use chalk::geom::validate::{Violation, validate};
 use chalk::num::rng::SplitMix64;
+use chalk::num::vec::Vec3;
 
-fn lattice(k: i32) -> Vec<[f64; 3]> {
+fn lattice(k: i32) -> Vec<Vec3> {
     let mut v = Vec::new();
     for x in 0..k {
         for y in 0..k {
             for z in 0..k {
-                v.push([x as f64, y as f64, z as f64]);
+                v.push(Vec3::new(x as f64, y as f64, z as f64));
             }
         }
     }
     v
 }
 
-fn ball(n: usize, seed: u64) -> Vec<[f64; 3]> {
+fn ball(n: usize, seed: u64) -> Vec<Vec3> {
     let mut g = SplitMix64::new(seed);
     let mut v = Vec::new();
     while v.len() < n {
-        let p = [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)];
+        let p = Vec3::new(g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0));
         if p[0] * p[0] + p[1] * p[1] + p[2] * p[2] <= 1.0 {
             v.push(p);
         }
@@ -32,10 +33,10 @@ fn ball(n: usize, seed: u64) -> Vec<[f64; 3]> {
     v
 }
 
-fn chalk_stick() -> Vec<[f64; 3]> {
+fn chalk_stick() -> Vec<Vec3> {
     let s = chalk::Scene::from_toml_str("[chalk]\naxis = [0.3, 0.1, -1.0]\n").unwrap();
     let sim = chalk::Simulation::new(&s).unwrap();
-    sim.stick().world_positions().iter().map(|p| [p.x, p.y, p.z]).collect()
+    sim.stick().world_positions().iter().map(|p| Vec3::new(p.x, p.y, p.z)).collect()
 }
 
 /// `[hull.algorithm]` `[hull.kernel]` `[hull.validate]`: the exact hull is valid on a lattice
@@ -75,11 +76,11 @@ fn float_hull_is_valid_or_reports() {
 /// `[hull.degenerate]` `[hull.input.range]`: degenerate input is an error value.
 #[test]
 fn degenerate_input_is_an_error() {
-    assert_eq!(convex_hull::<Exact>(&[[0.0; 3]; 3]), Err(HullError::TooFewPoints(3)));
-    assert_eq!(convex_hull::<Exact>(&[[1.0, 2.0, 3.0]; 5]), Err(HullError::Coincident));
-    let line: Vec<[f64; 3]> = (0..10).map(|i| [i as f64, 2.0 * i as f64, 3.0 * i as f64]).collect();
+    assert_eq!(convex_hull::<Exact>(&[Vec3::zeros(); 3]), Err(HullError::TooFewPoints(3)));
+    assert_eq!(convex_hull::<Exact>(&[Vec3::new(1.0, 2.0, 3.0); 5]), Err(HullError::Coincident));
+    let line: Vec<Vec3> = (0..10).map(|i| Vec3::new(i as f64, 2.0 * i as f64, 3.0 * i as f64)).collect();
     assert_eq!(convex_hull::<Exact>(&line), Err(HullError::Collinear));
-    let plane: Vec<[f64; 3]> = (0..20).map(|i| [(i % 5) as f64, (i / 5) as f64, (i % 5 + i / 5) as f64]).collect();
+    let plane: Vec<Vec3> = (0..20).map(|i| Vec3::new((i % 5) as f64, (i / 5) as f64, (i % 5 + i / 5) as f64)).collect();
     assert_eq!(convex_hull::<Exact>(&plane), Err(HullError::Coplanar));
     let mut bad = lattice(2);
     bad[3][1] = f64::NAN;
@@ -129,11 +130,11 @@ fn checker_flags_broken_meshes() {
     flipped[0].swap(1, 2);
     assert!(!validate(&pts, &flipped).is_empty());
     let mut more = pts.clone();
-    more.push([2.0, 0.5, 0.5]);
+    more.push(Vec3::new(2.0, 0.5, 0.5));
     assert!(validate(&more, &h.faces).iter().any(|v| matches!(v, Violation::PointOutside { point: 8, .. })));
     // a dented tetrahedron-pair: push one vertex of a valid hull inward -> reflex edge
     let mut dent = pts.clone();
-    dent[7] = [0.4, 0.4, 0.4];
+    dent[7] = Vec3::new(0.4, 0.4, 0.4);
     let v = validate(&dent, &h.faces);
     assert!(v.iter().any(|x| matches!(x, Violation::Reflex { .. })), "{v:?}");
 }
@@ -221,9 +222,9 @@ fn prefilter_changes_nothing_but_speed() {
 #[test]
 fn float_seed_decides_in_float() {
     let (a, b, c) = (
-        [0.0, 0.0, 0.0],
-        [0.0938595867742349, 0.02834747652200631, 0.8357651039198697],
-        [0.17509826310036603, 0.052883185115878334, 1.5591483308813983],
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(0.0938595867742349, 0.02834747652200631, 0.8357651039198697),
+        Vec3::new(0.17509826310036603, 0.052883185115878334, 1.5591483308813983),
     );
     assert!(<Float as Kernel>::collinear(&a, &b, &c) && !<Exact as Kernel>::collinear(&a, &b, &c));
     let line = [a, b, b, c];
@@ -231,9 +232,9 @@ fn float_seed_decides_in_float() {
     assert_eq!(convex_hull::<Exact>(&line), Err(HullError::Coplanar));
     // the seed takes c (farthest from a), then b (farthest from the line a c), then d
     let (b, c, d) = (
-        [1.0, 0.23796462709189137, 0.5442292252959519],
-        [0.36995516654807925, 1.0, 0.6039200385961945],
-        [0.6499630441418247, 0.21442815807071106, 0.38010946755794617],
+        Vec3::new(1.0, 0.23796462709189137, 0.5442292252959519),
+        Vec3::new(0.36995516654807925, 1.0, 0.6039200385961945),
+        Vec3::new(0.6499630441418247, 0.21442815807071106, 0.38010946755794617),
     );
     assert_eq!(Float::orient(&a, &c, &b, &d), Orientation::On);
     assert_ne!(Exact::orient(&a, &c, &b, &d), Orientation::On);
@@ -252,13 +253,13 @@ struct ExactPlain;
 impl Kernel for ExactPlain {
     const NAME: &'static str = "exact-plain";
     const FACES_SPAN_TRIANGLES: bool = true;
-    fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+    fn orient(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
         Exact::orient(a, b, c, d)
     }
-    fn orient_plane(plane: &chalk::geom::predicates::Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+    fn orient_plane(plane: &chalk::geom::predicates::Plane, a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
         Exact::orient_plane(plane, a, b, c, d)
     }
-    fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
+    fn collinear(a: &Vec3, b: &Vec3, c: &Vec3) -> bool {
         Exact::collinear(a, b, c)
     }
     fn below_by_margin(height: f64, margin: f64) -> bool {
@@ -300,10 +301,10 @@ fn cone_location_on_degenerate_sets() {
         let (s, c) = (g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0));
         let r = (s * s + c * c).sqrt();
         let (s, c) = (s / r, c / r);
-        let mut p: Vec<[f64; 3]> = lattice(k).into_iter().map(|q| [c * q[0] - s * q[1], s * q[0] + c * q[1], q[2] * 0.5]).collect();
+        let mut p: Vec<Vec3> = lattice(k).into_iter().map(|q| Vec3::new(c * q[0] - s * q[1], s * q[0] + c * q[1], q[2] * 0.5)).collect();
         // points on the line x = y = z and on the plane z = 0 of the unrotated lattice
-        p.extend((0..k).map(|i| [i as f64 * 0.5, i as f64 * 0.5, i as f64 * 0.5]));
-        p.extend((0..(k * k)).map(|i| [(i % k) as f64 * 0.7, (i / k) as f64 * 0.3, 0.0]));
+        p.extend((0..k).map(|i| Vec3::new(i as f64 * 0.5, i as f64 * 0.5, i as f64 * 0.5)));
+        p.extend((0..(k * k)).map(|i| Vec3::new((i % k) as f64 * 0.7, (i / k) as f64 * 0.3, 0.0)));
         let fast = convex_hull::<Exact>(&p).unwrap();
         let plain = convex_hull::<ExactPlain>(&p).unwrap();
         assert_eq!(fast.canonical_faces(), plain.canonical_faces(), "trial {trial}");
@@ -326,7 +327,7 @@ fn canonical_faces_are_listed_in_order() {
 /// list sorted, one entry a face.
 #[test]
 fn canonical_faces_are_the_faces_rotated_and_sorted() {
-    let cube: Vec<[f64; 3]> = (0..8).map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64]).collect();
+    let cube: Vec<Vec3> = (0..8).map(|i| Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)).collect();
     let h = convex_hull::<Exact>(&cube).unwrap();
     let c = h.canonical_faces();
     assert_eq!(c.len(), h.faces.len());

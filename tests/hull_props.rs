@@ -4,73 +4,74 @@
 
 use chalk::geom::hull::{HullOptions, Repair, convex_hull_with};
 use chalk::geom::predicates::Float;
+use chalk::num::vec::Vec3;
 use chalk::verify::invariants::{check_exact, check_float_vs_exact, check_order_invariance, points_literal, ulps};
 use proptest::prelude::*;
 
 /// Integer points from a few planes: exactly coplanar integer combinations `o + a u + b w`.
-fn coplanar_planes() -> impl Strategy<Value = Vec<[f64; 3]>> {
+fn coplanar_planes() -> impl Strategy<Value = Vec<Vec3>> {
     let plane = (prop::array::uniform3(-3i32..=3), prop::array::uniform3(-3i32..=3), prop::array::uniform3(-3i32..=3));
     (prop::collection::vec(plane, 1..4), prop::collection::vec((0usize..4, -4i32..=4, -4i32..=4), 4..60)).prop_map(|(planes, picks)| {
         picks
             .into_iter()
             .map(|(k, a, b)| {
                 let (o, u, w) = planes[k % planes.len()];
-                [0, 1, 2].map(|i| (o[i] + a * u[i] + b * w[i]) as f64)
+                Vec3::from_fn(|i, _| (o[i] + a * u[i] + b * w[i]) as f64)
             })
             .collect()
     })
 }
 
 /// Points from a small lattice with many duplicates.
-fn duplicates() -> impl Strategy<Value = Vec<[f64; 3]>> {
+fn duplicates() -> impl Strategy<Value = Vec<Vec3>> {
     prop::collection::vec(prop::array::uniform3(0i32..3), 4..50)
         .prop_flat_map(|v| {
             let n = v.len();
             (Just(v), prop::collection::vec(0..n, 0..40))
         })
         .prop_map(|(v, extra)| {
-            let mut out: Vec<[f64; 3]> = v.iter().map(|p| p.map(|c| c as f64)).collect();
-            let copies: Vec<[f64; 3]> = extra.iter().map(|&i| out[i]).collect();
+            let mut out: Vec<Vec3> = v.iter().map(|p| Vec3::from(p.map(|c| c as f64))).collect();
+            let copies: Vec<Vec3> = extra.iter().map(|&i| out[i]).collect();
             out.extend(copies);
             out
         })
 }
 
 /// Collinear subdivisions: integer points along a few lines, plus a few others.
-fn collinear() -> impl Strategy<Value = Vec<[f64; 3]>> {
+fn collinear() -> impl Strategy<Value = Vec<Vec3>> {
     (
         prop::collection::vec((prop::array::uniform3(-5i32..=5), prop::array::uniform3(-2i32..=2)), 1..4),
         prop::collection::vec((0usize..4, -6i32..=6), 4..40),
         prop::collection::vec(prop::array::uniform3(-5i32..=5), 0..3),
     )
         .prop_map(|(lines, picks, others)| {
-            let mut v: Vec<[f64; 3]> = picks
+            let mut v: Vec<Vec3> = picks
                 .into_iter()
                 .map(|(k, t)| {
                     let (p, d) = lines[k % lines.len()];
-                    [0, 1, 2].map(|i| (p[i] + t * d[i]) as f64)
+                    Vec3::from_fn(|i, _| (p[i] + t * d[i]) as f64)
                 })
                 .collect();
-            v.extend(others.iter().map(|p| p.map(|c| c as f64)));
+            v.extend(others.iter().map(|p| Vec3::from(p.map(|c| c as f64))));
             v
         })
 }
 
 /// Exactly cospherical integer points: all integer solutions of x^2 + y^2 + z^2 = r^2 for a
 /// few r, a random subset.
-fn cospherical() -> impl Strategy<Value = Vec<[f64; 3]>> {
+fn cospherical() -> impl Strategy<Value = Vec<Vec3>> {
     (prop::sample::select(vec![3i32, 5, 7, 9, 11]), prop::collection::vec(any::<bool>(), 300)).prop_map(|(r, keep)| {
         let mut all = Vec::new();
         for x in -r..=r {
             for y in -r..=r {
                 for z in -r..=r {
                     if x * x + y * y + z * z == r * r {
-                        all.push([x as f64, y as f64, z as f64]);
+                        all.push(Vec3::new(x as f64, y as f64, z as f64));
                     }
                 }
             }
         }
-        let mut v: Vec<[f64; 3]> = all.iter().zip(keep.iter().cycle()).filter(|(_, k)| **k).map(|(p, _)| *p).collect();
+        let mut v: Vec<Vec3> = all.iter().zip(keep.iter().cycle()).filter(|(_, k)| **k).map(|(p, _)| *p).collect();
         if v.len() < 4 {
             v = all;
         }
@@ -79,33 +80,33 @@ fn cospherical() -> impl Strategy<Value = Vec<[f64; 3]>> {
 }
 
 /// A unit cube's corners and face points, each coordinate moved by up to +-k ulps.
-fn ulp_perturbed() -> impl Strategy<Value = Vec<[f64; 3]>> {
+fn ulp_perturbed() -> impl Strategy<Value = Vec<Vec3>> {
     prop::collection::vec((prop::array::uniform3(0u8..=2), prop::array::uniform3(-3i64..=3)), 4..60)
-        .prop_map(|v| v.into_iter().map(|(p, k)| [0, 1, 2].map(|i| ulps(p[i] as f64 * 0.5, k[i]))).collect())
+        .prop_map(|v| v.into_iter().map(|(p, k)| Vec3::from_fn(|i, _| ulps(p[i] as f64 * 0.5, k[i]))).collect())
 }
 
 /// Thin shells: sphere points scaled by `1 - w t`, w from 1e-16 to 1e-12.
-fn thin_shell() -> impl Strategy<Value = Vec<[f64; 3]>> {
+fn thin_shell() -> impl Strategy<Value = Vec<Vec3>> {
     (-16i32..=-12, prop::collection::vec((prop::array::uniform3(-1.0f64..1.0), 0.0f64..1.0), 8..80)).prop_map(|(e, v)| {
         let w = 10f64.powi(e);
         v.into_iter()
             .filter_map(|(p, t)| {
                 let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-                (r > 1e-3).then(|| p.map(|c| c / r * (1.0 - w * t)))
+                (r > 1e-3).then(|| Vec3::from(p.map(|c| c / r * (1.0 - w * t))))
             })
             .collect()
     })
 }
 
 /// Large offsets with tiny features: 2^k + small integers times 2^-j.
-fn offset_tiny() -> impl Strategy<Value = Vec<[f64; 3]>> {
+fn offset_tiny() -> impl Strategy<Value = Vec<Vec3>> {
     (20i32..=60, 20i32..=60, prop::collection::vec(prop::array::uniform3(-4i32..=4), 4..50)).prop_map(|(k, j, v)| {
         let (o, s) = (2f64.powi(k), 2f64.powi(-j));
-        v.into_iter().map(|p| p.map(|c| o + c as f64 * s)).collect()
+        v.into_iter().map(|p| Vec3::from(p.map(|c| o + c as f64 * s))).collect()
     })
 }
 
-fn degenerate_sets() -> impl Strategy<Value = Vec<[f64; 3]>> {
+fn degenerate_sets() -> impl Strategy<Value = Vec<Vec3>> {
     prop_oneof![coplanar_planes(), duplicates(), collinear(), cospherical(), ulp_perturbed(), thin_shell(), offset_tiny()]
 }
 

@@ -1,6 +1,7 @@
 //! The fuzz targets' helpers, each checked against values worked out by hand:
 //! `[hull.validate]` `[hull.degenerate]` (`chalk::verify::invariants`).
 
+use chalk::num::vec::Vec3;
 use chalk::verify::invariants::{bytes_literal, degeneracy, points_from_bytes, points_literal, seed_from_bytes, ulps};
 
 /// `[hull.validate]` the four decodings of fuzzer bytes, by the first byte mod 4.
@@ -8,7 +9,7 @@ use chalk::verify::invariants::{bytes_literal, degeneracy, points_from_bytes, po
 fn fuzzer_bytes_decode_four_ways() {
     assert!(points_from_bytes(&[]).is_empty());
     // 0: signed bytes, three a point; a partial point is dropped
-    assert_eq!(points_from_bytes(&[4, 1, 255, 128, 7]), vec![[1.0, -1.0, -128.0]]);
+    assert_eq!(points_from_bytes(&[4, 1, 255, 128, 7]), vec![Vec3::new(1.0, -1.0, -128.0)]);
     // 1: raw little-endian f64 bits
     let mut raw = vec![1u8];
     for x in [1.5f64, -0.0, f64::INFINITY] {
@@ -16,15 +17,15 @@ fn fuzzer_bytes_decode_four_ways() {
     }
     let p = points_from_bytes(&raw);
     assert_eq!(p.len(), 1);
-    assert_eq!(p[0].map(f64::to_bits), [1.5f64.to_bits(), (-0.0f64).to_bits(), f64::INFINITY.to_bits()]);
+    assert_eq!([p[0].x, p[0].y, p[0].z].map(f64::to_bits), [1.5f64.to_bits(), (-0.0f64).to_bits(), f64::INFINITY.to_bits()]);
     // 2: base point (byte % 6; 10 % 6 = 4 is (1, 1, 1)) moved by (signed byte % 8) ulps a coordinate
     let p = points_from_bytes(&[2, 1, 3, 255, 0, 10, 0, 0, 0]);
-    assert_eq!(p, vec![[1.0f64.next_up().next_up().next_up(), 0.0f64.next_down(), 0.0], [1.0, 1.0, 1.0]]);
+    assert_eq!(p, vec![Vec3::new(1.0f64.next_up().next_up().next_up(), 0.0f64.next_down(), 0.0), Vec3::new(1.0, 1.0, 1.0)]);
     // 3: 2^20 plus a signed byte times 2^-32, each value exact: one ulp of 2^20 above it and
     // two under (four of the binade below; the bits written out), and 256 distinct values in all
     assert_eq!(
         points_from_bytes(&[3, 1, 0, 254]),
-        vec![[f64::from_bits(0x4130_0000_0000_0001), 1048576.0, f64::from_bits(0x412F_FFFF_FFFF_FFFC)]]
+        vec![Vec3::new(f64::from_bits(0x4130_0000_0000_0001), 1048576.0, f64::from_bits(0x412F_FFFF_FFFF_FFFC))]
     );
     let all: Vec<u8> = std::iter::once(3).chain((0..=255u8).flat_map(|b| [b, 0, 0])).collect();
     let mut xs: Vec<u64> = points_from_bytes(&all).iter().map(|p| p[0].to_bits()).collect();
@@ -50,8 +51,8 @@ fn the_shuffle_seed_is_a_polynomial_hash() {
 fn failing_inputs_print_as_rust_literals() {
     let nan = f64::from_bits(0x7ff8_0000_0000_0001);
     assert_eq!(
-        points_literal(&[[1.0, -0.0, 0.1], [f64::INFINITY, f64::NEG_INFINITY, nan]]),
-        "&[[1.0, -0.0, 0.1], [f64::INFINITY, f64::NEG_INFINITY, f64::from_bits(0x7ff8000000000001)]]"
+        points_literal(&[Vec3::new(1.0, -0.0, 0.1), Vec3::new(f64::INFINITY, f64::NEG_INFINITY, nan)]),
+        "&[Vec3::new(1.0, -0.0, 0.1), Vec3::new(f64::INFINITY, f64::NEG_INFINITY, f64::from_bits(0x7ff8000000000001))]"
     );
     assert_eq!(points_literal(&[]), "&[]");
     assert_eq!(bytes_literal(b"a\"\n\xff"), "b\"a\\\"\\n\\xff\"");
@@ -70,14 +71,14 @@ fn ulps_steps_through_the_floats() {
 /// `[hull.degenerate]` the independent account of why points have no hull.
 #[test]
 fn degeneracy_is_told_apart() {
-    let o = [0.0, 0.0, 0.0];
+    let o = Vec3::new(0.0, 0.0, 0.0);
     assert_eq!(degeneracy(&[]), None);
     assert_eq!(degeneracy(&[o, o, o]), Some("coincident"));
-    assert_eq!(degeneracy(&[o, [1.0, 1.0, 1.0], [2.0, 2.0, 2.0], o]), Some("collinear"));
-    assert_eq!(degeneracy(&[o, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [5.0, 7.0, 0.0]]), Some("coplanar"));
-    assert_eq!(degeneracy(&[o, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1e-300]]), None);
+    assert_eq!(degeneracy(&[o, Vec3::new(1.0, 1.0, 1.0), Vec3::new(2.0, 2.0, 2.0), o]), Some("collinear"));
+    assert_eq!(degeneracy(&[o, Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(5.0, 7.0, 0.0)]), Some("coplanar"));
+    assert_eq!(degeneracy(&[o, Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1e-300)]), None);
     // a point off the line by one ulp is not collinear
-    assert_eq!(degeneracy(&[o, [1.0, 1.0, 1.0], [2.0, 2.0, 2.0f64.next_up()]]), Some("coplanar"));
+    assert_eq!(degeneracy(&[o, Vec3::new(1.0, 1.0, 1.0), Vec3::new(2.0, 2.0, 2.0f64.next_up())]), Some("coplanar"));
 }
 
 /// `[hull.validate]` each kind of broken mesh is named by its property and described with its
@@ -87,7 +88,7 @@ fn degeneracy_is_told_apart() {
 #[test]
 fn each_violation_is_named_and_described() {
     use chalk::geom::validate::{validate, validate_mesh};
-    let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let pts = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)];
     let tet: Vec<[u32; 3]> = vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]];
     assert!(validate(&pts, &tet).is_empty());
     let names = |v: &[chalk::geom::validate::Violation]| v.iter().map(|x| x.property()).collect::<Vec<_>>();
@@ -97,7 +98,7 @@ fn each_violation_is_named_and_described() {
     assert!(manifold.starts_with("not a closed oriented 2-manifold: 3 directed edges"), "{manifold}");
     // two tetrahedra: closed and oriented, but V - E + F = 8 - 12 + 8 = 4
     let mut two = pts.to_vec();
-    two.extend(pts.iter().map(|p| [p[0] + 5.0, p[1], p[2]]));
+    two.extend(pts.iter().map(|p| Vec3::new(p[0] + 5.0, p[1], p[2])));
     let mut faces = tet.clone();
     faces.extend(tet.iter().map(|f| f.map(|i| i + 4)));
     let v = validate(&two, &faces);
@@ -117,7 +118,7 @@ fn each_violation_is_named_and_described() {
         assert!(v[0].to_string().ends_with(&format!("first: face {}", k + 1)), "{}", v[0]);
     }
     let mut outside = pts.to_vec();
-    outside.push([1.0, 1.0, 1.0]);
+    outside.push(Vec3::new(1.0, 1.0, 1.0));
     let v = validate(&outside, &tet);
     assert_eq!(names(&v), ["point-outside"]);
     // (1, 1, 1) is 2 / sqrt(3) above the face x + y + z = 1 (face 3), inside the other three
@@ -129,7 +130,11 @@ fn each_violation_is_named_and_described() {
         other => panic!("{other:?}"),
     }
     assert!(v[0].to_string().starts_with("point outside: 1 input points lie outside the mesh; worst: point 5 at "), "{}", v[0]);
-    let v = validate_mesh(&pts, &[[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], &tet);
+    let v = validate_mesh(
+        &pts,
+        &[Vec3::new(0.0, 0.0, 0.0), Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)],
+        &tet,
+    );
     assert_eq!(names(&v), ["vertex-not-input"]);
     assert_eq!(v[0].to_string(), "vertex not an input point: 1 mesh vertices; first: vertex 2 at (2e0, 0e0, 0e0)");
     // inside out: every edge is reflex; the far vertex is 1 m above its face for the five edges
@@ -147,11 +152,12 @@ fn each_violation_is_named_and_described() {
     // squared distance from the centroid underflows to 0 too; on the ball's sphere is not inside
     // it, so the point is still located, and found outside
     let (h, q) = (2f64.powi(-560), 2f64.powi(-540));
-    let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, h], [0.25, 0.25, q]];
+    let flat =
+        [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, h), Vec3::new(0.25, 0.25, q)];
     let v = validate(&flat, &tet);
     assert!(matches!(v[..], [chalk::geom::validate::Violation::PointOutside { point: 4, count: 1, .. }]), "{v:?}");
     // a face naming a vertex one past the mesh's list is a bad face, not a panic
-    let verts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let verts = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)];
     let mut past = tet.clone();
     past[1][2] = 4;
     let v = validate_mesh(&pts, &verts, &past);
@@ -166,7 +172,8 @@ fn each_violation_is_named_and_described() {
 #[test]
 fn the_distance_outside_does_not_depend_on_the_faces_rotation() {
     use chalk::geom::validate::{Violation, validate};
-    let pts = [[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.2, -0.5]];
+    let pts =
+        [Vec3::new(0.0, 0.0, 0.0), Vec3::new(4.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0), Vec3::new(1.0, 0.2, -0.5)];
     for bottom in [[0, 2, 1], [2, 1, 0], [1, 0, 2]] {
         let faces = vec![bottom, [0, 1, 3], [1, 2, 3], [0, 3, 2]];
         let v = validate(&pts, &faces);
@@ -192,9 +199,9 @@ fn a_float_coplanar_refusal_of_an_exact_tetrahedron_is_accepted() {
     let mut g = chalk::num::rng::SplitMix64::new(11);
     let pts = (0..10_000)
         .find_map(|_| {
-            let p: [[f64; 3]; 3] = std::array::from_fn(|_| std::array::from_fn(|_| g.uniform(-1.0, 1.0)));
+            let p: [Vec3; 3] = std::array::from_fn(|_| Vec3::from_fn(|_, _| g.uniform(-1.0, 1.0)));
             let (s, t) = (g.uniform(0.2, 0.4), g.uniform(0.2, 0.4));
-            let d: [f64; 3] = std::array::from_fn(|k| p[0][k] + s * (p[1][k] - p[0][k]) + t * (p[2][k] - p[0][k]));
+            let d = Vec3::from_fn(|k, _| p[0][k] + s * (p[1][k] - p[0][k]) + t * (p[2][k] - p[0][k]));
             let pts = vec![p[0], p[1], p[2], d];
             (convex_hull::<Exact>(&pts).is_ok() && convex_hull::<Float>(&pts) == Err(HullError::Coplanar)).then_some(pts)
         })

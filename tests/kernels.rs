@@ -2,12 +2,13 @@
 //! `[hull.kernel.float]`.
 
 use chalk::geom::predicates::{Exact, Float, Kernel, Orientation, Plane};
+use chalk::num::vec::Vec3;
 
-const A: [f64; 3] = [0.0, 0.0, 0.0];
-const B: [f64; 3] = [1.0, 0.0, 0.0];
-const C: [f64; 3] = [0.0, 1.0, 0.0];
+const A: Vec3 = Vec3::new(0.0, 0.0, 0.0);
+const B: Vec3 = Vec3::new(1.0, 0.0, 0.0);
+const C: Vec3 = Vec3::new(0.0, 1.0, 0.0);
 
-fn both<K: Kernel>(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+fn both<K: Kernel>(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
     let o = K::orient(a, b, c, d);
     assert_eq!(K::orient_plane(&Plane::new(a, b, c), a, b, c, d), o, "{}: orient_plane against orient at {d:?}", K::NAME);
     o
@@ -18,8 +19,11 @@ fn both<K: Kernel>(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Or
 /// swapping two vertices flips the answer.
 #[test]
 fn the_sides_of_a_triangle_in_both_kernels() {
-    for (d, want) in [([0.2, 0.3, 1.0], Orientation::Above), ([0.2, 0.3, -1e-300], Orientation::Below), ([5.0, -7.0, 0.0], Orientation::On)]
-    {
+    for (d, want) in [
+        (Vec3::new(0.2, 0.3, 1.0), Orientation::Above),
+        (Vec3::new(0.2, 0.3, -1e-300), Orientation::Below),
+        (Vec3::new(5.0, -7.0, 0.0), Orientation::On),
+    ] {
         assert_eq!(both::<Exact>(&A, &B, &C, &d), want, "exact at {d:?}");
         assert_eq!(both::<Float>(&A, &B, &C, &d), want, "float at {d:?}");
         let flipped = match want {
@@ -40,14 +44,14 @@ impl Rng {
         self.0 ^= self.0 << 17;
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
-    fn point(&mut self) -> [f64; 3] {
-        [self.next() * 2.0 - 1.0, self.next() * 2.0 - 1.0, self.next() * 2.0 - 1.0]
+    fn point(&mut self) -> Vec3 {
+        Vec3::new(self.next() * 2.0 - 1.0, self.next() * 2.0 - 1.0, self.next() * 2.0 - 1.0)
     }
 }
 
-fn plain_sign(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
-    let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+fn plain_sign(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
+    let e1 = Vec3::new(b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    let e2 = Vec3::new(c[0] - a[0], c[1] - a[1], c[2] - a[2]);
     let n = [e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]];
     let h = n[0] * (d[0] - a[0]) + n[1] * (d[1] - a[1]) + n[2] * (d[2] - a[2]);
     if h > 0.0 {
@@ -75,7 +79,7 @@ fn float_is_the_plain_determinant_and_exact_is_exact() {
         } else {
             // d on the plane of a, b, c up to rounding: a + s (b - a) + t (c - a)
             let (s, t) = (rng.next() * 40.0 - 20.0, rng.next() * 40.0 - 20.0);
-            [0, 1, 2].map(|i| a[i] + s * (b[i] - a[i]) + t * (c[i] - a[i]))
+            Vec3::from_fn(|i, _| a[i] + s * (b[i] - a[i]) + t * (c[i] - a[i]))
         };
         let f = both::<Float>(&a, &b, &c, &d);
         assert_eq!(f, plain_sign(&a, &b, &c, &d), "float at {a:?} {b:?} {c:?} {d:?}");
@@ -95,7 +99,7 @@ fn float_is_the_plain_determinant_and_exact_is_exact() {
         let scale = if k % 2 == 0 { 1e6 } else { 1e9 };
         let (a, b, c) = (rng.point().map(|x| x * scale), rng.point().map(|x| x * scale), rng.point().map(|x| x * scale));
         let (s, t) = (rng.next() * 4.0 - 2.0, rng.next() * 4.0 - 2.0);
-        let d = [0, 1, 2].map(|i| a[i] + s * (b[i] - a[i]) + t * (c[i] - a[i]));
+        let d = Vec3::from_fn(|i, _| a[i] + s * (b[i] - a[i]) + t * (c[i] - a[i]));
         let exact = both::<Exact>(&a, &b, &c, &d);
         if plain_sign(&a, &b, &c, &d) != exact {
             wrong_float += 1;
@@ -111,11 +115,11 @@ fn float_is_the_plain_determinant_and_exact_is_exact() {
 #[test]
 fn the_filter_bound_is_the_permanent() {
     use chalk::geom::predicates::FILTER;
-    let a = [1.0, 1.0, 1.0];
-    let (b, c) = ([2.0, 3.0, 4.0], [-3.0, 6.0, 7.0]);
+    let a = Vec3::new(1.0, 1.0, 1.0);
+    let (b, c) = (Vec3::new(2.0, 3.0, 4.0), Vec3::new(-3.0, 6.0, 7.0));
     let p = Plane::new(&a, &b, &c);
-    assert_eq!(p.n, [2.0 * 6.0 - 3.0 * 5.0, 3.0 * -4.0 - 1.0 * 6.0, 1.0 * 5.0 - 2.0 * -4.0]);
-    assert_eq!(p.perm, [27.0 * FILTER, 18.0 * FILTER, 13.0 * FILTER]);
-    assert_eq!(p.error_bound(&[3.0, -2.0, 0.5]), 81.0 * FILTER + 36.0 * FILTER + 6.5 * FILTER);
-    assert_eq!(p.height(&a, &[2.0, -1.0, 1.5]), p.n[0] - 2.0 * p.n[1] + 0.5 * p.n[2]);
+    assert_eq!(p.n, Vec3::new(2.0 * 6.0 - 3.0 * 5.0, 3.0 * -4.0 - 1.0 * 6.0, 1.0 * 5.0 - 2.0 * -4.0));
+    assert_eq!(p.perm, Vec3::new(27.0 * FILTER, 18.0 * FILTER, 13.0 * FILTER));
+    assert_eq!(p.error_bound(&Vec3::new(3.0, -2.0, 0.5)), 81.0 * FILTER + 36.0 * FILTER + 6.5 * FILTER);
+    assert_eq!(p.height(&a, &Vec3::new(2.0, -1.0, 1.5)), p.n[0] - 2.0 * p.n[1] + 0.5 * p.n[2]);
 }

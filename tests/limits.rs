@@ -72,7 +72,7 @@ fn the_point_limit_is_inclusive() {
     assert_eq!(over.message, format!("point count {}: at most {MAX_POINTS} points", MAX_POINTS + 1));
     let at = parse_points(&format!("3\n{MAX_POINTS}\n0 0 0\n")).unwrap_err();
     assert_eq!(at.message, format!("the header says {MAX_POINTS} points but 1 follow"));
-    assert_eq!(parse_points("3\n1\n0 0 0\n").unwrap(), vec![[0.0, 0.0, 0.0]]);
+    assert_eq!(parse_points("3\n1\n0 0 0\n").unwrap(), vec![chalk::num::vec::Vec3::zeros()]);
     let over = parse_mesh(&format!("OFF\n{} 0 0\n", MAX_POINTS + 1)).unwrap_err();
     assert!(over.message.contains(&format!("at most {MAX_POINTS}")), "{over}");
     let at = parse_mesh(&format!("OFF\n{MAX_POINTS} 0 0\n")).unwrap_err();

@@ -1,5 +1,8 @@
 //! Pictures (spec/pictures.md): the renderer, the paper's figures, render.png and the trace
 //! viewer. The browser half of the viewer's tests is `tests/browser/run.sh` (headless Chromium).
+// Checks worked out independently of the crate may use nalgebra's own reductions, which
+// clippy.toml forbids in the crate itself ([num.arith]).
+#![allow(clippy::disallowed_methods)]
 
 mod common;
 
@@ -62,9 +65,8 @@ fn camera_frames_points_inside_the_margin() {
 /// of two overlapping discs is the one seen, whatever order they come in.
 #[test]
 fn convex_mesh_and_discs_are_seen_as_they_should_be() {
-    let corners: Vec<[f64; 3]> = (0..8).map(|i: u32| [f64::from(i & 1), f64::from((i >> 1) & 1), f64::from((i >> 2) & 1)]).collect();
-    let h = chalk::geom::hull::convex_hull::<chalk::geom::predicates::Exact>(&corners).unwrap();
-    let pts: Vec<Vec3> = corners.iter().map(|p| Vec3::new(p[0], p[1], p[2])).collect();
+    let pts: Vec<Vec3> = (0..8).map(|i: u32| Vec3::new(f64::from(i & 1), f64::from((i >> 1) & 1), f64::from((i >> 2) & 1))).collect();
+    let h = chalk::geom::hull::convex_hull::<chalk::geom::predicates::Exact>(&pts).unwrap();
     let cam = Camera::framing(-Vec3::z(), Vec3::y(), &pts, 100, 100, 10.0);
     let mut c = Canvas::new(100, 100, [0, 0, 0]);
     draw::convex_mesh(&mut c, &cam, &pts, &h.faces, &MeshStyle { fill: [200, 200, 200], alpha: 1.0, edges: None });

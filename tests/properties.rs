@@ -2,6 +2,7 @@
 //! `[step.correction.bound]` `[trace.determinism]`. Every run ends, stays finite, and keeps
 //! marks = broken = receded; the same scene twice gives the same records.
 
+use chalk::num::vec::Vec3;
 use chalk::{Scene, Simulation};
 use proptest::prelude::*;
 
@@ -21,7 +22,7 @@ fn scene_text(
     vel: f64,
 ) -> String {
     let t = tilt_deg.to_radians();
-    let axis = [t.sin(), 0.0, -t.cos()];
+    let axis = Vec3::new(t.sin(), 0.0, -t.cos());
     // lowest rim point `gap` above the board (negative: starts through it)
     let cz = length / 2.0 * t.cos() + radius * t.sin() + gap;
     format!(

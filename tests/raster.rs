@@ -290,7 +290,12 @@ fn board_images_are_golden() {
 fn a_mark_is_kept_in_board_coordinates() {
     use nalgebra::Vector3;
     let mut m = Marks::default();
-    let frame = (Vector3::new(1.0, 2.0, 3.0), Vector3::new(0.0, 1.0, 0.0), Vector3::new(0.0, 0.0, -1.0));
+    let frame = chalk::model::board::BoardFrame {
+        origin: Vector3::new(1.0, 2.0, 3.0),
+        u: Vector3::new(0.0, 1.0, 0.0),
+        v: Vector3::new(0.0, 0.0, -1.0),
+        n: Vector3::new(-1.0, 0.0, 0.0),
+    };
     m.add(&Vector3::new(4.0, 7.0, -1.0), &frame);
     assert_eq!(m.marks, vec![Mark { u: 5.0, v: 4.0 }]);
 }

@@ -15,7 +15,7 @@ use common::{scene, with_reading};
 /// The hull vertices (ids) of the particles with `live` set, at `body`.
 fn hull_vertex_ids(body: &[Vec3], live: &[bool]) -> Vec<bool> {
     let ids: Vec<usize> = (0..body.len()).filter(|&i| live[i]).collect();
-    let pts: Vec<[f64; 3]> = ids.iter().map(|&i| [body[i].x, body[i].y, body[i].z]).collect();
+    let pts: Vec<Vec3> = ids.iter().map(|&i| Vec3::new(body[i].x, body[i].y, body[i].z)).collect();
     let mut out = vec![false; body.len()];
     for v in convex_hull::<Exact>(&pts).expect("a stick spans volume").vertices() {
         out[ids[v as usize]] = true;

@@ -1,5 +1,8 @@
 //! Writing (spec/wear.md): the hand, the wear model, the board's chalk, text and drawings, and
 //! the built-in scene. Expected values are worked out here from the clauses' formulas.
+// Checks worked out independently of the crate may use nalgebra's own reductions, which
+// clippy.toml forbids in the crate itself ([num.arith]).
+#![allow(clippy::disallowed_methods)]
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -49,22 +52,22 @@ fn a_hand_replaces_the_keyframes() {
 #[test]
 fn the_hand_follows_its_schedule() {
     let strokes = vec![vec![[0.0, 0.0], [0.03, 0.04]], vec![[0.1, 0.0]]];
-    let input = HandInput { strokes: &strokes, speed_m_s: 0.5, lift_m: 0.002, start: [0.0, 0.0, 0.012] };
+    let input = HandInput { strokes: &strokes, speed_m_s: 0.5, lift_m: 0.002, start: Vec3::new(0.0, 0.0, 0.012) };
     let plan = HandPlan::new(&input, 1.0, 100.0, 1.0, 0.01);
-    let kinds: Vec<(HandMode, [f64; 3])> = plan.segments.iter().map(|s| (s.mode, s.to)).collect();
+    let kinds: Vec<(HandMode, Vec3)> = plan.segments.iter().map(|s| (s.mode, s.to)).collect();
     let hold = HandMode::Hold;
     let press = HandMode::Press;
     assert_eq!(
         kinds,
         vec![
-            (hold, [0.0, 0.0, 0.002]),   // down from 12 mm to the lift height
-            (hold, [0.0, 0.0, 0.0]),     // onto the board
-            (press, [0.03, 0.04, 0.0]),  // the stroke, 5 cm
-            (hold, [0.03, 0.04, 0.002]), // up
-            (hold, [0.1, 0.0, 0.002]),   // across to the dot
-            (hold, [0.1, 0.0, 0.0]),     // down
-            (press, [0.1, 0.0, 0.0]),    // the dot: pressed for lift / speed
-            (hold, [0.1, 0.0, 0.002]),   // up
+            (hold, Vec3::new(0.0, 0.0, 0.002)),   // down from 12 mm to the lift height
+            (hold, Vec3::new(0.0, 0.0, 0.0)),     // onto the board
+            (press, Vec3::new(0.03, 0.04, 0.0)),  // the stroke, 5 cm
+            (hold, Vec3::new(0.03, 0.04, 0.002)), // up
+            (hold, Vec3::new(0.1, 0.0, 0.002)),   // across to the dot
+            (hold, Vec3::new(0.1, 0.0, 0.0)),     // down
+            (press, Vec3::new(0.1, 0.0, 0.0)),    // the dot: pressed for lift / speed
+            (hold, Vec3::new(0.1, 0.0, 0.002)),   // up
         ]
     );
     let durations: Vec<f64> = plan.segments.iter().map(|s| s.t1 - s.t0).collect();
@@ -86,11 +89,11 @@ fn the_hand_follows_its_schedule() {
     let start = plan.target(s.t0);
     approx::assert_relative_eq!(start.velocity[0], 0.3, max_relative = 1e-12);
     approx::assert_relative_eq!(start.velocity[1], 0.4, max_relative = 1e-12);
-    assert_eq!((start.position, start.mode), ([0.0, 0.0, 0.0], HandMode::Press));
+    assert_eq!((start.position, start.mode), (Vec3::new(0.0, 0.0, 0.0), HandMode::Press));
     let first = plan.target(0.0);
-    assert_eq!(first.velocity, [0.0, 0.0, -0.5]);
+    assert_eq!(first.velocity, Vec3::new(0.0, 0.0, -0.5));
     let after = plan.target(plan.end_s() + 1.0);
-    assert_eq!((after.position, after.velocity, after.mode), ([0.1, 0.0, 0.002], [0.0; 3], HandMode::Hold));
+    assert_eq!((after.position, after.velocity, after.mode), (Vec3::new(0.1, 0.0, 0.002), Vec3::zeros(), HandMode::Hold));
 }
 
 /// `[hand.coupling]` `[hand.normal]`: the grip's force is `k (target - tip) + c (rate - v)` in
@@ -99,7 +102,7 @@ fn the_hand_follows_its_schedule() {
 #[test]
 fn the_grip_is_a_spring_and_a_damper() {
     let strokes = vec![vec![[0.0, 0.0], [0.1, 0.0]]];
-    let input = HandInput { strokes: &strokes, speed_m_s: 0.2, lift_m: 0.002, start: [0.0, 0.0, 0.002] };
+    let input = HandInput { strokes: &strokes, speed_m_s: 0.2, lift_m: 0.002, start: Vec3::new(0.0, 0.0, 0.002) };
     let (m, f, zeta) = (0.009, 50.0, 0.7);
     let plan = HandPlan::new(&input, 1.5, f, zeta, m);
     // the hand starts at the lift height over the first point: no move of zero length, so down,
@@ -108,17 +111,17 @@ fn the_grip_is_a_spring_and_a_damper() {
     let w = 2.0 * std::f64::consts::PI * f;
     approx::assert_relative_eq!(plan.stiffness_n_m, m * w * w, max_relative = 1e-12);
     approx::assert_relative_eq!(plan.damping_n_s_m, 2.0 * zeta * m * w, max_relative = 1e-12);
-    let frame = (Vec3::x(), Vec3::y(), Vec3::z());
+    let frame = chalk::model::board::BoardFrame { origin: Vec3::zeros(), u: Vec3::x(), v: Vec3::y(), n: Vec3::z() };
     let drawing = plan.target(plan.segments[1].t0 + 0.1);
     assert_eq!(drawing.mode, HandMode::Press);
-    let tip = [drawing.position[0] - 0.001, drawing.position[1] + 0.0005, 0.0];
+    let tip = Vec3::new(drawing.position[0] - 0.001, drawing.position[1] + 0.0005, 0.0);
     let v = Vec3::new(0.1, 0.0, 0.0);
     let force = plan.force(&drawing, &tip, &v, &frame);
     approx::assert_relative_eq!(force.x, plan.stiffness_n_m * 0.001 + plan.damping_n_s_m * (0.2 - 0.1), max_relative = 1e-9);
     approx::assert_relative_eq!(force.y, -plan.stiffness_n_m * 0.0005, max_relative = 1e-9);
     assert_eq!(force.z, -1.5);
     let lifted = plan.target(plan.end_s());
-    let force = plan.force(&lifted, &[0.1, 0.0, 0.0015], &Vec3::new(0.0, 0.0, 0.01), &frame);
+    let force = plan.force(&lifted, &Vec3::new(0.1, 0.0, 0.0015), &Vec3::new(0.0, 0.0, 0.01), &frame);
     approx::assert_relative_eq!(force.z, plan.stiffness_n_m * 0.0005 - plan.damping_n_s_m * 0.01, max_relative = 1e-9);
 }
 
@@ -438,14 +441,14 @@ fn the_tip_is_measured_from_the_board_point() {
     // and so are a world point's board coordinates, and the world point at given ones
     let q = chalk::num::vec::Vec3::new(0.11, 0.07, 0.02);
     let dq = chalk::num::vec::Vec3::from(d);
-    let (ua, ub) = (sa.stick().board_uv(&q), sb.stick().board_uv(&(q + dq)));
+    let (ua, ub) = (sa.stick().board().uv(&q), sb.stick().board().uv(&(q + dq)));
     approx::assert_relative_eq!(ua[0], ub[0], epsilon = 1e-12);
     approx::assert_relative_eq!(ua[1], ub[1], epsilon = 1e-12);
-    let uvh = [0.04, -0.01, 0.003];
-    let shift = sb.stick().board_point_at(&uvh) - sa.stick().board_point_at(&uvh);
+    let uvh = chalk::num::vec::Vec3::new(0.04, -0.01, 0.003);
+    let shift = sb.stick().board().world(&uvh) - sa.stick().board().world(&uvh);
     approx::assert_relative_eq!((shift - dq).norm(), 0.0, epsilon = 1e-12);
-    // board_uv undoes board_point_at
-    let back = sb.stick().board_uv(&sb.stick().board_point_at(&uvh));
+    // uv undoes world
+    let back = sb.stick().board().uv(&sb.stick().board().world(&uvh));
     approx::assert_relative_eq!(back[0], uvh[0], epsilon = 1e-12);
     approx::assert_relative_eq!(back[1], uvh[1], epsilon = 1e-12);
 }

@@ -10,7 +10,9 @@
 //! near zero and the differences are not exact (the chalk stick's tip disc and rings). Outside
 //! the frame (coordinates spanning more than 61 bits), the caller falls back to `robust`.
 
-use super::predicates::Orientation;
+use std::cmp::Ordering;
+
+use crate::num::vec::Vec3;
 
 /// Most bits the frame may span: every scaled coordinate is below `2^MAX_SPAN_BITS` in
 /// magnitude, so a difference of two is below `2^62` (an `i64`), a product of two differences
@@ -70,10 +72,11 @@ impl U192 {
     }
 }
 
-/// `[hull.kernel.exact.fixed]` the exact sign of `det[b - a, c - a, d - a]` (Above when
-/// positive: `d` on the side from which `a, b, c` appear counter-clockwise), or None when a
-/// coordinate is not finite or the twelve coordinates span more than [`MAX_SPAN_BITS`] bits.
-pub fn orient3d_fixed(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Option<Orientation> {
+/// `[hull.kernel.exact.fixed]` the exact sign of `det[b - a, c - a, d - a]` as its order against
+/// zero (`Greater` when positive: `d` on the side from which `a, b, c` appear counter-clockwise,
+/// the kernels' `Above`), or None when a coordinate is not finite or the twelve coordinates span
+/// more than [`MAX_SPAN_BITS`] bits. It knows nothing of the kernels: `predicates` names the sign.
+pub fn orient3d_fixed(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Option<Ordering> {
     let xs = [a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2], d[0], d[1], d[2]];
     let (mut m, mut unit) = ([0u64; 12], [0i32; 12]);
     let (mut umin, mut umax) = (i32::MAX, i32::MIN);
@@ -89,7 +92,7 @@ pub fn orient3d_fixed(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) ->
     }
     if umin == i32::MAX {
         // all twelve are zero: four coincident points
-        return Some(Orientation::On);
+        return Some(Ordering::Equal);
     }
     // quick frame: every significand is below 2^53, so in units of the smallest last bit every
     // coordinate is below 2^(umax - umin + 53); otherwise the exact bit ranges decide
@@ -126,11 +129,7 @@ pub fn orient3d_fixed(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) ->
             neg = neg.add(t);
         }
     }
-    Some(match pos.cmp(&neg) {
-        std::cmp::Ordering::Greater => Orientation::Above,
-        std::cmp::Ordering::Less => Orientation::Below,
-        std::cmp::Ordering::Equal => Orientation::On,
-    })
+    Some(pos.cmp(&neg))
 }
 
 #[cfg(test)]
@@ -139,15 +138,15 @@ mod tests {
     use crate::num::rng::SplitMix64;
 
     /// The sign `robust` gives, in this module's convention.
-    fn by_robust(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
-        let c3 = |p: &[f64; 3]| robust::Coord3D { x: p[0], y: p[1], z: p[2] };
+    fn by_robust(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Ordering {
+        let c3 = |p: &Vec3| robust::Coord3D { x: p[0], y: p[1], z: p[2] };
         let det = robust::orient3d(c3(a), c3(b), c3(c), c3(d));
         if det < 0.0 {
-            Orientation::Above
+            Ordering::Greater
         } else if det > 0.0 {
-            Orientation::Below
+            Ordering::Less
         } else {
-            Orientation::On
+            Ordering::Equal
         }
     }
 
@@ -204,9 +203,9 @@ mod tests {
     }
 
     /// Points on the lattice `k 2^e` for small `k`, many of them coplanar, shifted by `off`.
-    fn lattice(rng: &mut SplitMix64, e: i32, off: f64) -> [f64; 3] {
+    fn lattice(rng: &mut SplitMix64, e: i32, off: f64) -> Vec3 {
         let s = 2f64.powi(e);
-        [0, 1, 2].map(|_| off + (rng.next_u64() % 5) as f64 * s)
+        Vec3::from_fn(|_, _| off + (rng.next_u64() % 5) as f64 * s)
     }
 
     /// `[hull.kernel.exact.fixed]` the same sign as `robust` on random points, on lattice points
@@ -216,15 +215,15 @@ mod tests {
     fn agrees_with_robust() {
         let mut rng = SplitMix64::new(11);
         let (mut decided, mut on) = (0, 0);
-        let mut check = |p: [[f64; 3]; 4]| {
+        let mut check = |p: [Vec3; 4]| {
             if let Some(o) = orient3d_fixed(&p[0], &p[1], &p[2], &p[3]) {
                 assert_eq!(o, by_robust(&p[0], &p[1], &p[2], &p[3]), "{p:?}");
                 decided += 1;
-                on += (o == Orientation::On) as usize;
+                on += (o == Ordering::Equal) as usize;
             }
         };
         for _ in 0..20_000 {
-            let r = |rng: &mut SplitMix64| [0, 1, 2].map(|_| rng.uniform(-1.0, 1.0));
+            let r = |rng: &mut SplitMix64| Vec3::from_fn(|_, _| rng.uniform(-1.0, 1.0));
             check([r(&mut rng), r(&mut rng), r(&mut rng), r(&mut rng)]);
             let e = -((rng.next_u64() % 40) as i32);
             let off = [0.0, 0.75, -3.0, 1024.5][(rng.next_u64() % 4) as usize];
@@ -232,34 +231,42 @@ mod tests {
             // a tilted plane z = x/3 + y/7 through points near 1000, d nudged by an ulp
             let q = |rng: &mut SplitMix64| {
                 let (x, y) = (1000.0 + rng.uniform(0.0, 1.0), 1000.0 + rng.uniform(0.0, 1.0));
-                [x, y, x / 3.0 + y / 7.0]
+                Vec3::new(x, y, x / 3.0 + y / 7.0)
             };
             let mut d = q(&mut rng);
-            d[2] = [d[2], d[2].next_up(), d[2].next_down()][(rng.next_u64() % 3) as usize];
+            d[2] = Vec3::new(d[2], d[2].next_up(), d[2].next_down())[(rng.next_u64() % 3) as usize];
             check([q(&mut rng), q(&mut rng), q(&mut rng), d]);
             // huge coordinates k 2^e, e from 60 to 110 each: every last bit at least 2^8, a span
             // too wide for the quick frame and narrow enough for the exact bit ranges
             let huge =
-                |rng: &mut SplitMix64| [0, 1, 2].map(|_| (1 + rng.next_u64() % 7) as f64 * 2f64.powi(60 + (rng.next_u64() % 51) as i32));
+                |rng: &mut SplitMix64| Vec3::from_fn(|_, _| (1 + rng.next_u64() % 7) as f64 * 2f64.powi(60 + (rng.next_u64() % 51) as i32));
             check([huge(&mut rng), huge(&mut rng), huge(&mut rng), huge(&mut rng)]);
         }
         // the frame's limit: 2^0 and 2^-60 span 61 bits (decided), 2^0 and 2^-61 span 62 (not)
-        let t = |z: f64| orient3d_fixed(&[0.0, 0.0, 0.0], &[1.0, 0.0, 0.0], &[0.0, 1.0, 0.0], &[0.5, 0.5, z]);
-        assert_eq!(t(2f64.powi(-60)), Some(Orientation::Above));
-        assert_eq!(t(-(2f64.powi(-60))), Some(Orientation::Below));
-        assert_eq!(t(0.0), Some(Orientation::On));
+        let t = |z: f64| {
+            orient3d_fixed(&Vec3::new(0.0, 0.0, 0.0), &Vec3::new(1.0, 0.0, 0.0), &Vec3::new(0.0, 1.0, 0.0), &Vec3::new(0.5, 0.5, z))
+        };
+        assert_eq!(t(2f64.powi(-60)), Some(Ordering::Greater));
+        assert_eq!(t(-(2f64.powi(-60))), Some(Ordering::Less));
+        assert_eq!(t(0.0), Some(Ordering::Equal));
         assert_eq!(t(2f64.powi(-61)), None);
         // the largest values the frame takes: coordinates of magnitude 2^61 - 2^8 beside 1, in
         // units of 1 (61 bits), so differences near 2^62 and a determinant near 2^187
         let m = 2f64.powi(61) - 256.0;
-        let big = [[m, -m, m], [-m, m, -m], [m, m, -m], [-m, -m, 1.0]];
+        let big = [Vec3::new(m, -m, m), Vec3::new(-m, m, -m), Vec3::new(m, m, -m), Vec3::new(-m, -m, 1.0)];
         assert!(orient3d_fixed(&big[0], &big[1], &big[2], &big[3]).is_some());
         check(big);
-        check([[m, m, m], [-m, m, m], [m, -m, m], [-m, -m, m - 256.0]]);
-        check([[m, m, m], [-m, m, m], [m, -m, m], [1.0, 3.0, m]]);
+        check([Vec3::new(m, m, m), Vec3::new(-m, m, m), Vec3::new(m, -m, m), Vec3::new(-m, -m, m - 256.0)]);
+        check([Vec3::new(m, m, m), Vec3::new(-m, m, m), Vec3::new(m, -m, m), Vec3::new(1.0, 3.0, m)]);
         assert!(decided > 75_000 && on > 1_000, "{decided} decided, {on} on");
-        assert_eq!(orient3d_fixed(&[0.0; 3], &[0.0; 3], &[0.0; 3], &[0.0; 3]), Some(Orientation::On));
-        assert_eq!(orient3d_fixed(&[0.0; 3], &[1.0, 0.0, 0.0], &[0.0, 1.0, 0.0], &[f64::NAN, 0.0, 1.0]), None);
-        assert_eq!(orient3d_fixed(&[0.0; 3], &[1.0, 0.0, 0.0], &[0.0, f64::INFINITY, 0.0], &[0.0, 0.0, 1.0]), None);
+        assert_eq!(orient3d_fixed(&Vec3::zeros(), &Vec3::zeros(), &Vec3::zeros(), &Vec3::zeros()), Some(Ordering::Equal));
+        assert_eq!(
+            orient3d_fixed(&Vec3::zeros(), &Vec3::new(1.0, 0.0, 0.0), &Vec3::new(0.0, 1.0, 0.0), &Vec3::new(f64::NAN, 0.0, 1.0)),
+            None
+        );
+        assert_eq!(
+            orient3d_fixed(&Vec3::zeros(), &Vec3::new(1.0, 0.0, 0.0), &Vec3::new(0.0, f64::INFINITY, 0.0), &Vec3::new(0.0, 0.0, 1.0)),
+            None
+        );
     }
 }

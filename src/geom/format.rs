@@ -9,6 +9,7 @@
 //! `points facets ridges`).
 
 use super::hull::MAX_POINTS;
+use crate::num::vec::Vec3;
 
 /// A parse failure: the 1-based line and what is wrong there. Displayed as
 /// `line {line}: {message}`, or as the message alone for the whole input (line 0).
@@ -48,7 +49,7 @@ fn int(tok: &str) -> Option<usize> {
 }
 
 /// Parse a point file (plain or rbox format).
-pub fn parse_points(text: &str) -> Result<Vec<[f64; 3]>, FormatError> {
+pub fn parse_points(text: &str) -> Result<Vec<Vec3>, FormatError> {
     let mut p = PointParser::new();
     for l in text.lines() {
         p.line(l)?;
@@ -71,7 +72,7 @@ pub struct PointParser {
     state: HeaderState,
     /// `(count, line of the count)` from an rbox header.
     expect: Option<(usize, usize)>,
-    pts: Vec<[f64; 3]>,
+    pts: Vec<Vec3>,
 }
 
 impl Default for PointParser {
@@ -160,7 +161,7 @@ impl PointParser {
         let (Some(x), Some(y), Some(z), None) = (it.next(), it.next(), it.next(), it.next()) else {
             return Err(err(ln, format!("`{l}`: expected three coordinates `x y z`")));
         };
-        self.pts.push([coord(ln, x)?, coord(ln, y)?, coord(ln, z)?]);
+        self.pts.push(Vec3::new(coord(ln, x)?, coord(ln, y)?, coord(ln, z)?));
         if self.pts.len() > self.max_points {
             return Err(err(ln, format!("more than {} points", self.max_points)));
         }
@@ -168,7 +169,7 @@ impl PointParser {
     }
 
     /// The points, once every line has been given.
-    pub fn finish(self) -> Result<Vec<[f64; 3]>, FormatError> {
+    pub fn finish(self) -> Result<Vec<Vec3>, FormatError> {
         if let HeaderState::Count(ln) = self.state {
             return Err(err(ln + 1, "missing the point count after the dimension line"));
         }
@@ -185,7 +186,7 @@ impl PointParser {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Mesh {
     /// Vertex coordinates.
-    pub vertices: Vec<[f64; 3]>,
+    pub vertices: Vec<Vec3>,
     /// Triangles; polygons are fanned from their first vertex.
     pub faces: Vec<[u32; 3]>,
     /// The faces index the input points directly (Qhull's `i` output: no vertex list).
@@ -241,7 +242,7 @@ fn parse_obj<'a>(lines: impl Iterator<Item = (usize, &'a str)>) -> Result<Mesh, 
                 if c.len() != 3 && c.len() != 4 {
                     return Err(err(ln, format!("`{l}`: a vertex is `v x y z`")));
                 }
-                m.vertices.push([coord(ln, c[0])?, coord(ln, c[1])?, coord(ln, c[2])?]);
+                m.vertices.push(Vec3::new(coord(ln, c[0])?, coord(ln, c[1])?, coord(ln, c[2])?));
             }
             Some("f") => {
                 let mut idx = Vec::new();
@@ -290,7 +291,7 @@ fn parse_off<'a>(mut lines: impl Iterator<Item = (usize, &'a str)>, standard: bo
         if t.len() != 3 {
             return Err(err(ln, format!("`{l}`: a vertex is `x y z`")));
         }
-        m.vertices.push([coord(ln, t[0])?, coord(ln, t[1])?, coord(ln, t[2])?]);
+        m.vertices.push(Vec3::new(coord(ln, t[0])?, coord(ln, t[1])?, coord(ln, t[2])?));
     }
     for _ in 0..nf {
         let (ln, l) = lines.next().ok_or_else(|| err(0, format!("the header says {nf} faces but fewer follow")))?;
@@ -320,7 +321,7 @@ pub enum ObjVertices {
 
 /// An OBJ of `faces` over `points`; `comments` become leading `#` lines. Coordinates are written
 /// as shortest round-trip decimals, so reading them back gives the same f64 values.
-pub fn write_obj(points: &[[f64; 3]], faces: &[[u32; 3]], which: ObjVertices, comments: &[String]) -> String {
+pub fn write_obj(points: &[Vec3], faces: &[[u32; 3]], which: ObjVertices, comments: &[String]) -> String {
     use std::fmt::Write;
     let mut s = String::with_capacity(64 * faces.len() + 48 * points.len().min(1 << 20));
     for c in comments {
@@ -372,13 +373,13 @@ mod tests {
         assert_eq!(parse_points(plain).unwrap().len(), 4);
         let rbox = "3 rbox 4 D3\n4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n";
         assert_eq!(parse_points(rbox).unwrap(), parse_points(plain).unwrap());
-        assert_eq!(parse_points("3 2\n1 2 3\n4 5 6\n").unwrap(), vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]);
+        assert_eq!(parse_points("3 2\n1 2 3\n4 5 6\n").unwrap(), vec![Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 5.0, 6.0)]);
         assert_eq!(parse_points("3\n3\n1 2 3\n").unwrap_err().line, 2);
         assert_eq!(parse_points("2 rbox\n1\n1 2\n").unwrap_err().line, 1);
         let e = parse_points("0 0 0\n1 nan 0\n").unwrap_err();
         assert_eq!(e.line, 2, "{e}");
         assert!(parse_points("0 0 0\n1 1\n").unwrap_err().message.contains("three coordinates"));
-        assert_eq!(parse_points("").unwrap(), Vec::<[f64; 3]>::new());
+        assert_eq!(parse_points("").unwrap(), Vec::<Vec3>::new());
     }
 
     /// `[hull.input.range]` `[hull.format]` the point limit is inclusive, with an rbox count and without one (a
@@ -409,7 +410,8 @@ mod tests {
     /// `[hull.format]`: OBJ and OFF meshes; written OBJ reads back exactly.
     #[test]
     fn mesh_files() {
-        let pts = vec![[0.1, 0.0, 0.0], [1.0, 1e-300, 0.0], [0.0, 1.0, -0.0], [0.0, 0.0, 3.0000000000000004]];
+        let pts =
+            vec![Vec3::new(0.1, 0.0, 0.0), Vec3::new(1.0, 1e-300, 0.0), Vec3::new(0.0, 1.0, -0.0), Vec3::new(0.0, 0.0, 3.0000000000000004)];
         let faces = vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]];
         let obj = write_obj(&pts, &faces, ObjVertices::All, &["made by a test".into()]);
         let m = parse_mesh(&obj).unwrap();

@@ -1,6 +1,6 @@
 //! Orientation kernels (`[hull.kernel]`): the hull is written once, generic over [`Kernel`].
 
-use crate::num::arr::{cross, dot, sub};
+use crate::num::vec::{Vec3, cross, dot};
 
 /// Where a point lies relative to an oriented triangle `(a, b, c)`; "above" is the side from
 /// which `a, b, c` appear counter-clockwise (the outside of a hull face).
@@ -56,29 +56,29 @@ pub trait Kernel {
     /// neighbour `u`, with `t_far` the vertex of `t` not on the edge and `u_far` that of `u`.
     /// The exact orientation of four points is 0 in any order, so one test decides: `u_far`
     /// against `t`. The float kernel overrides it (`[hull.kernel.float.everywhere]`).
-    fn coplanar_neighbours(t: [&[f64; 3]; 3], t_far: &[f64; 3], u: [&[f64; 3]; 3], u_far: &[f64; 3]) -> bool {
+    fn coplanar_neighbours(t: [&Vec3; 3], t_far: &Vec3, u: [&Vec3; 3], u_far: &Vec3) -> bool {
         let _ = (t_far, u);
         Self::orient(t[0], t[1], t[2], u_far) == Orientation::On
     }
 
     /// Orientation of `d` against the triangle `(a, b, c)`.
-    fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation;
+    fn orient(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation;
 
     /// The same decision as [`Kernel::orient`], given the triangle's float normal
     /// `n = (b - a) x (c - a)` and its error scale `e = |b - a| |c - a|`, both from
     /// [`Plane::new`]; a kernel may use them to decide faster, never differently.
-    fn orient_plane(plane: &Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation;
+    fn orient_plane(plane: &Plane, a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation;
 
     /// The decision of [`Kernel::orient_plane`] when it needs no more than the float filter,
     /// None when it would need more (exact arithmetic); a kernel without a filter says None.
-    fn orient_filtered(plane: &Plane, a: &[f64; 3], d: &[f64; 3]) -> Option<Orientation> {
+    fn orient_filtered(plane: &Plane, a: &Vec3, d: &Vec3) -> Option<Orientation> {
         let _ = (plane, a, d);
         None
     }
 
     /// `[hull.collinear]` whether `a`, `b`, `c` lie on one line (the seed triangle's test and
     /// the canonical corners'), as this kernel decides (`[hull.kernel.float.everywhere]`).
-    fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool;
+    fn collinear(a: &Vec3, b: &Vec3, c: &Vec3) -> bool;
 
     /// `[hull.prefilter]` whether a float height `n . (q - a)` proves `q` strictly below a face
     /// of the small hull, given the face's drop margin (`PREFILTER_MARGIN |e1| |e2| D`); the
@@ -90,10 +90,10 @@ pub trait Kernel {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plane {
     /// `(b - a) x (c - a)` in binary64.
-    pub n: [f64; 3],
+    pub n: Vec3,
     /// `FILTER * (|e1_y e2_z| + |e1_z e2_y|, ...)`: the permanent's weights per coordinate of
     /// `d - a`; a float `n . (d - a)` larger in magnitude than `perm . |d - a|` has the exact sign.
-    pub perm: [f64; 3],
+    pub perm: Vec3,
 }
 
 /// Safety factor of the float filter: the float value of `n . (d - a)` (all of `b - a`, `c - a`,
@@ -105,21 +105,21 @@ pub const FILTER: f64 = 2e-15;
 
 impl Plane {
     /// The plane of `(a, b, c)`.
-    pub fn new(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> Plane {
-        let (e1, e2) = (sub(b, a), sub(c, a));
+    pub fn new(a: &Vec3, b: &Vec3, c: &Vec3) -> Plane {
+        let (e1, e2) = (b - a, c - a);
         let n = cross(&e1, &e2);
         let p = |j: usize, k: usize| FILTER * ((e1[j] * e2[k]).abs() + (e1[k] * e2[j]).abs());
-        Plane { n, perm: [p(1, 2), p(2, 0), p(0, 1)] }
+        Plane { n, perm: Vec3::new(p(1, 2), p(2, 0), p(0, 1)) }
     }
 
     /// `n . (d - a)` in binary64.
-    pub fn height(&self, a: &[f64; 3], d: &[f64; 3]) -> f64 {
-        dot(&self.n, &sub(d, a))
+    pub fn height(&self, a: &Vec3, d: &Vec3) -> f64 {
+        dot(&self.n, &(d - a))
     }
 
     /// The filter's error bound `perm . |dd|` for `dd = d - a`: a float height `n . dd` larger
     /// in magnitude has the exact sign of `det[b - a, c - a, d - a]` ([`FILTER`]).
-    pub fn error_bound(&self, dd: &[f64; 3]) -> f64 {
+    pub fn error_bound(&self, dd: &Vec3) -> f64 {
         self.perm[0] * dd[0].abs() + self.perm[1] * dd[1].abs() + self.perm[2] * dd[2].abs()
     }
 }
@@ -136,7 +136,7 @@ pub struct Exact;
 pub struct Float;
 
 /// A point as `robust`'s coordinate type.
-pub(super) fn c3(p: &[f64; 3]) -> robust::Coord3D<f64> {
+pub(super) fn c3(p: &Vec3) -> robust::Coord3D<f64> {
     robust::Coord3D { x: p[0], y: p[1], z: p[2] }
 }
 
@@ -159,7 +159,7 @@ impl Kernel for Exact {
     const RANK_BY_OFFSET: bool = true;
     const REUSE_FACES: bool = true;
     const FIRST_IN_FIRST_OUT: bool = true;
-    fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
+    fn collinear(a: &Vec3, b: &Vec3, c: &Vec3) -> bool {
         collinear(a, b, c)
     }
     /// Below by more than the margin, which exceeds the float error of the height
@@ -168,20 +168,20 @@ impl Kernel for Exact {
         height < -margin
     }
     /// The float filter on the triangle's plane, then [`exact_sign`].
-    fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+    fn orient(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
         Self::orient_plane(&Plane::new(a, b, c), a, b, c, d)
     }
 
     /// A float filter in front of the exact sign: `det[b - a, c - a, d - a] = n . (d - a)`
     /// exactly, and the float value has the exact sign when it exceeds the error bound;
     /// otherwise [`exact_sign`].
-    fn orient_plane(plane: &Plane, a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+    fn orient_plane(plane: &Plane, a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
         Self::orient_filtered(plane, a, d).unwrap_or_else(|| exact_sign(a, b, c, d))
     }
 
     /// The float filter alone: the sign of `n . (d - a)` when it exceeds the error bound.
-    fn orient_filtered(plane: &Plane, a: &[f64; 3], d: &[f64; 3]) -> Option<Orientation> {
-        let dd = sub(d, a);
+    fn orient_filtered(plane: &Plane, a: &Vec3, d: &Vec3) -> Option<Orientation> {
+        let dd = d - a;
         let s = dot(&plane.n, &dd);
         let m = plane.error_bound(&dd);
         if s > m {
@@ -197,12 +197,17 @@ impl Kernel for Exact {
 /// `[hull.kernel.exact]` the exact sign of `det[b - a, c - a, d - a]`, with no filter in front:
 /// in integers when the coordinates fit one frame (`[hull.kernel.exact.fixed]`), else
 /// Shewchuk's adaptive `orient3d`.
-fn exact_sign(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
-    super::fixed::orient3d_fixed(a, b, c, d).unwrap_or_else(|| sign(robust::orient3d(c3(a), c3(b), c3(c), c3(d))))
+fn exact_sign(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
+    match super::fixed::orient3d_fixed(a, b, c, d) {
+        Some(std::cmp::Ordering::Greater) => Orientation::Above,
+        Some(std::cmp::Ordering::Less) => Orientation::Below,
+        Some(std::cmp::Ordering::Equal) => Orientation::On,
+        None => sign(robust::orient3d(c3(a), c3(b), c3(c), c3(d))),
+    }
 }
 
 /// The determinant in Shewchuk's `orient3dfast` order (used to rank candidate points only).
-pub fn orient3d_float(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> f64 {
+pub fn orient3d_float(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> f64 {
     let (adx, ady, adz) = (a[0] - d[0], a[1] - d[1], a[2] - d[2]);
     let (bdx, bdy, bdz) = (b[0] - d[0], b[1] - d[1], b[2] - d[2]);
     let (cdx, cdy, cdz) = (c[0] - d[0], c[1] - d[1], c[2] - d[2]);
@@ -213,20 +218,20 @@ impl Kernel for Float {
     const NAME: &'static str = "float";
     /// The paper's test, "the triangle with its normal facing pn": the sign of
     /// `((b - a) x (c - a)) . (d - a)` in binary64, evaluated in that order.
-    fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+    fn orient(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
         float_sign(Plane::new(a, b, c).height(a, d))
     }
-    fn orient_plane(plane: &Plane, a: &[f64; 3], _b: &[f64; 3], _c: &[f64; 3], d: &[f64; 3]) -> Orientation {
+    fn orient_plane(plane: &Plane, a: &Vec3, _b: &Vec3, _c: &Vec3, d: &Vec3) -> Orientation {
         float_sign(plane.height(a, d))
     }
     /// Both float orientations 0: `u_far` against `t` and `t_far` against `u`. The plain
     /// determinant of four nearly coplanar points can be 0 in one order and not in the other, so
     /// one side's test would make the facets depend on which face the build made first.
-    fn coplanar_neighbours(t: [&[f64; 3]; 3], t_far: &[f64; 3], u: [&[f64; 3]; 3], u_far: &[f64; 3]) -> bool {
+    fn coplanar_neighbours(t: [&Vec3; 3], t_far: &Vec3, u: [&Vec3; 3], u_far: &Vec3) -> bool {
         Self::orient(t[0], t[1], t[2], u_far) == Orientation::On && Self::orient(u[0], u[1], u[2], t_far) == Orientation::On
     }
     /// The plain binary64 2x2 determinants of the three axis projections, all exactly 0.
-    fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
+    fn collinear(a: &Vec3, b: &Vec3, c: &Vec3) -> bool {
         let o = |i: usize, j: usize| (b[i] - a[i]) * (c[j] - a[j]) - (b[j] - a[j]) * (c[i] - a[i]);
         o(0, 1) == 0.0 && o(1, 2) == 0.0 && o(0, 2) == 0.0
     }
@@ -248,7 +253,7 @@ fn float_sign(s: f64) -> Orientation {
 
 /// `[hull.collinear]` exact collinearity of three points: all three axis projections are
 /// collinear by `robust::orient2d`.
-pub fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
+pub fn collinear(a: &Vec3, b: &Vec3, c: &Vec3) -> bool {
     let o = |i: usize, j: usize| {
         robust::orient2d(robust::Coord { x: a[i], y: a[j] }, robust::Coord { x: b[i], y: b[j] }, robust::Coord { x: c[i], y: c[j] })
     };
@@ -265,8 +270,8 @@ mod tests {
     #[test]
     fn the_ranking_determinant_is_orient3d() {
         let sets = [
-            ([3.0, 1.0, 2.0], [-1.0, 4.0, 1.0], [2.0, -2.0, 5.0], [1.0, 1.0, -1.0]),
-            ([0.0, 7.0, -3.0], [5.0, 2.0, 2.0], [-4.0, -1.0, 6.0], [2.0, 3.0, 1.0]),
+            (Vec3::new(3.0, 1.0, 2.0), Vec3::new(-1.0, 4.0, 1.0), Vec3::new(2.0, -2.0, 5.0), Vec3::new(1.0, 1.0, -1.0)),
+            (Vec3::new(0.0, 7.0, -3.0), Vec3::new(5.0, 2.0, 2.0), Vec3::new(-4.0, -1.0, 6.0), Vec3::new(2.0, 3.0, 1.0)),
         ];
         for (a, b, c, d) in sets {
             let want = robust::orient3d(c3(&a), c3(&b), c3(&c), c3(&d));
@@ -279,18 +284,18 @@ mod tests {
     /// large coordinates: the exact kernel sees it, the float one gets it wrong or says On.
     #[test]
     fn exact_sees_what_float_misses() {
-        let a = [0.0, 0.0, 0.0];
-        let b = [1.0, 0.0, 0.0];
-        let c = [0.0, 1.0, 0.0];
-        assert_eq!(Exact::orient(&a, &b, &c, &[0.3, 0.3, 1.0]), Orientation::Above);
-        assert_eq!(Exact::orient(&a, &b, &c, &[0.3, 0.3, -1.0]), Orientation::Below);
-        assert_eq!(Exact::orient(&a, &b, &c, &[7.0, -3.0, 0.0]), Orientation::On);
+        let a = Vec3::new(0.0, 0.0, 0.0);
+        let b = Vec3::new(1.0, 0.0, 0.0);
+        let c = Vec3::new(0.0, 1.0, 0.0);
+        assert_eq!(Exact::orient(&a, &b, &c, &Vec3::new(0.3, 0.3, 1.0)), Orientation::Above);
+        assert_eq!(Exact::orient(&a, &b, &c, &Vec3::new(0.3, 0.3, -1.0)), Orientation::Below);
+        assert_eq!(Exact::orient(&a, &b, &c, &Vec3::new(7.0, -3.0, 0.0)), Orientation::On);
         // the plane z = 0 through points offset by 2^40, probed 2^-20 above it
         let o = 1099511627776.0;
-        let (a, b, c) = ([o, o, 0.0], [o + 1.0, o, 0.0], [o, o + 1.0, 0.0]);
-        let d = [o + 0.25, o + 0.25, 2f64.powi(-20)];
+        let (a, b, c) = (Vec3::new(o, o, 0.0), Vec3::new(o + 1.0, o, 0.0), Vec3::new(o, o + 1.0, 0.0));
+        let d = Vec3::new(o + 0.25, o + 0.25, 2f64.powi(-20));
         assert_eq!(Exact::orient(&a, &b, &c, &d), Orientation::Above);
-        assert!(collinear(&[0.0, 0.0, 0.0], &[1.0, 1.0, 1.0], &[3.0, 3.0, 3.0]));
-        assert!(!collinear(&[0.0, 0.0, 0.0], &[1.0, 1.0, 1.0], &[3.0, 3.0, 3.0000000000000004]));
+        assert!(collinear(&Vec3::new(0.0, 0.0, 0.0), &Vec3::new(1.0, 1.0, 1.0), &Vec3::new(3.0, 3.0, 3.0)));
+        assert!(!collinear(&Vec3::new(0.0, 0.0, 0.0), &Vec3::new(1.0, 1.0, 1.0), &Vec3::new(3.0, 3.0, 3.0000000000000004)));
     }
 }

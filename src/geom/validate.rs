@@ -5,7 +5,7 @@
 use std::collections::{BTreeMap, HashMap};
 
 use super::predicates::{Exact, Kernel, Orientation, Plane, c3, collinear};
-use crate::num::arr::{coord_key, cross, dot, norm, sub};
+use crate::num::vec::{Vec3, coord_key, cross, dot, norm};
 
 /// One violated property, with its first or worst offender and how many offend.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,7 +15,7 @@ pub enum Violation {
         /// Mesh vertex index (0-based).
         vertex: usize,
         /// Its coordinates.
-        at: [f64; 3],
+        at: Vec3,
         /// How many mesh vertices are not input points.
         count: usize,
     },
@@ -148,7 +148,7 @@ pub const BRUTE_FORCE_PAIRS: usize = 300_000_000;
 /// Distance of `q` above the plane of `(a, b, c)` (for reporting the worst offender only): the
 /// determinant from orient3d over the normal's length, the normal formed from the two shorter
 /// edges (the vertex opposite the longest edge as origin), which keeps it accurate on slivers.
-fn distance(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], q: &[f64; 3]) -> f64 {
+fn distance(a: &Vec3, b: &Vec3, c: &Vec3, q: &Vec3) -> f64 {
     let det = -robust::orient3d(c3(a), c3(b), c3(c), c3(q));
     let l = norm(&normal_from_shorter_edges(a, b, c));
     if l > 0.0 { det / l } else { 0.0 }
@@ -156,14 +156,14 @@ fn distance(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], q: &[f64; 3]) -> f64 {
 
 /// The float normal of `(a, b, c)` from its two shorter edges (the vertex opposite the longest
 /// edge as origin).
-fn normal_from_shorter_edges(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> [f64; 3] {
-    let (ab, bc, ca) = (norm(&sub(b, a)), norm(&sub(c, b)), norm(&sub(a, c)));
+fn normal_from_shorter_edges(a: &Vec3, b: &Vec3, c: &Vec3) -> Vec3 {
+    let (ab, bc, ca) = (norm(&(b - a)), norm(&(c - b)), norm(&(a - c)));
     if ab >= bc && ab >= ca {
-        cross(&sub(a, c), &sub(b, c))
+        cross(&(a - c), &(b - c))
     } else if bc >= ca {
-        cross(&sub(b, a), &sub(c, a))
+        cross(&(b - a), &(c - a))
     } else {
-        cross(&sub(c, b), &sub(a, b))
+        cross(&(c - b), &(a - b))
     }
 }
 
@@ -172,14 +172,14 @@ fn normal_from_shorter_edges(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> [f64; 
 /// A valid result implies every extreme input point is a hull vertex (a non-vertex point on a
 /// closed convex mesh containing all points is a convex combination of vertices), and every hull
 /// vertex is an input point (faces index the points).
-pub fn validate(points: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<Violation> {
+pub fn validate(points: &[Vec3], faces: &[[u32; 3]]) -> Vec<Violation> {
     validate_impl(points, points.len(), faces)
 }
 
 /// Check a mesh with its own vertex list (as read from an OBJ or OFF file) as the hull of
 /// `points`: each mesh vertex must be an input point with exactly the same coordinates; then as
 /// [`validate`].
-pub fn validate_mesh(points: &[[f64; 3]], vertices: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<Violation> {
+pub fn validate_mesh(points: &[Vec3], vertices: &[Vec3], faces: &[[u32; 3]]) -> Vec<Violation> {
     if vertices.is_empty() {
         return validate(points, faces);
     }
@@ -189,7 +189,7 @@ pub fn validate_mesh(points: &[[f64; 3]], vertices: &[[f64; 3]], faces: &[[u32; 
     }
     let mut all = points.to_vec();
     let mut map = Vec::with_capacity(vertices.len());
-    let mut missing: Option<(usize, [f64; 3])> = None;
+    let mut missing: Option<(usize, Vec3)> = None;
     let mut count = 0;
     for (i, v) in vertices.iter().enumerate() {
         match index.get(&coord_key(v)) {
@@ -214,7 +214,7 @@ pub fn validate_mesh(points: &[[f64; 3]], vertices: &[[f64; 3]], faces: &[[u32; 
 
 /// The checks of `[hull.validate]` in order, on the points `all` (the first `n_input` are the
 /// input; the rest are mesh vertices that are not input points) and the mesh `faces`.
-fn validate_impl(all: &[[f64; 3]], n_input: usize, faces: &[[u32; 3]]) -> Vec<Violation> {
+fn validate_impl(all: &[Vec3], n_input: usize, faces: &[[u32; 3]]) -> Vec<Violation> {
     if let Some(bad) = bad_faces(all.len(), faces) {
         return vec![bad];
     }
@@ -261,7 +261,7 @@ fn bad_faces(n: usize, faces: &[[u32; 3]]) -> Option<Violation> {
 }
 
 /// Faces whose three vertices are exactly collinear.
-fn degenerate_faces(all: &[[f64; 3]], faces: &[[u32; 3]]) -> Option<Violation> {
+fn degenerate_faces(all: &[Vec3], faces: &[[u32; 3]]) -> Option<Violation> {
     let pt = |v: u32| &all[v as usize];
     let degenerate: Vec<usize> =
         faces.iter().enumerate().filter(|(_, f)| collinear(pt(f[0]), pt(f[1]), pt(f[2]))).map(|(i, _)| i).collect();
@@ -312,7 +312,7 @@ fn low_to_high(e: &(u32, u32)) -> bool {
 
 /// On a closed oriented manifold: the edges whose far vertex of one face lies exactly above the
 /// other face, the worst (farthest above, float distance) first.
-fn reflex_edge(all: &[[f64; 3]], faces: &[[u32; 3]], edges: &Edges) -> Option<Violation> {
+fn reflex_edge(all: &[Vec3], faces: &[[u32; 3]], edges: &Edges) -> Option<Violation> {
     let pt = |v: u32| &all[v as usize];
     let mut worst: Option<((u32, u32), f64)> = None;
     let mut count = 0;
@@ -337,12 +337,12 @@ fn neighbours(faces: &[[u32; 3]], edges: &Edges) -> Vec<[u32; 3]> {
 }
 
 /// Every (point, face) pair, with a float filter: exact orient only near a face's plane.
-fn points_outside_brute(all: &[[f64; 3]], n_input: usize, faces: &[[u32; 3]]) -> Option<Violation> {
+fn points_outside_brute(all: &[Vec3], n_input: usize, faces: &[[u32; 3]]) -> Option<Violation> {
     points_outside_within(all, n_input, faces, BRUTE_FORCE_PAIRS)
 }
 
 /// [`points_outside_brute`] with at most `max_pairs` point-face pairs, else not checked.
-fn points_outside_within(all: &[[f64; 3]], n_input: usize, faces: &[[u32; 3]], max_pairs: usize) -> Option<Violation> {
+fn points_outside_within(all: &[Vec3], n_input: usize, faces: &[[u32; 3]], max_pairs: usize) -> Option<Violation> {
     if n_input.saturating_mul(faces.len()) > max_pairs {
         return Some(Violation::PointsNotChecked { points: n_input, faces: faces.len() });
     }
@@ -359,7 +359,7 @@ fn points_outside_within(all: &[[f64; 3]], n_input: usize, faces: &[[u32; 3]], m
         for (fi, plane) in planes.iter().enumerate() {
             let t = faces[fi];
             let a = pt(t[0]);
-            let dd = sub(q, a);
+            let dd = q - a;
             let s = dot(&plane.n, &dd);
             let m = plane.error_bound(&dd);
             if s > m {
@@ -431,10 +431,10 @@ pub const INNER_BALL_SHRINK: f64 = 1e-12;
 /// outside exactly when it is above that cone's face. All decisions exact, but for the
 /// inner-ball shortcut ([`INNER_BALL_ERR`]).
 struct Locator<'a> {
-    all: &'a [[f64; 3]],
+    all: &'a [Vec3],
     faces: &'a [[u32; 3]],
     nb: &'a [[u32; 3]],
-    o: [f64; 3],
+    o: Vec3,
     /// Radius of a ball about `o` taken to be inside the mesh ([`INNER_BALL_ERR`] says when
     /// that is sound).
     r_in: f64,
@@ -459,11 +459,11 @@ const WALK_LCG: (u64, u64) = (6364136223846793005, 1442695040888963407);
 const WALK_SEED: u64 = 0x9E37_79B9_7F4A_7C15;
 
 /// The centroid of the mesh's vertices (the sum in ascending vertex order, then divided).
-fn vertex_centroid(all: &[[f64; 3]], faces: &[[u32; 3]]) -> [f64; 3] {
+fn vertex_centroid(all: &[Vec3], faces: &[[u32; 3]]) -> Vec3 {
     let mut vs: Vec<u32> = faces.iter().flatten().copied().collect();
     vs.sort_unstable();
     vs.dedup();
-    let mut o = [0.0; 3];
+    let mut o = Vec3::zeros();
     for &v in &vs {
         for k in 0..3 {
             o[k] += all[v as usize][k];
@@ -474,7 +474,7 @@ fn vertex_centroid(all: &[[f64; 3]], faces: &[[u32; 3]]) -> [f64; 3] {
 
 /// The inner ball's radius about `o` ([`INNER_BALL_ERR`], [`INNER_BALL_SHRINK`]); None when
 /// `o` is not exactly strictly inside every face.
-fn inner_radius(all: &[[f64; 3]], faces: &[[u32; 3]], o: &[f64; 3]) -> Option<f64> {
+fn inner_radius(all: &[Vec3], faces: &[[u32; 3]], o: &Vec3) -> Option<f64> {
     let pt = |v: u32| &all[v as usize];
     let mut r_in = f64::INFINITY;
     for t in faces {
@@ -488,13 +488,13 @@ fn inner_radius(all: &[[f64; 3]], faces: &[[u32; 3]], o: &[f64; 3]) -> Option<f6
 }
 
 /// The float distance of `o` below face `(a, b, c)` less its error term ([`INNER_BALL_ERR`]).
-fn inner_distance_lower_bound(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], o: &[f64; 3]) -> f64 {
-    let (e1, e2) = (sub(b, a), sub(c, a));
+fn inner_distance_lower_bound(a: &Vec3, b: &Vec3, c: &Vec3, o: &Vec3) -> f64 {
+    let (e1, e2) = ((b - a), (c - a));
     let n = cross(&e1, &e2);
     let l = norm(&n);
-    let d = sub(a, o);
+    let d = a - o;
     let dist = -distance(a, b, c, o);
-    let scale = (norm(&e1) * norm(&e2)).max(norm(&sub(b, o)) * norm(&sub(c, o)));
+    let scale = (norm(&e1) * norm(&e2)).max(norm(&(b - o)) * norm(&(c - o)));
     let err = INNER_BALL_ERR * scale * norm(&d) / l;
     dist - err
 }
@@ -502,12 +502,12 @@ fn inner_distance_lower_bound(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], o: &[f64
 impl<'a> Locator<'a> {
     /// The locator of a closed convex mesh, from its vertices' centroid; None when that is not
     /// exactly strictly inside every face (then the caller uses brute force).
-    fn new(all: &'a [[f64; 3]], faces: &'a [[u32; 3]], nb: &'a [[u32; 3]]) -> Option<Self> {
+    fn new(all: &'a [Vec3], faces: &'a [[u32; 3]], nb: &'a [[u32; 3]]) -> Option<Self> {
         let o = vertex_centroid(all, faces);
         let r_in = inner_radius(all, faces, &o)?;
         let mut l = Locator { all, faces, nb, o, r_in, bins: vec![u32::MAX; 6 * BINS * BINS], walk_limit: 4 * faces.len() + 16 };
         for (fi, t) in faces.iter().enumerate() {
-            let mut c = [0.0; 3];
+            let mut c = Vec3::zeros();
             for &v in t {
                 for k in 0..3 {
                     c[k] += all[v as usize][k] / 3.0;
@@ -520,8 +520,8 @@ impl<'a> Locator<'a> {
     }
 
     /// The start-table cell of the direction of `q` from `o`.
-    fn bin(&self, q: &[f64; 3]) -> usize {
-        let d = sub(q, &self.o);
+    fn bin(&self, q: &Vec3) -> usize {
+        let d = q - self.o;
         let (ax, ay, az) = (d[0].abs(), d[1].abs(), d[2].abs());
         let (face, u, v, m) = if ax >= ay && ax >= az {
             (if d[0] > 0.0 { 0 } else { 1 }, d[1], d[2], ax)
@@ -538,7 +538,7 @@ impl<'a> Locator<'a> {
     }
 
     /// The face whose cone holds `q`, or None if the walk did not end (then use brute force).
-    fn locate(&self, q: &[f64; 3], start: u32, salt: &mut u64) -> Option<u32> {
+    fn locate(&self, q: &Vec3, start: u32, salt: &mut u64) -> Option<u32> {
         let pt = |v: u32| &self.all[v as usize];
         let mut f = start;
         for _ in 0..self.walk_limit {
@@ -564,7 +564,7 @@ impl<'a> Locator<'a> {
     }
 
     #[cfg(test)]
-    fn points_outside_one(&self, q: &[f64; 3]) -> bool {
+    fn points_outside_one(&self, q: &Vec3) -> bool {
         let pt = |v: u32| &self.all[v as usize];
         let mut salt = 1;
         let f = self.locate(q, self.bins[self.bin(q)].min(self.faces.len() as u32 - 1), &mut salt).expect("walk ends");
@@ -580,7 +580,7 @@ impl<'a> Locator<'a> {
         let mut salt = WALK_SEED;
         let r2 = self.r_in * self.r_in * (1.0 - INNER_BALL_SHRINK);
         for (pi, q) in self.all[..n_input].iter().enumerate() {
-            let d = sub(q, &self.o);
+            let d = q - self.o;
             if dot(&d, &d) < r2 {
                 continue;
             }
@@ -618,7 +618,7 @@ mod tests {
     /// a limit of 16, not checked with 15, which is a violation that says so.
     #[test]
     fn the_brute_force_test_stops_at_its_pair_limit() {
-        let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let p = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)];
         let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
         assert!(validate(&p, &faces).is_empty(), "the faces are the tetrahedron's, outward");
         assert_eq!(points_outside_within(&p, 4, &faces, 16), None);
@@ -632,10 +632,10 @@ mod tests {
     /// listed twice), the first; of two faces a point is equally far above, the first (brute force and walk alike).
     #[test]
     fn the_worst_offender_is_the_first_on_ties() {
-        let mut p = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let mut p = vec![Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)];
         let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
         // one point twice below z = 0 (face 0), by 1
-        p.extend([[0.2, 0.2, -1.0], [0.2, 0.2, -1.0]]);
+        p.extend([Vec3::new(0.2, 0.2, -1.0), Vec3::new(0.2, 0.2, -1.0)]);
         let edges = directed_edges(&faces);
         let nb = neighbours(&faces, &edges);
         let walk = Locator::new(&p, &faces, &nb).expect("a tetrahedron has an inside").points_outside(p.len());
@@ -645,7 +645,7 @@ mod tests {
             assert!((d - 1.0).abs() < 1e-12, "{d}");
         }
         // beyond x = 0 (face 2) and y = 0 (face 1) by 1 each
-        let q = vec![p[0], p[1], p[2], p[3], [-1.0, -1.0, 0.2]];
+        let q = vec![p[0], p[1], p[2], p[3], Vec3::new(-1.0, -1.0, 0.2)];
         let Some(Violation::PointOutside { point, face, .. }) = points_outside_within(&q, q.len(), &faces, usize::MAX) else {
             panic!("outside")
         };
@@ -658,13 +658,20 @@ mod tests {
     /// here), which is not the first in edge order, with the count of all.
     #[test]
     fn the_reflex_edge_reported_is_the_deepest() {
-        let p = [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.3, 0.1, -0.2], [0.0, 0.0, -1.0]];
+        let p = [
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(-1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, -1.0, 0.0),
+            Vec3::new(0.3, 0.1, -0.2),
+            Vec3::new(0.0, 0.0, -1.0),
+        ];
         let faces = [[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]];
         let edges = directed_edges(&faces);
         let height = |t: [u32; 3], q: u32| {
             let [a, b, c] = t.map(|v| p[v as usize]);
-            let n = cross(&sub(&b, &a), &sub(&c, &a));
-            dot(&n, &sub(&p[q as usize], &a)) / dot(&n, &n).sqrt()
+            let n = cross(&(b - a), &(c - a));
+            dot(&n, &(p[q as usize] - a)) / dot(&n, &n).sqrt()
         };
         // every edge (a < b): the far vertex of its other face above the face that has a -> b
         let mut reflex: Vec<((u32, u32), f64)> = Vec::new();
@@ -692,13 +699,13 @@ mod tests {
     /// 0 for a face with no area (its normal has length 0), never NaN.
     #[test]
     fn distance_is_the_height_and_zero_on_a_face_without_area() {
-        let (a, b, c) = ([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        let (a, b, c) = (Vec3::new(0.0, 0.0, 0.0), Vec3::new(2.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0));
         let near = |d: f64, want: f64| assert!((d - want).abs() < 1e-12, "{d} for {want}");
-        near(distance(&a, &b, &c, &[0.3, 0.2, 3.0]), 3.0);
-        near(distance(&a, &c, &b, &[0.3, 0.2, 3.0]), -3.0);
-        near(distance(&a, &b, &c, &[5.0, -7.0, -2.0]), -2.0);
-        assert_eq!(distance(&a, &a, &a, &[0.0, 0.0, 1.0]), 0.0);
-        assert_eq!(distance(&a, &b, &[4.0, 0.0, 0.0], &[0.0, 0.0, 1.0]), 0.0);
+        near(distance(&a, &b, &c, &Vec3::new(0.3, 0.2, 3.0)), 3.0);
+        near(distance(&a, &c, &b, &Vec3::new(0.3, 0.2, 3.0)), -3.0);
+        near(distance(&a, &b, &c, &Vec3::new(5.0, -7.0, -2.0)), -2.0);
+        assert_eq!(distance(&a, &a, &a, &Vec3::new(0.0, 0.0, 1.0)), 0.0);
+        assert_eq!(distance(&a, &b, &Vec3::new(4.0, 0.0, 0.0), &Vec3::new(0.0, 0.0, 1.0)), 0.0);
     }
 
     /// `[hull.validate]`: the walk-based point location agrees with the brute-force test on
@@ -706,9 +713,9 @@ mod tests {
     #[test]
     fn locator_agrees_with_brute_force() {
         let mut g = SplitMix64::new(3);
-        let mut pts: Vec<[f64; 3]> = Vec::new();
+        let mut pts: Vec<Vec3> = Vec::new();
         while pts.len() < 400 {
-            let p = [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)];
+            let p = Vec3::new(g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0));
             if dot(&p, &p) <= 1.0 {
                 pts.push(p);
             }
@@ -717,7 +724,7 @@ mod tests {
         let mut probes = pts.clone();
         for i in 0..3000 {
             let s = [0.5, 0.99, 1.0, 1.001, 1.05, 3.0][i % 6];
-            let p = [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)];
+            let p = Vec3::new(g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0));
             probes.push(p.map(|c| c * s));
         }
         let edges = directed_edges(&h.faces);
@@ -752,7 +759,7 @@ mod tests {
 
     /// `det[a - o, b - o, c - o]` in double-double arithmetic (error about `u^2` of the terms):
     /// a reference for the float determinant.
-    fn det_double_double(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], o: &[f64; 3]) -> f64 {
+    fn det_double_double(a: &Vec3, b: &Vec3, c: &Vec3, o: &Vec3) -> f64 {
         type Dd = (f64, f64);
         fn two_sum(a: f64, b: f64) -> Dd {
             let s = a + b;
@@ -768,7 +775,7 @@ mod tests {
             two_sum(p, x.0.mul_add(y.0, -p) + x.0 * y.1 + x.1 * y.0)
         }
         let neg = |x: Dd| (-x.0, -x.1);
-        let diff = |p: &[f64; 3]| [0, 1, 2].map(|k| two_sum(p[k], -o[k]));
+        let diff = |p: &Vec3| [0, 1, 2].map(|k| two_sum(p[k], -o[k]));
         let (ad, bd, cd) = (diff(a), diff(b), diff(c));
         let minor = |x: Dd, y: Dd, z: Dd, w: Dd| add(mul(x, y), neg(mul(z, w)));
         let t1 = mul(ad[2], minor(bd[0], cd[1], cd[0], bd[1]));
@@ -788,19 +795,19 @@ mod tests {
         // first the term itself, worked by hand on a face whose sizes differ: the face
         // (0,0,-3) (0,4,-3) (4,0,-3) lies 3 m below o = 0; |e1| |e2| = 16, |b - o| |c - o| = 25,
         // |a - o| = 3, |n| = 16, so the term is INNER_BALL_ERR * 25 * 3 / 16
-        let (a, b, c) = ([0.0, 0.0, -3.0], [0.0, 4.0, -3.0], [4.0, 0.0, -3.0]);
-        let lower = inner_distance_lower_bound(&a, &b, &c, &[0.0; 3]);
+        let (a, b, c) = (Vec3::new(0.0, 0.0, -3.0), Vec3::new(0.0, 4.0, -3.0), Vec3::new(4.0, 0.0, -3.0));
+        let lower = inner_distance_lower_bound(&a, &b, &c, &Vec3::zeros());
         approx::assert_relative_eq!(3.0 - lower, INNER_BALL_ERR * 25.0 * 3.0 / 16.0, max_relative = 1e-3);
         // and one where the edges from a are the longer pair: a = (-10,-10,-1), b = (0,1,-1),
         // c = (1,0,-1), 1 m below o; |e1| |e2| = 221 > |b - o| |c - o| = 2, |a - o| = sqrt 201,
         // |n| = 21
-        let (a, b, c) = ([-10.0, -10.0, -1.0], [0.0, 1.0, -1.0], [1.0, 0.0, -1.0]);
-        let lower = inner_distance_lower_bound(&a, &b, &c, &[0.0; 3]);
+        let (a, b, c) = (Vec3::new(-10.0, -10.0, -1.0), Vec3::new(0.0, 1.0, -1.0), Vec3::new(1.0, 0.0, -1.0));
+        let lower = inner_distance_lower_bound(&a, &b, &c, &Vec3::zeros());
         approx::assert_relative_eq!(1.0 - lower, INNER_BALL_ERR * 221.0 * 201f64.sqrt() / 21.0, max_relative = 1e-3);
         let mut g = SplitMix64::new(2);
-        let mut pts: Vec<[f64; 3]> = Vec::new();
+        let mut pts: Vec<Vec3> = Vec::new();
         while pts.len() < 20_000 {
-            let p = [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)];
+            let p = Vec3::new(g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0));
             let r = norm(&p);
             if r <= 1.0 && r > 0.1 {
                 pts.push(p.map(|c| c / r));
@@ -817,8 +824,8 @@ mod tests {
             if inner_distance_lower_bound(a, b, c, &o) > true_dist {
                 over += 1;
             }
-            let n = norm(&cross(&sub(b, a), &sub(c, a)));
-            let old_term = INNER_BALL_ERR * norm(&sub(b, a)) * norm(&sub(c, a)) * norm(&sub(a, &o)) / n;
+            let n = norm(&cross(&(b - a), &(c - a)));
+            let old_term = INNER_BALL_ERR * norm(&(b - a)) * norm(&(c - a)) * norm(&(a - o)) / n;
             if -distance(a, b, c, &o) - old_term > true_dist {
                 over_old += 1;
             }

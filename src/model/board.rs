@@ -3,7 +3,61 @@
 
 use serde::Serialize;
 
-use crate::num::vec::{Vec3, dot};
+use crate::num::vec::{Vec3, dot, orthonormal_basis};
+
+/// `[board.frame]` the board's frame: a point on it, its in-plane basis `(u, v)` and its unit
+/// normal `n` (out of the board, toward the chalk), `(u, v, n)` right-handed (`[place.basis]`
+/// completes `n`). Every world -> board conversion of the crate goes through it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoardFrame {
+    /// A point on the board (`board.point_m`), m (world): board coordinates `(0, 0)`.
+    pub origin: Vec3,
+    /// The board's first in-plane axis (unit).
+    pub u: Vec3,
+    /// The board's second in-plane axis (unit).
+    pub v: Vec3,
+    /// The board's unit normal, out of the board.
+    pub n: Vec3,
+}
+
+impl BoardFrame {
+    /// The frame of the board through `origin` with unit normal `n`: `(u, v)` from
+    /// `[place.basis]`.
+    pub fn new(origin: Vec3, n: Vec3) -> BoardFrame {
+        let (u, v) = orthonormal_basis(&n);
+        BoardFrame { origin, u, v, n }
+    }
+
+    /// `[board.frame]` board coordinates `[u, v]` of a world point: `d = p - origin`, then
+    /// `[dot(d, u), dot(d, v)]`.
+    pub fn uv(&self, p: &Vec3) -> [f64; 2] {
+        let d = p - self.origin;
+        [dot(&d, &self.u), dot(&d, &self.v)]
+    }
+
+    /// `[contact.distance]` the signed distance of a world point from the board plane,
+    /// `dot(p - origin, n)`.
+    pub fn height(&self, p: &Vec3) -> f64 {
+        dot(&(p - self.origin), &self.n)
+    }
+
+    /// The point of the board at board coordinates `uv`: `(origin + u uv[0]) + v uv[1]`.
+    pub fn at(&self, uv: [f64; 2]) -> Vec3 {
+        self.origin + self.u * uv[0] + self.v * uv[1]
+    }
+
+    /// The world point at board coordinates `(u, v)` and height `h` above the board (`uvh`):
+    /// `((origin + u uvh.x) + v uvh.y) + n uvh.z`.
+    pub fn world(&self, uvh: &Vec3) -> Vec3 {
+        self.origin + self.u * uvh.x + self.v * uvh.y + self.n * uvh.z
+    }
+
+    /// A world vector (a velocity, a force) in the frame's components
+    /// `[dot(w, u), dot(w, v), dot(w, n)]`.
+    pub fn components(&self, w: &Vec3) -> Vec3 {
+        Vec3::new(dot(w, &self.u), dot(w, &self.v), dot(w, &self.n))
+    }
+}
 
 /// One mark in board coordinates (u, v), m.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -51,10 +105,10 @@ const CHALK_RGB: [f64; 3] = [245.0, 245.0, 240.0];
 const MARK_OPACITY: f64 = 0.6;
 
 impl Marks {
-    /// Record a mark made at world point `p` on the board with frame `(origin, u, v)`.
-    pub fn add(&mut self, p: &Vec3, frame: &(Vec3, Vec3, Vec3)) {
-        let d = p - frame.0;
-        self.marks.push(Mark { u: dot(&d, &frame.1), v: dot(&d, &frame.2) });
+    /// Record a mark made at world point `p` on the board `frame`.
+    pub fn add(&mut self, p: &Vec3, frame: &BoardFrame) {
+        let [u, v] = frame.uv(p);
+        self.marks.push(Mark { u, v });
     }
 
     /// Rasterise: each mark is a disc of radius `mark_radius_m`; the image spans the marks'

@@ -8,7 +8,8 @@
 //! a function of that target and the stick's state at the start of the step
 //! (`HandPlan::force`), so a run resumed from a recorded state is the same run.
 
-use crate::num::vec::{Vec3, dot, norm};
+use crate::model::board::BoardFrame;
+use crate::num::vec::{Vec3, norm};
 
 /// What the hand does during a segment of its schedule.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -20,7 +21,8 @@ pub enum HandMode {
 }
 
 /// One straight piece of the schedule: the tip's target moves from `from` to `to`, each
-/// `[u, v, h]` (board coordinates and height of the tip above the board, m), over `[t0, t1]`.
+/// `(u, v, h)` (board coordinates and height of the tip above the board, m, as a [`Vec3`]'s
+/// x, y, z), over `[t0, t1]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
     /// Start time, s.
@@ -28,9 +30,9 @@ pub struct Segment {
     /// End time, s.
     pub t1: f64,
     /// Target at `t0`.
-    pub from: [f64; 3],
+    pub from: Vec3,
     /// Target at `t1`.
-    pub to: [f64; 3],
+    pub to: Vec3,
     /// Pressing or in the air.
     pub mode: HandMode,
 }
@@ -38,10 +40,10 @@ pub struct Segment {
 /// The hand's target at one time: where the tip should be and how fast it moves.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Target {
-    /// `[u, v, h]`, m.
-    pub position: [f64; 3],
+    /// `(u, v, h)`, m.
+    pub position: Vec3,
     /// Its rate, m/s.
-    pub velocity: [f64; 3],
+    pub velocity: Vec3,
     /// Pressing or in the air.
     pub mode: HandMode,
 }
@@ -69,12 +71,12 @@ pub struct HandInput<'a> {
     pub speed_m_s: f64,
     /// Height of the lift, m.
     pub lift_m: f64,
-    /// Where the tip starts: `[u, v, h]`.
-    pub start: [f64; 3],
+    /// Where the tip starts: `(u, v, h)`.
+    pub start: Vec3,
 }
 
-fn dist3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    norm(&(Vec3::from(*b) - Vec3::from(*a)))
+fn dist3(a: &Vec3, b: &Vec3) -> f64 {
+    norm(&(b - a))
 }
 
 /// `[hand.schedule]` a dot (a stroke of one point, or of coincident points) is pressed for the
@@ -88,17 +90,17 @@ impl HandPlan {
     pub fn new(input: &HandInput<'_>, press_n: f64, frequency_hz: f64, damping_ratio: f64, mass_kg: f64) -> HandPlan {
         let mut b = Builder { segments: Vec::new(), t: 0.0, at: input.start, speed: input.speed_m_s };
         for stroke in input.strokes {
-            let first = [stroke[0][0], stroke[0][1], 0.0];
-            b.go([first[0], first[1], input.lift_m], HandMode::Hold, 0.0);
+            let first = Vec3::new(stroke[0][0], stroke[0][1], 0.0);
+            b.go(Vec3::new(first.x, first.y, input.lift_m), HandMode::Hold, 0.0);
             b.go(first, HandMode::Hold, 0.0);
             let before = b.segments.len();
             for p in &stroke[1..] {
-                b.go([p[0], p[1], 0.0], HandMode::Press, 0.0);
+                b.go(Vec3::new(p[0], p[1], 0.0), HandMode::Press, 0.0);
             }
             if b.segments.len() == before {
                 b.go(b.at, HandMode::Press, dwell(input));
             }
-            b.go([b.at[0], b.at[1], input.lift_m], HandMode::Hold, 0.0);
+            b.go(Vec3::new(b.at.x, b.at.y, input.lift_m), HandMode::Hold, 0.0);
         }
         let w = std::f64::consts::TAU * frequency_hz;
         HandPlan { segments: b.segments, press_n, stiffness_n_m: mass_kg * w * w, damping_n_s_m: 2.0 * damping_ratio * mass_kg * w }
@@ -113,17 +115,17 @@ impl HandPlan {
     /// whose end is after t), held before the first and after the last.
     pub fn target(&self, t: f64) -> Target {
         let Some(last) = self.segments.last() else {
-            return Target { position: [0.0; 3], velocity: [0.0; 3], mode: HandMode::Hold };
+            return Target { position: Vec3::zeros(), velocity: Vec3::zeros(), mode: HandMode::Hold };
         };
         if t >= last.t1 {
-            return Target { position: last.to, velocity: [0.0; 3], mode: HandMode::Hold };
+            return Target { position: last.to, velocity: Vec3::zeros(), mode: HandMode::Hold };
         }
         let i = self.segments.partition_point(|s| s.t1 <= t);
         let s = &self.segments[i];
         let span = s.t1 - s.t0;
         let w = ((t - s.t0) / span).max(0.0);
-        let mut position = [0.0; 3];
-        let mut velocity = [0.0; 3];
+        let mut position = Vec3::zeros();
+        let mut velocity = Vec3::zeros();
         for k in 0..3 {
             position[k] = s.from[k] + (s.to[k] - s.from[k]) * w;
             velocity[k] = if t < s.t0 { 0.0 } else { (s.to[k] - s.from[k]) / span };
@@ -134,11 +136,11 @@ impl HandPlan {
     /// `[hand.coupling]` `[hand.normal]` the hand's force on the stick, N (world): in the board's
     /// plane a spring and damper from the tip to the target, `k (x_hand - x) + c (v_hand - v)`;
     /// along the normal the press (`Press`) or the same spring and damper on the tip's height
-    /// (`Hold`). `tip` is the tip's `[u, v, h]` now and `velocity` the stick's, in the frame
-    /// `(bu, bv, n)`.
-    pub fn force(&self, target: &Target, tip: &[f64; 3], velocity: &Vec3, frame: &(Vec3, Vec3, Vec3)) -> Vec3 {
-        let (bu, bv, n) = frame;
-        let vel = [dot(velocity, bu), dot(velocity, bv), dot(velocity, n)];
+    /// (`Hold`). `tip` is the tip's `(u, v, h)` now and `velocity` the stick's (world), taken
+    /// into the board's components (`BoardFrame::components`).
+    pub fn force(&self, target: &Target, tip: &Vec3, velocity: &Vec3, board: &BoardFrame) -> Vec3 {
+        let (bu, bv, n) = (&board.u, &board.v, &board.n);
+        let vel = board.components(velocity);
         let spring = |k: usize| self.stiffness_n_m * (target.position[k] - tip[k]) + self.damping_n_s_m * (target.velocity[k] - vel[k]);
         let f_n = match target.mode {
             HandMode::Press => -self.press_n,
@@ -152,14 +154,14 @@ impl HandPlan {
 struct Builder {
     segments: Vec<Segment>,
     t: f64,
-    at: [f64; 3],
+    at: Vec3,
     speed: f64,
 }
 
 impl Builder {
     /// Move the target to `to` at the hand's speed (taking at least `min_time`); a move of zero
     /// length and zero time adds nothing.
-    fn go(&mut self, to: [f64; 3], mode: HandMode, min_time: f64) {
+    fn go(&mut self, to: Vec3, mode: HandMode, min_time: f64) {
         let dt = (dist3(&self.at, &to) / self.speed).max(min_time);
         if dt > 0.0 {
             self.segments.push(Segment { t0: self.t, t1: self.t + dt, from: self.at, to, mode });

@@ -175,7 +175,7 @@ fn uniform(f: &mut ParticleField, chalk: &Chalk, reading: Reading, seed: u64, g:
 /// Never a live particle outside a hull: the exact kernel decides every test.
 pub fn hull_surface(body: &[Vec3], live: &[bool]) -> Vec<bool> {
     let ids: Vec<usize> = (0..body.len()).filter(|&i| live[i]).collect();
-    let pts: Vec<[f64; 3]> = ids.iter().map(|&i| [body[i].x, body[i].y, body[i].z]).collect();
+    let pts: Vec<Vec3> = ids.iter().map(|&i| body[i]).collect();
     let mut surface = vec![false; body.len()];
     match convex_hull::<Exact>(&pts) {
         Ok(h) => {

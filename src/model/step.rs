@@ -139,10 +139,6 @@ pub struct Integration {
     pub work: Option<Vec<(u32, f64)>>,
 }
 
-fn arr(v: &Vec3) -> [f64; 3] {
-    [v.x, v.y, v.z]
-}
-
 /// `[motion.applied]` the hand's force at time t: piecewise linear between keyframes, held
 /// before the first and after the last; zero without keyframes (a valid scene has at least one).
 pub fn applied_force(keys: &[[f64; 4]], t: f64) -> Vec3 {
@@ -168,8 +164,7 @@ impl Stick {
             Driver::Keyframes(keys) => (applied_force(keys, t), None),
             Driver::Hand(plan) => {
                 let target = plan.target(t);
-                let frame = (self.c.board_u, self.c.board_v, self.c.normal);
-                (plan.force(&target, &self.tip(), &self.velocity, &frame), Some(target))
+                (plan.force(&target, &self.tip(), &self.velocity, &self.c.board), Some(target))
             }
         }
     }
@@ -187,7 +182,7 @@ impl Stick {
         if self.prev_collisions == 0 {
             return out;
         }
-        let n = self.c.normal;
+        let n = self.c.board.n;
         let load = f_gravity + f_applied;
         let load_n = dot(&load, &n);
         out.f_normal = match self.reading {
@@ -246,7 +241,7 @@ impl Stick {
             let i = id as usize;
             let p = self.world(i);
             let s = self.distance(base, i);
-            marks.push(arr(&(p - self.c.normal * s)));
+            marks.push((p - self.c.board.n * s).into());
             self.recede_one(i);
         }
         if !self.refresh_surface() {
@@ -260,7 +255,7 @@ impl Stick {
     /// lowest active particle (the gap a recession opens is the discretisation's, not the
     /// chalk's), velocity unchanged.
     pub fn settle(&mut self, forces: &Forces) {
-        let pressed = dot(&(forces.f_gravity + forces.f_applied), &self.c.normal) < 0.0;
+        let pressed = dot(&(forces.f_gravity + forces.f_applied), &self.c.board.n) < 0.0;
         if self.prev_collisions == 0 || !pressed || self.touching(self.base()) > 0 {
             return;
         }
@@ -268,7 +263,7 @@ impl Stick {
         // touching nothing: the lowest particle is above level + slack, so the gap is positive
         let gap = self.distance(self.base(), low as usize) - self.c.level;
         debug_assert!(gap > 0.0, "touching nothing leaves a gap");
-        self.center -= self.c.normal * gap;
+        self.center -= self.c.board.n * gap;
     }
 
     /// Phase 3 (`[step.evaluate]`, `[step.bond]`, `[step.pushout]`, `[step.recount]`,
@@ -304,10 +299,10 @@ impl Stick {
                         } else {
                             // Determine translation T between p and the closest point on the
                             // surface; apply T to all particles (the centre carries them).
-                            self.center += self.c.normal * (self.c.level - s);
+                            self.center += self.c.board.n * (self.c.level - s);
                             ev.corrections += 1;
                             if self.reading.physical() {
-                                self.velocity = without_inward(self.velocity, self.c.normal);
+                                self.velocity = without_inward(self.velocity, self.c.board.n);
                             }
                             base = self.base();
                             ev.resist = 0.0;
@@ -352,7 +347,7 @@ impl Stick {
         self.velocity += accel * self.c.dt;
         if self.reading.physical() && forces.static_hold && ev.broken.is_empty() {
             // [step.stick] static friction held and no bond broke: the contact sticks.
-            self.velocity = self.c.normal * dot(&self.velocity, &self.c.normal);
+            self.velocity = self.c.board.n * dot(&self.velocity, &self.c.board.n);
         }
         // Translation T = velocity * timestep (the paper's "timestamp", erratum E14).
         self.center += self.velocity * self.c.dt;
@@ -360,7 +355,7 @@ impl Stick {
         let mut extra = StepExtra { friction_work_j: (-dot(&f_friction, &dx)).max(0.0), ..StepExtra::default() };
         extra.touching = touching.len();
         if !touching.is_empty() {
-            let dx_t = dx - self.c.normal * dot(&dx, &self.c.normal);
+            let dx_t = dx - self.c.board.n * dot(&dx, &self.c.board.n);
             extra.slip_m = norm(&dx_t);
         }
         extra.hand_lag_m = forces.hand.filter(|h| h.mode == HandMode::Press).map(|h| {
@@ -410,8 +405,8 @@ impl Stick {
         let mut ends = Vec::with_capacity(touching.len());
         for &id in touching {
             let i = id as usize;
-            let own = self.board_uv(&(before + self.offset_of(i)));
-            let to = self.board_uv(&self.world(i));
+            let own = self.c.board.uv(&(before + self.offset_of(i)));
+            let to = self.c.board.uv(&self.world(i));
             let from = if recent && !self.trail.0.iter().any(|e| e.0 == id) { self.trail_from(own) } else { own };
             ends.push((id, to));
             extra.swept.push(Deposit { from, to, volume_m3: 0.0, width_m: wear.width_m });
@@ -454,13 +449,13 @@ impl Stick {
         StepRecord {
             step: self.steps_taken,
             t: self.steps_taken as f64 * self.c.dt,
-            center: arr(&self.center),
-            velocity: arr(&self.velocity),
-            f_applied: arr(&forces.f_applied),
-            f_gravity: arr(&forces.f_gravity),
-            f_normal: arr(&forces.f_normal),
-            f_friction: arr(&integration.f_friction),
-            f_net: arr(&integration.f_net),
+            center: self.center.into(),
+            velocity: self.velocity.into(),
+            f_applied: forces.f_applied.into(),
+            f_gravity: forces.f_gravity.into(),
+            f_normal: forces.f_normal.into(),
+            f_friction: integration.f_friction.into(),
+            f_net: integration.f_net.into(),
             collisions,
             crossing: ev.crossing,
             corrections: ev.corrections,
@@ -470,7 +465,7 @@ impl Stick {
             receded,
             marks,
             contacts: ev.collisions_after,
-            hand: forces.hand.map(|h| arr(&self.board_point_at(&h.position))),
+            hand: forces.hand.map(|h| self.c.board.world(&h.position).into()),
             work: integration.work,
             extra: integration.extra,
         }
@@ -540,7 +535,7 @@ mod tests {
         let s = Scene::paper().with_reading(Reading::Wear);
         let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
         let before = st.center;
-        let own = st.board_uv(&(before + st.offset_of(1)));
+        let own = st.c.board.uv(&(before + st.offset_of(1)));
         let end = [own[0] + 1e-4, own[1]];
         assert!(1e-4 < st.c.trail_m, "the end is within the trail's reach");
         let from = |st: &mut Stick, trail: Vec<(u32, [f64; 2])>, trail_steps: u64| {
@@ -583,7 +578,7 @@ mod tests {
     fn only_a_load_into_the_board_settles_the_stick() {
         let s = Scene::paper().with_reading(Reading::Wear);
         let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
-        let n = st.c.normal;
+        let n = st.c.board.n;
         st.center += n * 1e-3;
         assert_eq!(st.touching(st.base()), 0, "lifted clear of the board");
         st.prev_collisions = 1;

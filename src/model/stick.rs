@@ -3,6 +3,7 @@
 //! contact, and the contact queries the four phases (`super::step`) ask. The body frame and the
 //! caches derived from it (offsets, heights, the height order) change together, only here.
 
+use crate::model::board::BoardFrame;
 use crate::model::hand::{HandInput, HandPlan};
 use crate::model::particles::{self, ParticleField, hull_surface};
 use crate::model::scene::{Reading, Representation, Scene, Start};
@@ -97,10 +98,8 @@ pub(super) struct Constants {
     pub(super) mu_static: f64,
     pub(super) mu_kinetic: f64,
     pub(super) gravity: Vec3,
-    pub(super) board_point: Vec3,
-    pub(super) normal: Vec3,
-    pub(super) board_u: Vec3,
-    pub(super) board_v: Vec3,
+    /// `[board.frame]` the board.
+    pub(super) board: BoardFrame,
     pub(super) e1: Vec3,
     pub(super) e2: Vec3,
     pub(super) axis: Vec3,
@@ -157,9 +156,7 @@ impl Constants {
     fn new(scene: &Scene) -> Constants {
         let reading = scene.run.reading;
         let axis = scene.chalk.axis.vec3();
-        let normal = scene.board.normal.vec3();
         let (e1, e2) = orthonormal_basis(&axis);
-        let (board_u, board_v) = orthonormal_basis(&normal);
         let r = scene.chalk.particle_radius_m;
         Constants {
             dt: scene.run.timestep_s,
@@ -173,10 +170,7 @@ impl Constants {
             strips: (reading == Reading::Wear || scene.hand.is_some()) && scene.output.board_png,
             trail_steps: (TRAIL_S / scene.run.timestep_s).ceil() as u64,
             trail_m: scene.chalk.radius_m,
-            board_point: Vec3::from(scene.board.point_m),
-            normal,
-            board_u,
-            board_v,
+            board: BoardFrame::new(Vec3::from(scene.board.point_m), scene.board.normal.vec3()),
             e1,
             e2,
             axis,
@@ -241,13 +235,13 @@ impl Stick {
 
     /// `[hand.coupling]` the tip's `[u, v, h]` now: its reference point in board coordinates,
     /// and the height of the lowest active particle above the contact level.
-    pub fn tip(&self) -> [f64; 3] {
-        let p = self.center + self.tip_offset - self.c.board_point;
+    pub fn tip(&self) -> Vec3 {
+        let [u, v] = self.c.board.uv(&(self.center + self.tip_offset));
         let h = match self.by_height.first() {
             Some(&i) => self.distance(self.base(), i as usize) - self.c.level,
             None => self.base(),
         };
-        [dot(&p, &self.c.board_u), dot(&p, &self.c.board_v), h]
+        Vec3::new(u, v, h)
     }
 
     /// The hand's plan, if a hand drives the stick.
@@ -267,7 +261,7 @@ impl Stick {
     fn derive_all(&mut self) {
         let c = &self.c;
         self.offset = self.body.iter().map(|b| combine(&c.e1, &c.e2, &c.axis, b)).collect();
-        self.height = self.offset.iter().map(|q| dot(q, &c.normal)).collect();
+        self.height = self.offset.iter().map(|q| dot(q, &c.board.n)).collect();
         self.sort_by_height();
     }
 
@@ -287,7 +281,7 @@ impl Stick {
     pub(super) fn recede_one(&mut self, i: usize) {
         self.body[i].z -= 2.0 * self.c.r;
         self.offset[i] = combine(&self.c.e1, &self.c.e2, &self.c.axis, &self.body[i]);
-        self.height[i] = dot(&self.offset[i], &self.c.normal);
+        self.height[i] = dot(&self.offset[i], &self.c.board.n);
         if self.worn_away(i) {
             self.active[i] = false;
         }
@@ -344,21 +338,10 @@ impl Stick {
         self.offset[i]
     }
 
-    /// `[board.frame]` board coordinates `[u, v]` of a world point.
-    pub fn board_uv(&self, p: &Vec3) -> [f64; 2] {
-        let d = p - self.c.board_point;
-        [dot(&d, &self.c.board_u), dot(&d, &self.c.board_v)]
-    }
-
-    /// The world point at board coordinates `[u, v]` and height `h` above the board.
-    pub fn board_point_at(&self, uvh: &[f64; 3]) -> Vec3 {
-        self.c.board_point + self.c.board_u * uvh[0] + self.c.board_v * uvh[1] + self.c.normal * uvh[2]
-    }
-
     /// The tip's `[u, v]` reference point with the centre at `center`, and its current height.
-    pub(super) fn tip_at(&self, center: &Vec3) -> [f64; 3] {
-        let uv = self.board_uv(&(center + self.tip_offset));
-        [uv[0], uv[1], self.tip()[2]]
+    pub(super) fn tip_at(&self, center: &Vec3) -> Vec3 {
+        let uv = self.c.board.uv(&(center + self.tip_offset));
+        Vec3::new(uv[0], uv[1], self.tip().z)
     }
 
     /// Body-frame positions, m, in id order.
@@ -396,15 +379,15 @@ impl Stick {
         self.body.is_empty()
     }
 
-    /// The board's in-plane basis (u, v) used for board coordinates (`[board.frame]`).
-    pub fn board_frame(&self) -> (Vec3, Vec3, Vec3) {
-        (self.c.board_point, self.c.board_u, self.c.board_v)
+    /// `[board.frame]` the board's frame.
+    pub fn board(&self) -> &BoardFrame {
+        &self.c.board
     }
 
     /// `[contact.distance]` the signed distance of the stick's centre from the board plane; a
     /// particle's signed distance is `base + height[i]` with `height[i] = dot(offset[i], n)`.
     pub(super) fn base(&self) -> f64 {
-        dot(&(self.center - self.c.board_point), &self.c.normal)
+        self.c.board.height(&self.center)
     }
 
     /// `[contact.distance]` particle `i`'s signed distance from the board at `base`.

@@ -3,7 +3,7 @@
 //! camera per picture is enough; orthographic, so a picture's scale is one number and a
 //! framing is a bounding box.
 
-use crate::num::vec::{Vec3, dot, norm};
+use crate::num::vec::{Vec3, cross, dot, norm};
 
 use super::paint::Px;
 
@@ -38,8 +38,8 @@ impl Camera {
     /// that fits both ways).
     pub fn framing(forward: Vec3, up_hint: Vec3, points: &[Vec3], width: usize, height: usize, margin_px: f64) -> Camera {
         let forward = unit(forward);
-        let right = unit(forward.cross(&up_hint));
-        let up = right.cross(&forward);
+        let right = unit(cross(&forward, &up_hint));
+        let up = cross(&right, &forward);
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for p in points {
             let q = [dot(p, &right), dot(p, &up)];

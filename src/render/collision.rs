@@ -3,13 +3,14 @@
 //! show the collision pass; Figure 7 colours the particles recently pushed out or receded;
 //! Figure 8 is `[render.output]`'s picture of the built-in scene.
 
+use crate::model::board::BoardFrame;
 use crate::model::scene::{Reading, ValidScene};
 use crate::model::stick::{CONTACT_SLACK_PER_PARTICLE_RADIUS, Stick};
-use crate::num::vec::{Vec3, dot};
+use crate::num::vec::Vec3;
 use crate::sim::Simulation;
 
 use super::camera::{Camera, view_from};
-use super::draw::{self, Dot, MeshStyle, Plane};
+use super::draw::{self, Dot, MeshStyle};
 use super::figures::{Figure, FigureError, caption, flags, hull_of, paint_twice, scene};
 use super::layout::{BLACK, BLUE, GREEN, GREY, Panel, RED, label, legend, title};
 use super::paint::{Painter, Rgb};
@@ -46,11 +47,10 @@ pub fn contact_level(scene: &ValidScene) -> f64 {
 /// `[contact.through]` the active particles of `world` lying through the board: signed distance
 /// below `level - slack` (`[contact.slack]`), in id order.
 pub fn through(scene: &ValidScene, stick: &Stick, world: &[Vec3]) -> Vec<u32> {
-    let (point, _, _) = stick.board_frame();
-    let n = scene.board.normal.vec3();
+    let board = stick.board();
     let lim = contact_level(scene) - CONTACT_SLACK_PER_PARTICLE_RADIUS * scene.chalk.particle_radius_m;
     let active = stick.active();
-    (0..world.len() as u32).filter(|&i| active[i as usize] && dot(&(world[i as usize] - point), &n) < lim).collect()
+    (0..world.len() as u32).filter(|&i| active[i as usize] && board.height(&world[i as usize]) < lim).collect()
 }
 
 /// `[figures.collision]` run the phases of the stick's next step on a copy of it (phase 1, phase
@@ -83,7 +83,7 @@ pub fn find_collision(sim: &mut Simulation, min_red: usize) -> Option<Probe> {
 }
 
 /// The board of a scene as a plane.
-fn plane_of(sim: &Simulation) -> Plane {
+fn plane_of(sim: &Simulation) -> BoardFrame {
     super::stick::board_plane(sim)
 }
 
@@ -106,7 +106,7 @@ pub fn figure() -> Result<Figure, FigureError> {
     let marks: Vec<Vec3> = sim.marks().marks.iter().map(|m| plane.at([m.u, m.v])).collect();
     let r = s.chalk.particle_radius_m;
     // frame the tip: the particles within 6 r of the board at the start of phase 3
-    let near: Vec<Vec3> = p.before.iter().copied().filter(|q| dot(&(q - plane.point), &plane.n) < 8.0 * r).collect();
+    let near: Vec<Vec3> = p.before.iter().copied().filter(|q| plane.height(q) < 8.0 * r).collect();
     let pw = FIG5_SIZE.0 / 3;
     let ph = FIG5_SIZE.1 - 110;
     // edge-on: along the board's v axis, the board's normal up the picture
@@ -189,10 +189,9 @@ const FIG5_CLAUSES: &[&str] =
     &["figures.collision", "step.evaluate", "step.bond", "step.pushout", "step.recede", "board.mark", "contact.through"];
 
 /// The board seen edge-on: a band below its plane under the framed points.
-fn board_edge(p: &mut dyn Painter, camera: &Camera, plane: &Plane, framed: &[Vec3]) {
+fn board_edge(p: &mut dyn Painter, camera: &Camera, plane: &BoardFrame, framed: &[Vec3]) {
     let (w, h) = p.size();
-    let y = framed.iter().map(|q| camera.project(&(q - plane.n * dot(&(q - plane.point), &plane.n))).0[1]).sum::<f64>()
-        / framed.len().max(1) as f64;
+    let y = framed.iter().map(|q| camera.project(&(q - plane.n * plane.height(q))).0[1]).sum::<f64>() / framed.len().max(1) as f64;
     p.rect([0.0, y], [w as f64, h as f64], [214, 222, 214], 1.0);
     p.polyline(&[[0.0, y], [w as f64, y]], 1.5, [90, 110, 90], 1.0);
 }
@@ -222,8 +221,8 @@ pub fn displaced() -> Result<Figure, FigureError> {
     let world = sim.stick().world_positions();
     let plane = plane_of(&sim);
     let r = s.chalk.particle_radius_m;
-    let low = world.iter().map(|q| dot(&(q - plane.point), &plane.n)).fold(f64::INFINITY, f64::min);
-    let near: Vec<Vec3> = world.iter().copied().filter(|q| dot(&(q - plane.point), &plane.n) < low + 12.0 * r).collect();
+    let low = world.iter().map(|q| plane.height(q)).fold(f64::INFINITY, f64::min);
+    let near: Vec<Vec3> = world.iter().copied().filter(|q| plane.height(q) < low + 12.0 * r).collect();
     let forward = view_from(&plane.u, &plane.v, &plane.n, -120.0, -35.0);
     let camera = Camera::framing(forward, plane.n, &near, FIG7_SIZE.0, FIG7_SIZE.1 - 110, 30.0);
     let r_px = (r * camera.px_per_m).clamp(1.5, 10.0);
@@ -231,7 +230,7 @@ pub fn displaced() -> Result<Figure, FigureError> {
     let dots: Vec<Dot> = world
         .iter()
         .enumerate()
-        .filter(|(_, q)| dot(&(*q - plane.point), &plane.n) < lim)
+        .filter(|(_, q)| plane.height(q) < lim)
         .map(|(i, q)| {
             let color = if receded[i] {
                 GREEN

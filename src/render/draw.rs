@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::model::board::Raster;
+use crate::model::board::{BoardFrame, Raster};
 use crate::num::vec::{Vec3, dot, norm};
 
 use super::camera::Camera;
@@ -45,7 +45,7 @@ pub struct MeshStyle {
 /// A face's outward normal (faces run counter-clockwise seen from outside).
 fn normal(p: &[Vec3], f: &[u32; 3]) -> Vec3 {
     let (a, b, c) = (p[f[0] as usize], p[f[1] as usize], p[f[2] as usize]);
-    let n = (b - a).cross(&(c - a));
+    let n = crate::num::vec::cross(&(b - a), &(c - a));
     let l = norm(&n);
     if l > 0.0 { n / l } else { n }
 }
@@ -115,36 +115,16 @@ pub fn particles(painter: &mut dyn Painter, camera: &Camera, dots: &[Dot]) {
     }
 }
 
-/// A plane in the world with a frame: the board (`[board.frame]`).
-#[derive(Debug, Clone, Copy)]
-pub struct Plane {
-    /// A point of the plane.
-    pub point: Vec3,
-    /// First in-plane axis.
-    pub u: Vec3,
-    /// Second in-plane axis.
-    pub v: Vec3,
-    /// Unit normal.
-    pub n: Vec3,
-}
-
-impl Plane {
-    /// The world point at board coordinates `uv`.
-    pub fn at(&self, uv: [f64; 2]) -> Vec3 {
-        self.point + self.u * uv[0] + self.v * uv[1]
+/// Where the camera's ray through pixel `px` meets the board `plane`, in board coordinates.
+pub fn hit(plane: &BoardFrame, camera: &Camera, px: Px) -> Option<[f64; 2]> {
+    let o = camera.unproject(px);
+    let den = dot(&camera.forward, &plane.n);
+    if den == 0.0 {
+        return None;
     }
-
-    /// Where the camera's ray through pixel `px` meets the plane, in board coordinates.
-    pub fn hit(&self, camera: &Camera, px: Px) -> Option<[f64; 2]> {
-        let o = camera.unproject(px);
-        let den = dot(&camera.forward, &self.n);
-        if den == 0.0 {
-            return None;
-        }
-        let t = dot(&(self.point - o), &self.n) / den;
-        let q = o + camera.forward * t - self.point;
-        Some([dot(&q, &self.u), dot(&q, &self.v)])
-    }
+    let t = dot(&(plane.origin - o), &plane.n) / den;
+    let q = o + camera.forward * t - plane.origin;
+    Some([dot(&q, &plane.u), dot(&q, &plane.v)])
 }
 
 /// The colour of board point `uv` in an image of the board (`[board.raster]`, `[board.deposit]`):
@@ -171,11 +151,11 @@ pub fn sample(board: &Raster, uv: [f64; 2]) -> [f64; 3] {
 
 /// The board seen by the camera: every pixel whose ray meets the plane inside `lo..hi` (board
 /// coordinates, m) takes the board image's colour there.
-pub fn board(canvas: &mut Canvas, camera: &Camera, plane: &Plane, image: &Raster, lo: [f64; 2], hi: [f64; 2]) {
+pub fn board(canvas: &mut Canvas, camera: &Camera, plane: &BoardFrame, image: &Raster, lo: [f64; 2], hi: [f64; 2]) {
     let (w, h) = canvas.size();
     for y in 0..h {
         for x in 0..w {
-            let Some(uv) = plane.hit(camera, [x as f64 + 0.5, y as f64 + 0.5]) else { continue };
+            let Some(uv) = hit(plane, camera, [x as f64 + 0.5, y as f64 + 0.5]) else { continue };
             if uv[0] >= lo[0] && uv[0] <= hi[0] && uv[1] >= lo[1] && uv[1] <= hi[1] {
                 canvas.set(x, y, sample(image, uv));
             }
@@ -212,7 +192,7 @@ pub const SHADOW_ALPHA: f64 = 0.35;
 
 /// The shadow of a convex body (its points) on the plane, cast along `-l` (`l` toward the
 /// light), as a darkened polygon; the part of the body behind the plane casts none.
-pub fn shadow(painter: &mut dyn Painter, camera: &Camera, plane: &Plane, points: &[Vec3], l: &Vec3) {
+pub fn shadow(painter: &mut dyn Painter, camera: &Camera, plane: &BoardFrame, points: &[Vec3], l: &Vec3) {
     let ln = dot(l, &plane.n);
     if ln <= 0.0 {
         return; // the light is behind the board
@@ -220,8 +200,8 @@ pub fn shadow(painter: &mut dyn Painter, camera: &Camera, plane: &Plane, points:
     let uv: Vec<[f64; 2]> = points
         .iter()
         .map(|p| {
-            let s = dot(&(p - plane.point), &plane.n).max(0.0);
-            let q = p - l * (s / ln) - plane.point;
+            let s = plane.height(p).max(0.0);
+            let q = p - l * (s / ln) - plane.origin;
             [dot(&q, &plane.u), dot(&q, &plane.v)]
         })
         .collect();

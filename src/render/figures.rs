@@ -121,7 +121,7 @@ pub fn placed(scene: &ValidScene, reading: Reading) -> (Vec<Vec3>, Vec<ParticleK
 
 /// The exact hull of world points.
 pub fn hull_of(figure: u32, points: &[Vec3]) -> Result<crate::geom::hull::Hull, FigureError> {
-    let pts: Vec<[f64; 3]> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let pts: Vec<Vec3> = points.to_vec();
     convex_hull::<Exact>(&pts).map_err(|source| FigureError::Hull { figure, source })
 }
 

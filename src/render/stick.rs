@@ -5,13 +5,13 @@
 
 use crate::geom::hull::{HullError, convex_hull};
 use crate::geom::predicates::Exact;
-use crate::model::board::Raster;
+use crate::model::board::{BoardFrame, Raster};
 use crate::model::scene::Reading;
 use crate::num::vec::Vec3;
 use crate::sim::Simulation;
 
 use super::camera::{Camera, view_from};
-use super::draw::{self, MeshStyle, Plane};
+use super::draw::{self, MeshStyle};
 use super::layout::Panel;
 use super::paint::{Anchor, Canvas, Painter, Rgb, text};
 
@@ -54,9 +54,8 @@ fn scene_reading(sim: &Simulation) -> Reading {
 }
 
 /// The board plane of a simulation (`[board.frame]`).
-pub fn board_plane(sim: &Simulation) -> Plane {
-    let (point, u, v) = sim.stick().board_frame();
-    Plane { point, u, v, n: sim.scene().board.normal.vec3() }
+pub fn board_plane(sim: &Simulation) -> BoardFrame {
+    *sim.stick().board()
 }
 
 /// The part of the board to frame, board coordinates `(lo, hi)`: the image's extent, or a
@@ -77,7 +76,7 @@ fn board_region(image: &Raster, tip_uv: [f64; 2]) -> ([f64; 2], [f64; 2]) {
 /// with the step, the time and the reading.
 pub fn stick_on_board(sim: &Simulation) -> Result<Raster, HullError> {
     let world = sim.stick().world_positions();
-    let pts: Vec<[f64; 3]> = world.iter().map(|p| [p.x, p.y, p.z]).collect();
+    let pts: Vec<Vec3> = world.to_vec();
     let hull = convex_hull::<Exact>(&pts)?;
     let image = board_image(sim);
     let plane = board_plane(sim);
@@ -125,7 +124,7 @@ pub fn stick_on_board(sim: &Simulation) -> Result<Raster, HullError> {
 pub const INSET_SIZE: (usize, usize) = (440, 250);
 
 /// The marks seen from above in an inset at the top right, with how far they lie from the stick.
-fn marks_inset(canvas: &mut Canvas, plane: &Plane, marks: &[Vec3], stick: Vec3) {
+fn marks_inset(canvas: &mut Canvas, plane: &BoardFrame, marks: &[Vec3], stick: Vec3) {
     let (w, _) = RENDER_SIZE;
     let origin = [(w - INSET_SIZE.0 - 16) as f64, 16.0];
     let (iw, ih) = INSET_SIZE;

@@ -303,9 +303,9 @@ impl Heights {
 /// The offsets the page starts from: the field placed, with the initial recessions undone.
 fn scene_data(scene: &ValidScene) -> SceneData {
     let h = Heights::new(scene);
-    let (point, u, v) = {
+    let board = {
         let field = generate(&scene.chalk, scene.run.reading, scene.run.seed);
-        Stick::new(scene, &field).board_frame()
+        *Stick::new(scene, &field).board()
     };
     let a = |x: Vec3| [x.x, x.y, x.z];
     SceneData {
@@ -313,10 +313,10 @@ fn scene_data(scene: &ValidScene) -> SceneData {
         reading: scene.run.reading.as_str().to_string(),
         particle_radius_m: scene.chalk.particle_radius_m,
         axis: a(h.axis),
-        board_point: a(point),
+        board_point: a(board.origin),
         board_normal: a(h.normal),
-        board_u: a(u),
-        board_v: a(v),
+        board_u: a(board.u),
+        board_v: a(board.v),
         particles: h.offsets.len(),
         offsets: b64_f32(h.offsets.iter().flat_map(|q| [q.x, q.y, q.z])),
         active: h.active.iter().map(|&x| if x { '1' } else { '0' }).collect(),

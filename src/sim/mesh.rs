@@ -3,6 +3,7 @@
 use crate::geom::hull::{Hull, HullError, convex_hull};
 use crate::geom::predicates::{Exact, Float, Kernel};
 use crate::model::scene::MeshKernel;
+use crate::num::vec::Vec3;
 
 use super::Simulation;
 
@@ -11,7 +12,7 @@ use super::Simulation;
 #[derive(Debug, Clone)]
 pub struct StickMesh {
     /// Particle world positions, m, in particle order.
-    pub points: Vec<[f64; 3]>,
+    pub points: Vec<Vec3>,
     /// The hull over them.
     pub hull: Hull,
     /// Kernel name.
@@ -21,7 +22,7 @@ pub struct StickMesh {
 impl Simulation {
     /// `[output.mesh]` the convex hull of the stick as it is now.
     pub fn mesh(&self) -> Result<StickMesh, HullError> {
-        let points: Vec<[f64; 3]> = self.stick().world_positions().iter().map(|p| [p.x, p.y, p.z]).collect();
+        let points: Vec<Vec3> = self.stick().world_positions();
         let (hull, kernel) = match self.scene().output.mesh_kernel {
             MeshKernel::Exact => (convex_hull::<Exact>(&points)?, Exact::NAME),
             MeshKernel::Float => (convex_hull::<Float>(&points)?, Float::NAME),

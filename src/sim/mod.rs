@@ -244,9 +244,8 @@ impl Simulation {
         }
         let last = self.stick.steps_taken() + 1 == self.steps;
         let rec = self.stick.step(last);
-        let frame = self.stick.board_frame();
         for m in &rec.marks {
-            self.marks.add(&Vec3::from(*m), &frame);
+            self.marks.add(&Vec3::from(*m), self.stick.board());
         }
         self.record_writing(&rec);
         let s = &mut self.summary;
@@ -329,12 +328,8 @@ impl Simulation {
         if self.scene.run.reading != Reading::Wear {
             // [board.coverage] the paper's readings lay one particle's volume at each mark
             let wear = *self.stick.wear();
-            let frame = self.stick.board_frame();
             for m in &rec.marks {
-                let uv = [
-                    crate::num::vec::dot(&(Vec3::from(*m) - frame.0), &frame.1),
-                    crate::num::vec::dot(&(Vec3::from(*m) - frame.0), &frame.2),
-                ];
+                let uv = self.stick.board().uv(&Vec3::from(*m));
                 let r = self.scene.chalk.particle_radius_m;
                 self.deposits.add(&Deposit { from: uv, to: uv, volume_m3: wear.volume_m3, width_m: 2.0 * r });
             }
@@ -364,9 +359,7 @@ impl Simulation {
     /// Board coordinates of the stick's initial centre projected on the board (where an empty
     /// raster is centred).
     pub fn initial_uv(&self) -> [f64; 2] {
-        let (o, u, v) = self.stick.board_frame();
-        let c = Vec3::from(self.initial.center) - o;
-        [crate::num::vec::dot(&c, &u), crate::num::vec::dot(&c, &v)]
+        self.stick.board().uv(&Vec3::from(self.initial.center))
     }
 
     /// `board.png`'s pixels: in the wear reading the chalk laid on the board

@@ -12,7 +12,7 @@ pub use convergence::{Fit, FitRow, Rung, dt_ladder, fit_order, rel_errors, resol
 pub use stability::{Case, CaseRow, Class, KE_RUNAWAY, KE_SLACK, classify, stability_cases};
 
 use crate::model::scene::{SceneErrors, ValidScene};
-use crate::num::vec::{Vec3, dot, norm};
+use crate::num::vec::{Vec3, norm};
 use crate::sim::{RunError, Simulation};
 
 /// Why a study case did not run.
@@ -120,8 +120,7 @@ pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
     }
     let s = sim.summary().clone();
     let stick = sim.stick();
-    let (o, _, _) = stick.board_frame();
-    let n = scene.board.normal.vec3();
+    let board = *stick.board();
     Ok(Metrics {
         steps: sim.total_steps(),
         steps_taken: s.steps,
@@ -137,7 +136,7 @@ pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
         marked_length_m: marked_length,
         final_center: [stick.center.x, stick.center.y, stick.center.z],
         displacement_m: norm(&(stick.center - c0)),
-        final_height_m: dot(&(stick.center - o), &n),
+        final_height_m: board.height(&stick.center),
         particles: s.particles,
     })
 }

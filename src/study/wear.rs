@@ -8,6 +8,7 @@ use serde::Serialize;
 use super::StudyError;
 use crate::model::limits::{grip_limit_s, travel_limit_s};
 use crate::model::scene::{Direction, Reading, Scene, ValidScene};
+use crate::num::vec::{cross, dot};
 use crate::sim::Simulation;
 use crate::write;
 
@@ -123,7 +124,7 @@ pub fn wear_cases(base: &ValidScene) -> Result<Vec<WearCase>, StudyError> {
 fn turned(d: Direction, n: Direction, deg: f64) -> Direction {
     let (d, n) = (d.vec3(), n.vec3());
     let (s, c) = (core_math::sin(deg.to_radians()), core_math::cos(deg.to_radians()));
-    let r = d * c + n.cross(&d) * s + n * (n.dot(&d) * (1.0 - c));
+    let r = d * c + cross(&n, &d) * s + n * (dot(&n, &d) * (1.0 - c));
     Direction::new([r.x, r.y, r.z]).expect("a turned direction is a direction")
 }
 

@@ -3,6 +3,7 @@
 
 use crate::model::scene::{Scene, ValidScene};
 use crate::num::rng::SplitMix64;
+use crate::num::vec::Vec3;
 use crate::sim::Simulation;
 
 /// A named point set.
@@ -13,12 +14,12 @@ pub struct PointSet {
     /// What it is and why it is hard.
     pub about: String,
     /// The points.
-    pub points: Vec<[f64; 3]>,
+    pub points: Vec<Vec3>,
 }
 
-fn unit_ball(g: &mut SplitMix64) -> [f64; 3] {
+fn unit_ball(g: &mut SplitMix64) -> Vec3 {
     loop {
-        let p = [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)];
+        let p = Vec3::new(g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0));
         let r2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
         if r2 <= 1.0 && r2 > 1e-6 {
             return p;
@@ -26,27 +27,27 @@ fn unit_ball(g: &mut SplitMix64) -> [f64; 3] {
     }
 }
 
-fn on_sphere(g: &mut SplitMix64) -> [f64; 3] {
+fn on_sphere(g: &mut SplitMix64) -> Vec3 {
     let p = unit_ball(g);
     let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
     p.map(|c| c / r)
 }
 
 /// `n` points uniform in the unit ball.
-pub fn ball(n: usize, seed: u64) -> Vec<[f64; 3]> {
+pub fn ball(n: usize, seed: u64) -> Vec<Vec3> {
     let mut g = SplitMix64::new(seed);
     (0..n).map(|_| unit_ball(&mut g)).collect()
 }
 
 /// `n` points on the unit sphere (each within rounding of radius 1: every point is a vertex in
 /// exact arithmetic only if it is extreme, which rounding may spoil).
-pub fn sphere(n: usize, seed: u64) -> Vec<[f64; 3]> {
+pub fn sphere(n: usize, seed: u64) -> Vec<Vec3> {
     let mut g = SplitMix64::new(seed);
     (0..n).map(|_| on_sphere(&mut g)).collect()
 }
 
 /// rbox `s W<w>`: points on the unit sphere moved radially by up to `w` (a thin shell).
-pub fn shell(n: usize, w: f64, seed: u64) -> Vec<[f64; 3]> {
+pub fn shell(n: usize, w: f64, seed: u64) -> Vec<Vec3> {
     let mut g = SplitMix64::new(seed);
     (0..n)
         .map(|_| {
@@ -58,31 +59,31 @@ pub fn shell(n: usize, w: f64, seed: u64) -> Vec<[f64; 3]> {
 }
 
 /// rbox `s C1,<r>`: points on the unit sphere, each with a second point within `r` of it.
-pub fn pairs(n: usize, r: f64, seed: u64) -> Vec<[f64; 3]> {
+pub fn pairs(n: usize, r: f64, seed: u64) -> Vec<Vec3> {
     let mut g = SplitMix64::new(seed);
     let mut v = Vec::with_capacity(2 * n);
     for _ in 0..n {
         let p = on_sphere(&mut g);
         v.push(p);
         let d = unit_ball(&mut g);
-        v.push([p[0] + r * d[0], p[1] + r * d[1], p[2] + r * d[2]]);
+        v.push(Vec3::new(p[0] + r * d[0], p[1] + r * d[1], p[2] + r * d[2]));
     }
     v
 }
 
 /// `n` points uniform in a cube of side `size` centred at (1, 1, 1): large offset, tiny features.
-pub fn cluster(n: usize, size: f64, seed: u64) -> Vec<[f64; 3]> {
+pub fn cluster(n: usize, size: f64, seed: u64) -> Vec<Vec3> {
     let mut g = SplitMix64::new(seed);
-    (0..n).map(|_| [0, 1, 2].map(|_| 1.0 + g.uniform(-size / 2.0, size / 2.0))).collect()
+    (0..n).map(|_| Vec3::from([0, 1, 2].map(|_| 1.0 + g.uniform(-size / 2.0, size / 2.0)))).collect()
 }
 
 /// The integer lattice `{0..k}^3`: every face has many exactly coplanar points.
-pub fn lattice(k: u32) -> Vec<[f64; 3]> {
+pub fn lattice(k: u32) -> Vec<Vec3> {
     let mut v = Vec::new();
     for x in 0..k {
         for y in 0..k {
             for z in 0..k {
-                v.push([x as f64, y as f64, z as f64]);
+                v.push(Vec3::new(x as f64, y as f64, z as f64));
             }
         }
     }
@@ -91,13 +92,13 @@ pub fn lattice(k: u32) -> Vec<[f64; 3]> {
 
 /// Points on the six faces of the unit cube, as multiples of 1/k: coplanar points on every facet
 /// and collinear points on every edge.
-pub fn cube_faces(k: u32, seed: u64) -> Vec<[f64; 3]> {
+pub fn cube_faces(k: u32, seed: u64) -> Vec<Vec3> {
     let mut g = SplitMix64::new(seed);
     let mut v = Vec::new();
     for axis in 0..3 {
         for side in [0.0, 1.0] {
             for _ in 0..(k * k) {
-                let mut p = [0.0; 3];
+                let mut p = Vec3::zeros();
                 for (j, c) in p.iter_mut().enumerate() {
                     *c = if j == axis { side } else { (g.next_u64() % (k as u64 + 1)) as f64 / k as f64 };
                 }
@@ -109,21 +110,21 @@ pub fn cube_faces(k: u32, seed: u64) -> Vec<[f64; 3]> {
 }
 
 /// `n` points exactly in one tilted plane (integer combinations of two integer vectors): no hull.
-pub fn coplanar(n: usize, seed: u64) -> Vec<[f64; 3]> {
+pub fn coplanar(n: usize, seed: u64) -> Vec<Vec3> {
     let mut g = SplitMix64::new(seed);
     let (u, w) = ([1.0, 2.0, 3.0], [-2.0, 1.0, 5.0]);
     (0..n)
         .map(|_| {
             let (a, b) = ((g.next_u64() % 1000) as f64, (g.next_u64() % 1000) as f64);
-            [a * u[0] + b * w[0], a * u[1] + b * w[1], a * u[2] + b * w[2]]
+            Vec3::new(a * u[0] + b * w[0], a * u[1] + b * w[1], a * u[2] + b * w[2])
         })
         .collect()
 }
 
 /// A ball of `n` points with every point repeated three times, shuffled.
-pub fn duplicates(n: usize, seed: u64) -> Vec<[f64; 3]> {
+pub fn duplicates(n: usize, seed: u64) -> Vec<Vec3> {
     let b = ball(n, seed);
-    let mut v: Vec<[f64; 3]> = b.iter().chain(&b).chain(&b).copied().collect();
+    let mut v: Vec<Vec3> = b.iter().chain(&b).chain(&b).copied().collect();
     let mut g = SplitMix64::new(seed ^ 0xD0D0);
     for i in (1..v.len()).rev() {
         let j = (g.next_u64() % (i as u64 + 1)) as usize;
@@ -135,7 +136,7 @@ pub fn duplicates(n: usize, seed: u64) -> Vec<[f64; 3]> {
 /// The world positions of a stick at the tilt of the writing scene (axis `[0.3, 0.1, -1]`), in
 /// the tip-rings representation with about `10 k^2` points (`k` sets sides `4k`, `2k + 1`
 /// rings and a tip grid of about `2 k^2` points), or the uniform one with `n = 10 k^2` points.
-pub fn chalk_stick(k: u32, uniform: bool) -> Vec<[f64; 3]> {
+pub fn chalk_stick(k: u32, uniform: bool) -> Vec<Vec3> {
     let (r, l) = (0.005, 0.08);
     let toml = if uniform {
         format!("[chalk]\nrepresentation = \"uniform\"\nparticles = {}\naxis = [0.3, 0.1, -1.0]\n", 10 * k * k)
@@ -153,16 +154,16 @@ pub fn chalk_stick(k: u32, uniform: bool) -> Vec<[f64; 3]> {
 }
 
 /// The placed stick's particles (world frame), before any step.
-fn stick_points(scene: &ValidScene) -> Option<Vec<[f64; 3]>> {
+fn stick_points(scene: &ValidScene) -> Option<Vec<Vec3>> {
     let sim = Simulation::new(scene).ok()?;
-    Some(sim.stick().world_positions().iter().map(|p| [p.x, p.y, p.z]).collect())
+    Some(sim.stick().world_positions())
 }
 
 /// The comparison corpus at `scale` (1.0: the default sizes, about 0.4 million points in all).
 pub fn corpus(scale: f64) -> Vec<PointSet> {
     let n = |base: f64| ((base * scale).round() as usize).max(8);
     let k = |base: f64| ((base * scale.sqrt()).round() as u32).max(3);
-    let set = |name: &str, about: &str, points: Vec<[f64; 3]>| PointSet { name: name.into(), about: about.into(), points };
+    let set = |name: &str, about: &str, points: Vec<Vec3>| PointSet { name: name.into(), about: about.into(), points };
     vec![
         set("ball", "uniform in the unit ball", ball(n(100_000.0), 1)),
         set("sphere", "on the unit sphere: every point nearly extreme", sphere(n(20_000.0), 2)),
@@ -194,7 +195,7 @@ pub const KINDS: &[(&str, &str)] = &[
 ];
 
 /// `n` points of `kind` (one of [`KINDS`]) from `seed`; None for an unknown kind.
-pub fn generate(kind: &str, n: usize, seed: u64) -> Option<Vec<[f64; 3]>> {
+pub fn generate(kind: &str, n: usize, seed: u64) -> Option<Vec<Vec3>> {
     let k = |n: usize| ((n as f64 / 10.0).sqrt().round() as u32).max(3);
     Some(match kind {
         "ball" => ball(n, seed),

@@ -8,7 +8,7 @@ use crate::geom::format::{self, FormatError};
 use crate::geom::hull::{Hull, HullError, HullOptions, Repair, convex_hull, convex_hull_with};
 use crate::geom::predicates::{Exact, Float, Kernel, Orientation, collinear};
 use crate::geom::validate::{Violation, validate};
-use crate::num::arr::coord_key;
+use crate::num::vec::{Vec3, coord_key};
 
 /// A broken invariant: what a property test, a fuzz target or the corpus replay reports.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -63,23 +63,24 @@ pub enum InvariantError {
 /// duplicates); 1: raw f64 bits (anything, NaN included); 2: a few base points plus k-ulp
 /// perturbations; 3: 2^20 plus a signed byte times 2^-32, the ulp of 2^20 (a large offset,
 /// features of 1 to 255 such steps; each value exact).
-pub fn points_from_bytes(data: &[u8]) -> Vec<[f64; 3]> {
+pub fn points_from_bytes(data: &[u8]) -> Vec<Vec3> {
     let Some((&mode, rest)) = data.split_first() else { return Vec::new() };
     match mode % 4 {
-        0 => rest.chunks_exact(3).map(|c| [c[0] as i8 as f64, c[1] as i8 as f64, c[2] as i8 as f64]).collect(),
-        1 => {
-            rest.chunks_exact(24).map(|c| [0, 1, 2].map(|k| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().expect("8 bytes")))).collect()
-        }
+        0 => rest.chunks_exact(3).map(|c| Vec3::new(c[0] as i8 as f64, c[1] as i8 as f64, c[2] as i8 as f64)).collect(),
+        1 => rest
+            .chunks_exact(24)
+            .map(|c| Vec3::from_fn(|k, _| f64::from_le_bytes(c[8 * k..8 * k + 8].try_into().expect("8 bytes"))))
+            .collect(),
         2 => {
             let base = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [0.5, 0.25, 0.125]];
             rest.chunks_exact(4)
                 .map(|c| {
                     let b = base[c[0] as usize % base.len()];
-                    [0, 1, 2].map(|k| ulps(b[k], c[k + 1] as i8 as i64 % 8))
+                    Vec3::from_fn(|k, _| ulps(b[k], c[k + 1] as i8 as i64 % 8))
                 })
                 .collect()
         }
-        _ => rest.chunks_exact(3).map(|c| [0, 1, 2].map(|k| 1048576.0 + (c[k] as i8 as f64) * 2f64.powi(-32))).collect(),
+        _ => rest.chunks_exact(3).map(|c| Vec3::from_fn(|k, _| 1048576.0 + (c[k] as i8 as f64) * 2f64.powi(-32))).collect(),
     }
 }
 
@@ -90,10 +91,10 @@ pub fn seed_from_bytes(data: &[u8]) -> u64 {
 }
 
 /// `points` as a Rust expression with exactly these values, to paste from a failure message
-/// into a regression test: `&[[x, y, z], ...]` with shortest round-trip decimals (`-0.0` kept),
+/// into a regression test: `&[Vec3::new(x, y, z), ...]` with shortest round-trip decimals (`-0.0` kept),
 /// infinities as `f64::INFINITY` and `f64::NEG_INFINITY`, a NaN as `f64::from_bits(0x...)`
 /// (its payload kept).
-pub fn points_literal(points: &[[f64; 3]]) -> String {
+pub fn points_literal(points: &[Vec3]) -> String {
     let num = |c: f64| {
         if c.is_nan() {
             format!("f64::from_bits({:#018x})", c.to_bits())
@@ -103,7 +104,7 @@ pub fn points_literal(points: &[[f64; 3]]) -> String {
             format!("{c:?}")
         }
     };
-    let rows: Vec<String> = points.iter().map(|p| format!("[{}, {}, {}]", num(p[0]), num(p[1]), num(p[2]))).collect();
+    let rows: Vec<String> = points.iter().map(|p| format!("Vec3::new({}, {}, {})", num(p[0]), num(p[1]), num(p[2]))).collect();
     format!("&[{}]", rows.join(", "))
 }
 
@@ -124,7 +125,7 @@ pub fn ulps(x: f64, k: i64) -> f64 {
 
 /// An independent account of why `points` have no hull, or None if they span 3-D. Brute force
 /// over the points with exact predicates (not the hull's code path).
-pub fn degeneracy(points: &[[f64; 3]]) -> Option<&'static str> {
+pub fn degeneracy(points: &[Vec3]) -> Option<&'static str> {
     let a = points.first()?;
     let Some(b) = points.iter().find(|p| *p != a) else { return Some("coincident") };
     let Some(c) = points.iter().find(|p| !collinear(a, b, p)) else { return Some("collinear") };
@@ -134,20 +135,20 @@ pub fn degeneracy(points: &[[f64; 3]]) -> Option<&'static str> {
 /// Exact hull invariants: a valid hull by the checker, or a degenerate-input error that the
 /// independent [`degeneracy`] test agrees with. Input outside `[hull.input.range]` must be
 /// refused, never mis-hulled.
-pub fn check_exact(points: &[[f64; 3]]) -> Result<(), InvariantError> {
+pub fn check_exact(points: &[Vec3]) -> Result<(), InvariantError> {
     judge_exact(points, convex_hull::<Exact>(points))
 }
 
 /// The verdict of [`check_exact`] on a hull's `result` for `points` (the exact hull's there; a
 /// forged result in the tests, so that each way of failing is seen to fail).
-fn judge_exact(points: &[[f64; 3]], result: Result<Hull, HullError>) -> Result<(), InvariantError> {
+fn judge_exact(points: &[Vec3], result: Result<Hull, HullError>) -> Result<(), InvariantError> {
     match result {
         Ok(h) => {
             let v = validate(points, &h.faces);
             if v.is_empty() { Ok(()) } else { Err(InvariantError::ExactInvalid(v)) }
         }
         Err(HullError::NonFinite { index }) if points[index].iter().any(|c| !c.is_finite()) => Ok(()),
-        Err(HullError::OutOfRange { index, value }) if points[index].contains(&value) => Ok(()),
+        Err(HullError::OutOfRange { index, value }) if points[index].iter().any(|&c| c == value) => Ok(()),
         Err(HullError::TooFewPoints(n)) if n < 4 => Ok(()),
         Err(e) => {
             let expected = match e {
@@ -165,12 +166,12 @@ fn judge_exact(points: &[[f64; 3]], result: Result<Hull, HullError>) -> Result<(
 }
 
 /// Vertex coordinates of a face list (as [`coord_key`]s: -0 as +0).
-fn vertex_coords(points: &[[f64; 3]], faces: &[[u32; 3]]) -> BTreeSet<[u64; 3]> {
+fn vertex_coords(points: &[Vec3], faces: &[[u32; 3]]) -> BTreeSet<[u64; 3]> {
     faces.iter().flatten().map(|&v| coord_key(&points[v as usize])).collect()
 }
 
 /// Face list as coordinate triples, each rotated to start at its smallest, sorted.
-fn face_coords(points: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<[[u64; 3]; 3]> {
+fn face_coords(points: &[Vec3], faces: &[[u32; 3]]) -> Vec<[[u64; 3]; 3]> {
     let mut out: Vec<[[u64; 3]; 3]> = faces
         .iter()
         .map(|f| {
@@ -187,7 +188,7 @@ fn face_coords(points: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<[[u64; 3]; 3]> {
 /// fails with a reported `Inconsistent` error, or the checker reports its defects, or it is
 /// valid and has exactly the exact hull's vertex set. Never a panic. Ok: the repairs the
 /// paper's pass fired (0 when its float hull failed).
-pub fn check_float_vs_exact(points: &[[f64; 3]]) -> Result<usize, InvariantError> {
+pub fn check_float_vs_exact(points: &[Vec3]) -> Result<usize, InvariantError> {
     let exact = convex_hull::<Exact>(points);
     let mut fired = 0;
     for repair in [Repair::None, Repair::Paper] {
@@ -201,7 +202,7 @@ pub fn check_float_vs_exact(points: &[[f64; 3]]) -> Result<usize, InvariantError
 /// beside the `exact` one for `points` (the hulls' there; forged results in the tests, so that
 /// each way of failing is seen to fail). Ok: the repairs the float hull fired, if it built one.
 fn judge_float(
-    points: &[[f64; 3]],
+    points: &[Vec3],
     exact: &Result<Hull, HullError>,
     float: Result<Hull, HullError>,
     repair: Repair,
@@ -225,7 +226,7 @@ fn judge_float(
 
 /// Insertion-order invariance: the exact canonical hull of `points` and of the same points in
 /// another order (a permutation drawn from `seed`) have the same faces, as coordinates.
-pub fn check_order_invariance(points: &[[f64; 3]], seed: u64) -> Result<(), InvariantError> {
+pub fn check_order_invariance(points: &[Vec3], seed: u64) -> Result<(), InvariantError> {
     let Ok(a) = convex_hull::<Exact>(points) else { return Ok(()) };
     let mut perm: Vec<usize> = (0..points.len()).collect();
     let mut g = crate::num::rng::SplitMix64::new(seed);
@@ -233,7 +234,7 @@ pub fn check_order_invariance(points: &[[f64; 3]], seed: u64) -> Result<(), Inva
         let j = (g.next_u64() % (i as u64 + 1)) as usize;
         perm.swap(i, j);
     }
-    let shuffled: Vec<[f64; 3]> = perm.iter().map(|&i| points[i]).collect();
+    let shuffled: Vec<Vec3> = perm.iter().map(|&i| points[i]).collect();
     let b = convex_hull::<Exact>(&shuffled).map_err(InvariantError::ShuffledNoHull)?;
     if face_coords(points, &a.faces) == face_coords(&shuffled, &b.faces) {
         Ok(())
@@ -278,12 +279,12 @@ mod tests {
     /// not have, an error the exact kernel never gives; and it accepts each right one.
     #[test]
     fn the_exact_invariant_fails_every_wrong_result() {
-        let tet = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        let judge = |p: &[[f64; 3]], r: Result<Hull, HullError>| judge_exact(p, r);
+        let tet = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)];
+        let judge = |p: &[Vec3], r: Result<Hull, HullError>| judge_exact(p, r);
         let good = convex_hull::<Exact>(&tet).unwrap();
         assert!(judge(&tet, Ok(good.clone())).is_ok());
         let mut five = tet.to_vec();
-        five.push([2.0, 2.0, 2.0]);
+        five.push(Vec3::new(2.0, 2.0, 2.0));
         assert!(matches!(judge(&five, Ok(good)), Err(InvariantError::ExactInvalid(_))));
         let unexpected = |r: Result<(), InvariantError>| matches!(r, Err(InvariantError::ExactUnexpected(_)));
         assert!(unexpected(judge(&tet, Err(HullError::NonFinite { index: 2 }))));
@@ -298,7 +299,7 @@ mod tests {
         assert!(unexpected(judge(&big, Err(HullError::OutOfRange { index: 2, value: 1e300 }))));
         assert!(judge(&tet[..3], Err(HullError::TooFewPoints(3))).is_ok());
         assert!(unexpected(judge(&tet, Err(HullError::TooFewPoints(4)))));
-        let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
+        let flat = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(1.0, 1.0, 0.0)];
         assert!(judge(&flat, Err(HullError::Coplanar)).is_ok());
         let disagrees = |r, said| matches!(r, Err(InvariantError::DegeneracyDisagrees { said: s, .. }) if s == said);
         assert!(disagrees(judge(&flat, Err(HullError::Collinear)), "collinear"));
@@ -317,7 +318,13 @@ mod tests {
     fn the_float_invariant_fails_every_wrong_pair() {
         // a tetrahedron and the middle of its edge from corner 0 to corner 1, which the exact
         // hull leaves out
-        let tet = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.5, 0.0, 0.0]];
+        let tet = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::new(0.5, 0.0, 0.0),
+        ];
         let exact = convex_hull::<Exact>(&tet);
         let good = exact.clone().unwrap();
         assert_eq!(vertex_coords(&tet, &good.faces).len(), 4);
@@ -371,14 +378,20 @@ mod tests {
     /// in another order compares equal.
     #[test]
     fn vertex_and_face_coordinates() {
-        let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-0.0, 0.0, 1.0], [9.0, 9.0, 9.0]];
+        let p = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(-0.0, 0.0, 1.0),
+            Vec3::new(9.0, 9.0, 9.0),
+        ];
         let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
         let v = vertex_coords(&p, &faces);
         assert_eq!(v.len(), 4);
-        assert!(v.contains(&coord_key(&[0.0, 0.0, 1.0])) && !v.contains(&coord_key(&p[4])));
+        assert!(v.contains(&coord_key(&Vec3::new(0.0, 0.0, 1.0))) && !v.contains(&coord_key(&p[4])));
         // the same tetrahedron over the points in reverse order, its faces listed backwards and
         // each starting at another corner
-        let q: Vec<[f64; 3]> = p.iter().rev().copied().collect();
+        let q: Vec<Vec3> = p.iter().rev().copied().collect();
         let re = |f: [u32; 3]| f.map(|i| 4 - i);
         let faces_q: Vec<[u32; 3]> = faces.iter().rev().map(|&f| re([f[1], f[2], f[0]])).collect();
         assert_eq!(vertex_coords(&q, &faces_q), v);

@@ -6,7 +6,7 @@
 
 use crate::model::scene::{Direction, Hand, Reading, Representation, Scene, Start, ValidScene};
 use crate::num::rng::SplitMix64;
-use crate::num::vec::{Vec3, dot, norm};
+use crate::num::vec::{Vec3, cross, dot, norm};
 use crate::sim::Simulation;
 use crate::trace;
 use crate::verify::teacher::reference_starts;
@@ -44,9 +44,9 @@ fn pick<T: Copy>(rng: &mut SplitMix64, items: &[T]) -> T {
 /// A unit vector at `angle` from `axis`, at a random azimuth.
 fn tilted(rng: &mut SplitMix64, axis: Vec3, angle: f64) -> Vec3 {
     let helper = if axis.x.abs() < 0.9 { Vec3::new(1.0, 0.0, 0.0) } else { Vec3::new(0.0, 1.0, 0.0) };
-    let u = axis.cross(&helper);
+    let u = cross(&axis, &helper);
     let u = u / norm(&u);
-    let v = axis.cross(&u);
+    let v = cross(&axis, &u);
     let az = rng.uniform(0.0, std::f64::consts::TAU);
     axis * core_math::cos(angle) + (u * core_math::cos(az) + v * core_math::sin(az)) * core_math::sin(angle)
 }
@@ -100,9 +100,9 @@ fn draw_pose(rng: &mut SplitMix64, s: &mut Scene, words: &mut Vec<&'static str>)
     }
     let d = s.chalk.axis.vec3();
     let lift = h0 - dot(&d, &n) * (l / 2.0) + big_r * core_math::sin(theta);
-    let u = n.cross(&tilted(rng, n, 1.0));
+    let u = cross(&n, &tilted(rng, n, 1.0));
     let u = u / norm(&u);
-    let v = n.cross(&u);
+    let v = cross(&n, &u);
     let p = Vec3::from(s.board.point_m) + n * lift + u * rng.uniform(-0.002, 0.002);
     s.chalk.center_m = [p.x, p.y, p.z];
     if chance(rng, 0.5) {
@@ -305,7 +305,7 @@ mod tests {
             // the lowest point of the stick's end is -1.5 r to 3 r above the board, below it
             // exactly in the scenes called "through"
             let (a, r) = (s.chalk.axis.vec3(), s.chalk.particle_radius_m);
-            let gap = up + dot(&a, &n) * s.chalk.length_m / 2.0 - s.chalk.radius_m * norm(&a.cross(&n));
+            let gap = up + dot(&a, &n) * s.chalk.length_m / 2.0 - s.chalk.radius_m * norm(&cross(&a, &n));
             assert!((-1.5 * r - 1e-12..=3.0 * r + 1e-12).contains(&gap), "{}: gap {gap:e} for r {r:e}", g.name);
             assert_eq!(gap < 0.0, g.about.contains("through"), "{}: gap {gap:e}, {}", g.name, g.about);
             through += usize::from(gap < 0.0);

@@ -9,6 +9,7 @@ pub use font::{FONT, Font, Glyph};
 use crate::model::particles::generate;
 use crate::model::scene::{Hand, Scene, SceneErrors, ValidScene};
 use crate::model::stick::Stick;
+use crate::num::vec::Vec3;
 
 /// Why a text or a drawing cannot be written.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -131,7 +132,8 @@ pub fn scene(base: &ValidScene, strokes: Strokes) -> Result<ValidScene, WriteErr
     let stick = Stick::new(&trial, &field);
     let tip = stick.tip();
     let first = hand.strokes[0][0];
-    let shift = stick.board_point_at(&[first[0] - tip[0], first[1] - tip[1], hand.lift_m - tip[2]]) - stick.board_point_at(&[0.0; 3]);
+    let board = stick.board();
+    let shift = board.world(&Vec3::new(first[0] - tip[0], first[1] - tip[1], hand.lift_m - tip[2])) - board.world(&Vec3::zeros());
     for k in 0..3 {
         s.chalk.center_m[k] += shift[k];
     }

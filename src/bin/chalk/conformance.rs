@@ -514,11 +514,11 @@ fn output_problems(scene: &ValidScene, out: &Path) -> Vec<String> {
         problems.push("chalk.ply is not a PLY file".into());
     }
     let body = ply.split_once("\nend_header\n").map_or("", |(_, body)| body);
-    let pts: Vec<[f64; 3]> = body
+    let pts: Vec<chalk::num::vec::Vec3> = body
         .lines()
         .filter_map(|l| {
             let v: Vec<f64> = l.split_whitespace().filter_map(|t| t.parse().ok()).collect();
-            (v.len() >= 3).then(|| [v[0], v[1], v[2]])
+            (v.len() >= 3).then(|| chalk::num::vec::Vec3::new(v[0], v[1], v[2]))
         })
         .collect();
     match chalk::geom::format::parse_mesh(&obj) {

@@ -1,6 +1,7 @@
 //! `chalk hull`, `chalk check-hull` and `chalk hull-compare` (`[cli.hull]`): reading point and
 //! mesh files, timing, printing. The geometry itself lives in the library (`chalk::geom`).
 
+use chalk::num::vec::Vec3;
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -108,7 +109,7 @@ pub struct HullCompareArgs {
 }
 
 /// A point file, parsed.
-fn read_points(path: &Path) -> Result<Vec<[f64; 3]>, Failure> {
+fn read_points(path: &Path) -> Result<Vec<Vec3>, Failure> {
     let reader: Box<dyn BufRead> = if path == Path::new("-") {
         Box::new(std::io::stdin().lock())
     } else {
@@ -120,7 +121,7 @@ fn read_points(path: &Path) -> Result<Vec<[f64; 3]>, Failure> {
 
 /// Stream the point file a line at a time ([`format::PointParser`]): a 10^6-point file is never
 /// held whole, so peak memory is the points and the hull (`benches/qconvex.sh` measures it).
-fn read_points_from(mut reader: impl BufRead, path: &Path) -> Result<Vec<[f64; 3]>, Failure> {
+fn read_points_from(mut reader: impl BufRead, path: &Path) -> Result<Vec<Vec3>, Failure> {
     let mut parser = format::PointParser::new();
     let mut line = String::new();
     let bad = |e: format::FormatError| Failure::input(format!("{}: {e}", shown(path)));
@@ -141,7 +142,7 @@ fn read_points_from(mut reader: impl BufRead, path: &Path) -> Result<Vec<[f64; 3
 }
 
 /// Run the hull with the chosen kernel.
-pub fn run_hull(points: &[[f64; 3]], kernel: KernelArg, repair: RepairArg) -> Result<Hull, HullError> {
+pub fn run_hull(points: &[Vec3], kernel: KernelArg, repair: RepairArg) -> Result<Hull, HullError> {
     let opts = HullOptions { repair: if repair == RepairArg::Paper { Repair::Paper } else { Repair::None }, ..HullOptions::default() };
     match kernel {
         KernelArg::Exact => convex_hull_with::<Exact>(points, &opts),
@@ -354,7 +355,7 @@ fn best_of_three(mut time: impl FnMut() -> f64) -> f64 {
 }
 
 /// One variant on one set: the best of up to three timed runs, and its verdict.
-fn compare_row(points: &[[f64; 3]], k: KernelArg, r: RepairArg) -> (String, usize, usize, usize, f64) {
+fn compare_row(points: &[Vec3], k: KernelArg, r: RepairArg) -> (String, usize, usize, usize, f64) {
     let mut result = None;
     let best = best_of_three(|| {
         let t0 = Instant::now();

@@ -7,8 +7,8 @@ use std::marker::PhantomData;
 
 use super::{HullError, Repair, Repairs};
 use crate::geom::predicates::{Kernel, Orientation, Plane, orient3d_float};
-use crate::num::arr::{cross, dot, sub};
 use crate::num::hash::FxMap;
+use crate::num::vec::{Vec3, cross, dot, lex_cmp};
 
 /// The largest outside set (its capacity, in points) kept for a later face when its face dies:
 /// most sets are a few points, and a large one handed to a face that gets a few would hold its
@@ -36,7 +36,7 @@ pub(super) struct Face {
 
 /// The faces built so far over the points `p`, with the kernel `K` deciding every visibility.
 pub(super) struct Builder<'a, K: Kernel> {
-    p: &'a [[f64; 3]],
+    p: &'a [Vec3],
     /// Every face ever made, alive or not; indices into it are the faces' names.
     pub(super) faces: Vec<Face>,
     /// The paper's repairs that fired.
@@ -45,7 +45,7 @@ pub(super) struct Builder<'a, K: Kernel> {
     pub(super) inserted: usize,
     /// A point strictly inside the initial tetrahedron (so inside every later hull), from which
     /// step 4 locates outside points by cones ([`Kernel::LOCATE_BY_CONES`]); None without.
-    center: Option<[f64; 3]>,
+    center: Option<Vec3>,
     /// Dead faces whose slots new faces take ([`Kernel::REUSE_FACES`]).
     free: Vec<u32>,
     /// Emptied outside sets of dead faces, whose memory the next faces given points take (an
@@ -88,22 +88,22 @@ struct Round {
 /// What [`Builder::height`] reads of a face: its float normal, `n . a` and its first corner `a`.
 #[derive(Clone, Copy)]
 struct Rank {
-    n: [f64; 3],
+    n: Vec3,
     off: f64,
-    a: [f64; 3],
+    a: Vec3,
 }
 
 impl Rank {
     /// [`Builder::height`] of `q` above the face.
-    fn height<K: Kernel>(&self, q: &[f64; 3]) -> f64 {
-        if K::RANK_BY_OFFSET { dot(&self.n, q) - self.off } else { dot(&self.n, &sub(q, &self.a)) }
+    fn height<K: Kernel>(&self, q: &Vec3) -> f64 {
+        if K::RANK_BY_OFFSET { dot(&self.n, q) - self.off } else { dot(&self.n, &(q - self.a)) }
     }
 }
 
 /// Build the hull of the candidates `cand` (indices into `p`): steps 1 to 3, then step 4 for
 /// the face last given a non-empty outside set (with [`Kernel::FIRST_IN_FIRST_OUT`], the first
 /// given one not yet taken), until no face has one.
-pub(super) fn build<'a, K: Kernel>(p: &'a [[f64; 3]], cand: &[u32], repair: Repair) -> Result<Builder<'a, K>, HullError> {
+pub(super) fn build<'a, K: Kernel>(p: &'a [Vec3], cand: &[u32], repair: Repair) -> Result<Builder<'a, K>, HullError> {
     let corners = steps_1_to_3_initial_points::<K>(p, cand)?;
     let mut b = Builder::<K>::new(p);
     let mut stack = b.steps_1_to_3_initial_tetrahedron(corners, cand);
@@ -128,7 +128,7 @@ pub(super) fn build<'a, K: Kernel>(p: &'a [[f64; 3]], cand: &[u32], repair: Repa
 /// `[hull.algorithm]` steps 1 to 3 made deterministic (E18): the four corners of the initial
 /// tetrahedron, or why the candidates span no volume (`[hull.degenerate]`), as kernel `K`
 /// decides.
-fn steps_1_to_3_initial_points<K: Kernel>(p: &[[f64; 3]], cand: &[u32]) -> Result<[usize; 4], HullError> {
+fn steps_1_to_3_initial_points<K: Kernel>(p: &[Vec3], cand: &[u32]) -> Result<[usize; 4], HullError> {
     let (i0, i1) = step_1_two_points(p, cand)?;
     let i2 = step_2_third_point::<K>(p, cand, i0, i1)?;
     let i3 = step_3_fourth_point::<K>(p, cand, [i0, i1, i2])?;
@@ -137,9 +137,9 @@ fn steps_1_to_3_initial_points<K: Kernel>(p: &[[f64; 3]], cand: &[u32]) -> Resul
 
 /// Step 1 ("two random, unique points"): p0 the lexicographically smallest candidate, p1 the
 /// first candidate farthest from it (float squared distance, to rank only).
-fn step_1_two_points(p: &[[f64; 3]], cand: &[u32]) -> Result<(usize, usize), HullError> {
-    let i0 = *cand.iter().min_by(|&&a, &&b| p[a as usize].partial_cmp(&p[b as usize]).expect("finite")).expect("non-empty") as usize;
-    let d2 = |a: &[f64; 3], b: &[f64; 3]| dot(&sub(a, b), &sub(a, b));
+fn step_1_two_points(p: &[Vec3], cand: &[u32]) -> Result<(usize, usize), HullError> {
+    let i0 = *cand.iter().min_by(|&&a, &&b| lex_cmp(&p[a as usize], &p[b as usize]).expect("finite")).expect("non-empty") as usize;
+    let d2 = |a: &Vec3, b: &Vec3| dot(&(a - b), &(a - b));
     let mut i1 = i0;
     let mut best = -1.0;
     for &i in cand {
@@ -158,10 +158,10 @@ fn step_1_two_points(p: &[[f64; 3]], cand: &[u32]) -> Result<(usize, usize), Hul
 
 /// Step 2 ("a third point, not colinear with p1 and p2"): the first candidate, by decreasing
 /// float distance from the line p0 p1, that is not collinear with p0 and p1 (`K::collinear`).
-fn step_2_third_point<K: Kernel>(p: &[[f64; 3]], cand: &[u32], i0: usize, i1: usize) -> Result<usize, HullError> {
-    let line = sub(&p[i1], &p[i0]);
+fn step_2_third_point<K: Kernel>(p: &[Vec3], cand: &[u32], i0: usize, i1: usize) -> Result<usize, HullError> {
+    let line = p[i1] - p[i0];
     let key = |i: u32| {
-        let c = cross(&line, &sub(&p[i as usize], &p[i0]));
+        let c = cross(&line, &(p[i as usize] - p[i0]));
         -dot(&c, &c)
     };
     first_by(cand, key, |i| !K::collinear(&p[i0], &p[i1], &p[i as usize])).map(|i| i as usize).ok_or(HullError::Collinear)
@@ -169,7 +169,7 @@ fn step_2_third_point<K: Kernel>(p: &[[f64; 3]], cand: &[u32], i0: usize, i1: us
 
 /// Step 3 ("a fourth point, not coplanar with p1, p2, and p3"): the first candidate, by
 /// decreasing float |orient|, that is not coplanar with p0, p1 and p2 (`K::orient`).
-fn step_3_fourth_point<K: Kernel>(p: &[[f64; 3]], cand: &[u32], [i0, i1, i2]: [usize; 3]) -> Result<usize, HullError> {
+fn step_3_fourth_point<K: Kernel>(p: &[Vec3], cand: &[u32], [i0, i1, i2]: [usize; 3]) -> Result<usize, HullError> {
     let key = |i: u32| -orient3d_float(&p[i0], &p[i1], &p[i2], &p[i as usize]).abs();
     first_by(cand, key, |i| K::orient(&p[i0], &p[i1], &p[i2], &p[i as usize]) != Orientation::On)
         .map(|i| i as usize)
@@ -215,7 +215,7 @@ fn link_all(faces: &mut [Face], ids: &[u32]) {
 
 impl<'a, K: Kernel> Builder<'a, K> {
     /// A builder over `p` with no faces yet.
-    fn new(p: &'a [[f64; 3]]) -> Self {
+    fn new(p: &'a [Vec3]) -> Self {
         Builder {
             p,
             faces: Vec::new(),
@@ -237,7 +237,7 @@ impl<K: Kernel> Builder<'_, K> {
 
     /// The kernel's decision: where the point `x` (not necessarily an input point) lies against
     /// face `f`.
-    fn orient_at(&self, f: usize, x: &[f64; 3]) -> Orientation {
+    fn orient_at(&self, f: usize, x: &Vec3) -> Orientation {
         let face = &self.faces[f];
         let v = face.v;
         K::orient_plane(&face.plane, &self.p[v[0] as usize], &self.p[v[1] as usize], &self.p[v[2] as usize], x)
@@ -247,12 +247,12 @@ impl<K: Kernel> Builder<'_, K> {
     /// strictly inside the tetrahedron (as the kernel decides) and its coordinates are within
     /// `[hull.input.range]` (so the kernel stays exact with it); None otherwise (a tetrahedron
     /// too thin for its centroid in floats to land inside).
-    fn inner_center(&self, corners: [usize; 4]) -> Option<[f64; 3]> {
+    fn inner_center(&self, corners: [usize; 4]) -> Option<Vec3> {
         let p = self.p;
         let [a, b, c, d] = corners.map(|i| p[i]);
         // unequal weights, so that the centre shares no symmetry plane with the points (a centre
         // in the plane of a ring of points makes every cone test against that ring degenerate)
-        let x: [f64; 3] = std::array::from_fn(|k| (0.1 * a[k] + 0.2 * b[k]) + (0.3 * c[k] + 0.4 * d[k]));
+        let x = Vec3::from_fn(|k, _| (0.1 * a[k] + 0.2 * b[k]) + (0.3 * c[k] + 0.4 * d[k]));
         let in_range = |v: f64| v == 0.0 || (super::MIN_COORD..=super::MAX_COORD).contains(&v.abs());
         (x.iter().all(|&v| in_range(v)) && (0..4).all(|f| self.orient_at(f, &x) == Orientation::Below)).then_some(x)
     }
@@ -514,7 +514,7 @@ impl<K: Kernel> Builder<'_, K> {
     /// odd permutation `orient(c, u_k, u_k+1, eye)` is Above (the eye above every base plane),
     /// and so is its even permutation `orient(c, eye, u_k, u_k+1)` (every turn the same way, and
     /// no plane degenerate). Debug builds check both.
-    fn cones(&self, c: &[f64; 3], eye: u32, r: &mut Round) {
+    fn cones(&self, c: &Vec3, eye: u32, r: &mut Round) {
         let h = r.horizon.len();
         let (p, pe) = (self.p, &self.p[eye as usize]);
         r.cycle.clear();
@@ -660,12 +660,11 @@ mod tests {
     /// (the float residue of a mean that would be 0, at 2^-170) is not.
     #[test]
     fn the_cone_centre_may_be_zero_but_not_below_the_input_range() {
-        let mean =
-            |c: &[[f64; 3]; 4]| -> [f64; 3] { std::array::from_fn(|k| (0.1 * c[0][k] + 0.2 * c[1][k]) + (0.3 * c[2][k] + 0.4 * c[3][k])) };
-        let zero = [[-4.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]];
-        assert_eq!(mean(&zero), [0.0, 0.2, 0.3]);
+        let mean = |c: &[Vec3; 4]| -> Vec3 { Vec3::from_fn(|k, _| (0.1 * c[0][k] + 0.2 * c[1][k]) + (0.3 * c[2][k] + 0.4 * c[3][k])) };
+        let zero = [Vec3::new(-4.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0), Vec3::new(1.0, 0.0, 0.0)];
+        assert_eq!(mean(&zero), Vec3::new(0.0, 0.2, 0.3));
         let s = 2f64.powi(-170);
-        let tiny = [[s, 0.0, 0.0], [s, s, 0.0], [s, 0.0, s], [-1.5 * s, 0.0, 0.0]];
+        let tiny = [Vec3::new(s, 0.0, 0.0), Vec3::new(s, s, 0.0), Vec3::new(s, 0.0, s), Vec3::new(-1.5 * s, 0.0, 0.0)];
         let x = mean(&tiny)[0];
         assert!(x != 0.0 && x.abs() < crate::geom::hull::MIN_COORD, "{x:e}");
         for (c, want) in [(zero, Some(mean(&zero))), (tiny, None)] {
@@ -679,11 +678,11 @@ mod tests {
     /// `q - c = a (u - c) + b (v - c) + g (e - c)` (Cramer's rule in floats): `Some(true)` when all
     /// three coefficients are clearly positive, `Some(false)` when one is clearly negative, None
     /// when the float solve cannot tell.
-    fn in_cone_by_solve(c: &[f64; 3], [u, v, e]: [&[f64; 3]; 3], q: &[f64; 3]) -> Option<bool> {
-        let (m, x) = ([sub(u, c), sub(v, c), sub(e, c)], sub(q, c));
-        let det = |a: &[f64; 3], b: &[f64; 3], d: &[f64; 3]| dot(a, &cross(b, d));
+    fn in_cone_by_solve(c: &Vec3, [u, v, e]: [&Vec3; 3], q: &Vec3) -> Option<bool> {
+        let (m, x) = ([(u - c), (v - c), (e - c)], (q - c));
+        let det = |a: &Vec3, b: &Vec3, d: &Vec3| dot(a, &cross(b, d));
         let d = det(&m[0], &m[1], &m[2]);
-        let coef = [det(&x, &m[1], &m[2]) / d, det(&m[0], &x, &m[2]) / d, det(&m[0], &m[1], &x) / d];
+        let coef = Vec3::new(det(&x, &m[1], &m[2]) / d, det(&m[0], &x, &m[2]) / d, det(&m[0], &m[1], &x) / d);
         if coef.iter().all(|&a| a > 1e-9) {
             Some(true)
         } else if coef.iter().any(|&a| a < -1e-9) {
@@ -698,7 +697,13 @@ mod tests {
     /// distance 1 from the origin, the first listed.
     #[test]
     fn step_1_takes_the_first_farthest_point() {
-        let p = [[0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+        let p = [
+            Vec3::new(0.5, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 0.0, 1.0),
+        ];
         assert_eq!(step_1_two_points(&p, &[0, 1, 2, 3, 4]).unwrap(), (1, 2));
         assert_eq!(step_1_two_points(&p, &[4, 3, 2, 1, 0]).unwrap(), (1, 4));
         assert_eq!(step_1_two_points(&p, &[0, 1]).unwrap(), (1, 0));
@@ -710,7 +715,15 @@ mod tests {
     /// the first of the two tied points in candidate order, in both orders.
     #[test]
     fn the_eye_is_the_first_farthest_outside_point() {
-        let p = [[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [0.0, 4.0, 0.0], [0.0, 0.0, 4.0], [1.0, 1.0, -1.0], [0.5, 0.5, -1.0], [1.0, 0.5, -0.5]];
+        let p = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(4.0, 0.0, 0.0),
+            Vec3::new(0.0, 4.0, 0.0),
+            Vec3::new(0.0, 0.0, 4.0),
+            Vec3::new(1.0, 1.0, -1.0),
+            Vec3::new(0.5, 0.5, -1.0),
+            Vec3::new(1.0, 0.5, -0.5),
+        ];
         for cand in [[0u32, 1, 2, 3, 4, 5, 6], [0, 1, 2, 3, 5, 4, 6]] {
             let mut b = Builder::<Exact>::new(&p);
             let _ = b.steps_1_to_3_initial_tetrahedron([0, 1, 2, 3], &cand);
@@ -723,8 +736,15 @@ mod tests {
     }
 
     /// The unit octahedron's corners: +-x, +-y, +-z.
-    fn octahedron() -> Vec<[f64; 3]> {
-        vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]]
+    fn octahedron() -> Vec<Vec3> {
+        vec![
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(-1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, -1.0, 0.0),
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::new(0.0, 0.0, -1.0),
+        ]
     }
 
     /// `[hull.algorithm]` an outside point goes to the new face of largest float height, the
@@ -735,7 +755,7 @@ mod tests {
     #[test]
     fn a_point_goes_to_the_highest_new_face_the_first_on_ties() {
         let mut p = octahedron();
-        p.extend([[2.0, 0.0, 2.0], [2.0, 0.5, 2.0]]);
+        p.extend([Vec3::new(2.0, 0.0, 2.0), Vec3::new(2.0, 0.5, 2.0)]);
         let b = build::<Exact>(&p, &[0, 1, 2, 3, 4, 5], Repair::None).expect("an octahedron");
         let face = |vs: [u32; 3]| {
             (0..b.faces.len() as u32).find(|&f| b.faces[f as usize].alive && vs.iter().all(|v| b.faces[f as usize].v.contains(v))).unwrap()
@@ -790,12 +810,12 @@ mod tests {
         for seed in 1..=8u64 {
             let flat = if seed % 2 == 0 { 0.05 } else { 1.0 };
             let mut rng = SplitMix64::new(seed);
-            let p: Vec<[f64; 3]> = (0..300)
+            let p: Vec<Vec3> = (0..300)
                 .map(|_| {
                     loop {
-                        let x = [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)];
+                        let x = Vec3::new(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
                         if dot(&x, &x) < 1.0 {
-                            break [x[0], x[1], x[2] * flat];
+                            break Vec3::new(x[0], x[1], x[2] * flat);
                         }
                     }
                 })

@@ -7,8 +7,8 @@
 //! (exact, or the float kernel's plain determinants: `[hull.kernel.float.everywhere]`).
 
 use crate::geom::predicates::Kernel;
-use crate::num::arr::coord_key;
 use crate::num::hash::FxMap;
+use crate::num::vec::{Vec3, coord_key, lex_cmp};
 
 /// `corner[v]`: vertex `v` is not on the hull.
 const ABSENT: u8 = 0;
@@ -31,7 +31,7 @@ enum Facet<'o> {
 /// the points `p`, in ascending order of their index triples. `cand` (ascending) are the points
 /// the build was given: every point with a vertex's coordinates is among them (the prefilter
 /// decides from coordinates alone, and it kept the vertex), so names are looked up there.
-pub(super) fn canonicalize<K: Kernel>(p: &[[f64; 3]], cand: &[u32], faces: &[[u32; 3]], nb: &[[u32; 3]]) -> Vec<[u32; 3]> {
+pub(super) fn canonicalize<K: Kernel>(p: &[Vec3], cand: &[u32], faces: &[[u32; 3]], nb: &[[u32; 3]]) -> Vec<[u32; 3]> {
     let facet_of = facet_roots::<K>(p, faces, nb);
     // the faces of each facet, ascending, facets in the order of their roots (the smallest face)
     let mut order: Vec<usize> = (0..faces.len()).collect();
@@ -65,7 +65,7 @@ pub(super) fn canonicalize<K: Kernel>(p: &[[f64; 3]], cand: &[u32], faces: &[[u3
 /// The facet of each face, named by its smallest face: union-find over the edges whose two
 /// faces are coplanar as the kernel decides ([`Kernel::coplanar_neighbours`]: exactly, or both
 /// float orientations 0).
-fn facet_roots<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], nb: &[[u32; 3]]) -> Vec<usize> {
+fn facet_roots<K: Kernel>(p: &[Vec3], faces: &[[u32; 3]], nb: &[[u32; 3]]) -> Vec<usize> {
     let nf = faces.len();
     let mut parent: Vec<usize> = (0..nf).collect();
     fn find(p: &mut [usize], mut i: usize) -> usize {
@@ -145,7 +145,7 @@ fn one_face_facet<'o>(t: [u32; 3], corner: &mut [u8]) -> Facet<'o> {
 
 /// Record in `corner` which vertices of a facet are corners: on a simple `boundary`, those not
 /// collinear with their two neighbours on it; without one, every vertex of its faces `fs`.
-fn mark_corners<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], fs: &[usize], boundary: Option<&[u32]>, corner: &mut [u8]) {
+fn mark_corners<K: Kernel>(p: &[Vec3], faces: &[[u32; 3]], fs: &[usize], boundary: Option<&[u32]>, corner: &mut [u8]) {
     let Some(cycle) = boundary else {
         for &f in fs {
             for v in faces[f] {
@@ -167,7 +167,7 @@ fn mark_corners<K: Kernel>(p: &[[f64; 3]], faces: &[[u32; 3]], fs: &[usize], bou
 /// The name of each kept vertex (by coordinates): the smallest index among the candidates `cand`
 /// (ascending) with the same coordinates; and whether any kept vertex is named other than by
 /// its own index (without duplicates none is, and the names need not be looked up).
-fn smallest_names(p: &[[f64; 3]], cand: &[u32], corner: &[u8]) -> (FxMap<[u64; 3], u32>, bool) {
+fn smallest_names(p: &[Vec3], cand: &[u32], corner: &[u8]) -> (FxMap<[u64; 3], u32>, bool) {
     let mut name: FxMap<[u64; 3], u32> = FxMap::default();
     let mut renames = false;
     for &v in cand {
@@ -190,9 +190,9 @@ fn smallest_names(p: &[[f64; 3]], cand: &[u32], corner: &[u8]) -> (FxMap<[u64; 3
 /// Append the canonical triangles of `facet` to `out`: a fan over its kept corners from the
 /// lexicographically smallest, in boundary order; its own faces when it has no simple boundary
 /// or fewer than 3 corners. Vertices renamed by `rename`.
-fn triangulate(p: &[[f64; 3]], faces: &[[u32; 3]], facet: &Facet, corner: &[u8], rename: &impl Fn(u32) -> u32, out: &mut Vec<[u32; 3]>) {
+fn triangulate(p: &[Vec3], faces: &[[u32; 3]], facet: &Facet, corner: &[u8], rename: &impl Fn(u32) -> u32, out: &mut Vec<[u32; 3]>) {
     let pt = |v: u32| &p[v as usize];
-    let smallest = |kept: &[u32]| (0..kept.len()).min_by(|&a, &b| pt(kept[a]).partial_cmp(pt(kept[b])).expect("finite")).expect("corners");
+    let smallest = |kept: &[u32]| (0..kept.len()).min_by(|&a, &b| lex_cmp(pt(kept[a]), pt(kept[b])).expect("finite")).expect("corners");
     let (fs, cycle) = match facet {
         // the fan of three corners is the one triangle from its lexicographically smallest
         Facet::One(t) => {
@@ -257,7 +257,7 @@ mod tests {
     /// before it, or shares its coordinates with another kept vertex, and not otherwise.
     #[test]
     fn names_are_the_smallest_index_with_the_coordinates() {
-        let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
+        let p = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0)];
         let corner = [CORNER, CORNER, NOT_CORNER, ABSENT];
         let (name, renames) = smallest_names(&p, &[0, 1, 2, 3], &corner);
         assert!(!renames);
@@ -282,11 +282,11 @@ mod tests {
         use crate::geom::hull::{HullOptions, convex_hull_with};
         use crate::geom::predicates::{Float, Orientation};
         let p = [
-            [1.4000000000000001, 5.3, 0.18884253801232276],
-            [8.9, 5.3999999999999995, 0.15149273071814381],
-            [2.3600000000000003, 14.8, 0.07471450121230581],
-            [9.860000000000001, 14.899999999999999, 0.03736469391812686],
-            [5.630000000000001, 10.1, -5.0],
+            Vec3::new(1.4000000000000001, 5.3, 0.18884253801232276),
+            Vec3::new(8.9, 5.3999999999999995, 0.15149273071814381),
+            Vec3::new(2.3600000000000003, 14.8, 0.07471450121230581),
+            Vec3::new(9.860000000000001, 14.899999999999999, 0.03736469391812686),
+            Vec3::new(5.630000000000001, 10.1, -5.0),
         ];
         let raw = convex_hull_with::<Float>(&p, &HullOptions { canonical: false, ..Default::default() }).unwrap().faces;
         assert_eq!(raw.len(), 6);
@@ -304,7 +304,7 @@ mod tests {
             (0..faces.len()).map(|f| [0, 1, 2].map(|k| other(f, faces[f][k], faces[f][(k + 1) % 3]))).collect()
         };
         let smallest_first = |t: &[u32; 3]| {
-            let s = (0..3).min_by(|&i, &j| pt(t[i]).partial_cmp(pt(t[j])).unwrap()).unwrap();
+            let s = (0..3).min_by(|&i, &j| lex_cmp(pt(t[i]), pt(t[j])).unwrap()).unwrap();
             [t[s], t[(s + 1) % 3], t[(s + 2) % 3]]
         };
         let mut expected: Vec<[u32; 3]> = raw.iter().map(smallest_first).collect();

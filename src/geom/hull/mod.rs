@@ -18,6 +18,7 @@ mod repair;
 pub use prefilter::{DIAMETER_SAFETY, PREFILTER_MARGIN, PREFILTER_MIN_POINTS, SLIVER_MIN_SINE};
 
 use super::predicates::Kernel;
+use crate::num::vec::Vec3;
 
 /// `[hull.input.range]` largest coordinate magnitude accepted: orient3d forms products of three
 /// coordinate differences, which must not overflow (2^1023); 2^300 leaves room.
@@ -173,7 +174,7 @@ impl Hull {
 }
 
 /// `[hull.input.range]` check the input at the API edge.
-pub fn check_input(points: &[[f64; 3]]) -> Result<(), HullError> {
+pub fn check_input(points: &[Vec3]) -> Result<(), HullError> {
     for (i, p) in points.iter().enumerate() {
         for &c in p {
             if !c.is_finite() {
@@ -201,7 +202,7 @@ fn too_many_points(n: usize) -> bool {
 }
 
 /// Build the convex hull of `points` with kernel `K` and the default options.
-pub fn convex_hull<K: Kernel>(points: &[[f64; 3]]) -> Result<Hull, HullError> {
+pub fn convex_hull<K: Kernel>(points: &[Vec3]) -> Result<Hull, HullError> {
     convex_hull_with::<K>(points, &HullOptions::default())
 }
 
@@ -209,17 +210,17 @@ pub fn convex_hull<K: Kernel>(points: &[[f64; 3]]) -> Result<Hull, HullError> {
 /// prefilter (`[hull.prefilter]`), build, keep the live faces and, if asked, make them
 /// canonical (`[hull.canonical]`). Debug builds check every exact hull of up to
 /// [`DEBUG_CHECK_MAX_POINTS`] points with the exact checker (`[hull.validate]`).
-pub fn convex_hull_with<K: Kernel>(points: &[[f64; 3]], opts: &HullOptions) -> Result<Hull, HullError> {
+pub fn convex_hull_with<K: Kernel>(points: &[Vec3], opts: &HullOptions) -> Result<Hull, HullError> {
     check_input(points)?;
     let candidates: Vec<u32> = if opts.prefilter { prefilter::prefilter::<K>(points) } else { (0..points.len() as u32).collect() };
     let prefiltered = points.len() - candidates.len();
     // the candidates copied together, in order, when the prefilter left few (indices map
     // monotonically, so every tie the build breaks by index falls the same way): the build then
     // walks memory it owns; `to_input` maps its indices back
-    let compact: Option<Vec<[f64; 3]>> =
+    let compact: Option<Vec<Vec3>> =
         (candidates.len() < points.len() / COMPACT_BELOW).then(|| candidates.iter().map(|&i| points[i as usize]).collect());
     let own: Vec<u32>;
-    let (pts, cand): (&[[f64; 3]], &[u32]) = match &compact {
+    let (pts, cand): (&[Vec3], &[u32]) = match &compact {
         Some(c) => {
             own = (0..c.len() as u32).collect();
             (c, &own)
@@ -260,7 +261,7 @@ mod tests {
     #[test]
     fn every_vertex_but_the_simplexs_is_inserted_once() {
         use crate::geom::predicates::{Exact, Float};
-        let p: Vec<[f64; 3]> = (1..=20).map(f64::from).map(|t| [t, t * t, t * t * t]).collect();
+        let p: Vec<Vec3> = (1..=20).map(f64::from).map(|t| Vec3::new(t, t * t, t * t * t)).collect();
         for h in [convex_hull::<Exact>(&p).unwrap(), convex_hull::<Float>(&p).unwrap()] {
             assert_eq!((h.inserted, h.faces.len(), h.vertices().len()), (16, 36, 20));
         }

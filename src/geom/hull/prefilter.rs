@@ -10,7 +10,7 @@
 use super::Repair;
 use super::build::{Builder, build};
 use crate::geom::predicates::Kernel;
-use crate::num::arr::{cross, dot, norm, sub};
+use crate::num::vec::{Vec3, cross, dot, norm};
 
 /// Fewest points for which the prefilter runs (a count). Below it, the 14 extremes and their
 /// small exact hull cost about as much as they could save; every point is kept. A speed choice
@@ -54,28 +54,28 @@ pub const PREFILTER_MARGIN: f64 = 1e-12;
 pub const SLIVER_MIN_SINE: f64 = 1e-6;
 
 /// The 14 directions: the axes and the cube diagonals.
-const DIRS: [[f64; 3]; 14] = [
-    [1.0, 0.0, 0.0],
-    [-1.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0],
-    [0.0, -1.0, 0.0],
-    [0.0, 0.0, 1.0],
-    [0.0, 0.0, -1.0],
-    [1.0, 1.0, 1.0],
-    [1.0, 1.0, -1.0],
-    [1.0, -1.0, 1.0],
-    [1.0, -1.0, -1.0],
-    [-1.0, 1.0, 1.0],
-    [-1.0, 1.0, -1.0],
-    [-1.0, -1.0, 1.0],
-    [-1.0, -1.0, -1.0],
+const DIRS: [Vec3; 14] = [
+    Vec3::new(1.0, 0.0, 0.0),
+    Vec3::new(-1.0, 0.0, 0.0),
+    Vec3::new(0.0, 1.0, 0.0),
+    Vec3::new(0.0, -1.0, 0.0),
+    Vec3::new(0.0, 0.0, 1.0),
+    Vec3::new(0.0, 0.0, -1.0),
+    Vec3::new(1.0, 1.0, 1.0),
+    Vec3::new(1.0, 1.0, -1.0),
+    Vec3::new(1.0, -1.0, 1.0),
+    Vec3::new(1.0, -1.0, -1.0),
+    Vec3::new(-1.0, 1.0, 1.0),
+    Vec3::new(-1.0, 1.0, -1.0),
+    Vec3::new(-1.0, -1.0, 1.0),
+    Vec3::new(-1.0, -1.0, -1.0),
 ];
 
 /// A face of the small hull as the prefilter tests it: a corner `a`, the float normal `n` and
 /// the margin below which `n . (q - a)` proves `q` strictly below the face.
 struct InnerPlane {
-    a: [f64; 3],
-    n: [f64; 3],
+    a: Vec3,
+    n: Vec3,
     margin: f64,
     /// `|e1| |e2|` in floats: at least `|n|` but for a few roundings.
     scale: f64,
@@ -93,17 +93,17 @@ struct InnerPlane {
 /// The smallest radius over the faces, shrunk by `1e-9` against the rounding of these few
 /// operations and of the squared distance (a few units of `2^-53` each), is the ball's.
 struct Quick {
-    c: [f64; 3],
+    c: Vec3,
     r2: f64,
 }
 
 impl Quick {
-    fn new(planes: &[InnerPlane], corners: &[[f64; 3]]) -> Quick {
+    fn new(planes: &[InnerPlane], corners: &[Vec3]) -> Quick {
         let n = corners.len() as f64;
-        let c: [f64; 3] = std::array::from_fn(|k| corners.iter().map(|q| q[k]).sum::<f64>() / n);
+        let c = Vec3::from_fn(|k, _| corners.iter().map(|q| q[k]).sum::<f64>() / n);
         let mut r = f64::INFINITY;
         for pl in planes {
-            let h = dot(&pl.n, &sub(&c, &pl.a));
+            let h = dot(&pl.n, &(c - pl.a));
             r = r.min((-h - 3.0 * pl.margin) / (pl.scale * (1.0 + 1e-9)));
         }
         let r = r * (1.0 - 1e-9);
@@ -112,8 +112,8 @@ impl Quick {
         Quick { c, r2 }
     }
 
-    fn holds(&self, q: &[f64; 3]) -> bool {
-        let d = sub(q, &self.c);
+    fn holds(&self, q: &Vec3) -> bool {
+        let d = q - self.c;
         dot(&d, &d) < self.r2
     }
 }
@@ -123,17 +123,17 @@ impl Quick {
 /// ([`SLIVER_MIN_SINE`]); else those not strictly inside the small hull as kernel `K` decides
 /// (the exact kernel: below every face by [`PREFILTER_MARGIN`]; the float kernel: the plain
 /// determinant negative on every face), the small hull itself built with `K`.
-pub(super) fn prefilter<K: Kernel>(p: &[[f64; 3]]) -> Vec<u32> {
+pub(super) fn prefilter<K: Kernel>(p: &[Vec3]) -> Vec<u32> {
     let all = || (0..p.len() as u32).collect();
     if p.len() < PREFILTER_MIN_POINTS {
         return all();
     }
     let (ext, lo, hi) = extremes(p);
-    let sub_pts: Vec<[f64; 3]> = ext.iter().map(|&i| p[i as usize]).collect();
+    let sub_pts: Vec<Vec3> = ext.iter().map(|&i| p[i as usize]).collect();
     let Ok(small) = build::<K>(&sub_pts, &(0..sub_pts.len() as u32).collect::<Vec<_>>(), Repair::None) else {
         return all();
     };
-    let diam = norm(&sub(&hi, &lo)) * DIAMETER_SAFETY;
+    let diam = norm(&(hi - lo)) * DIAMETER_SAFETY;
     if !diam.is_finite() {
         return all();
     }
@@ -148,8 +148,8 @@ pub(super) fn prefilter<K: Kernel>(p: &[[f64; 3]]) -> Vec<u32> {
 
 /// Whether `q` is strictly below every plane, as kernel `K` decides from height and margin
 /// (the quick ball first: the same decision for the points it holds).
-fn inside<K: Kernel>(planes: &[InnerPlane], quick: &Quick, q: &[f64; 3]) -> bool {
-    quick.holds(q) || planes.iter().all(|pl| K::below_by_margin(dot(&pl.n, &sub(q, &pl.a)), pl.margin))
+fn inside<K: Kernel>(planes: &[InnerPlane], quick: &Quick, q: &Vec3) -> bool {
+    quick.holds(q) || planes.iter().all(|pl| K::below_by_margin(dot(&pl.n, &(q - pl.a)), pl.margin))
 }
 
 /// Fewest points left after the first pass for which the exact kernel runs a second one (a
@@ -163,13 +163,13 @@ pub const SECOND_PASS_STRIDE: usize = 8;
 
 /// The second pass's 50 directions: the 26 of `{-1, 0, 1}^3` and the 24 orderings of
 /// `(+-1, +-2, 0)`, in that order, each loop ascending.
-fn second_pass_dirs() -> Vec<[f64; 3]> {
+fn second_pass_dirs() -> Vec<Vec3> {
     let mut d = Vec::new();
     for x in -1..=1 {
         for y in -1..=1 {
             for z in -1..=1 {
                 if (x, y, z) != (0, 0, 0) {
-                    d.push([x as f64, y as f64, z as f64]);
+                    d.push(Vec3::new(x as f64, y as f64, z as f64));
                 }
             }
         }
@@ -180,7 +180,7 @@ fn second_pass_dirs() -> Vec<[f64; 3]> {
                 let mut a = [x.abs(), y.abs(), z.abs()];
                 a.sort_unstable();
                 if a == [0, 1, 2] {
-                    d.push([x as f64, y as f64, z as f64]);
+                    d.push(Vec3::new(x as f64, y as f64, z as f64));
                 }
             }
         }
@@ -195,7 +195,7 @@ fn second_pass_dirs() -> Vec<[f64; 3]> {
 /// sliver face. The first pass's 14 extremes span a polytope that leaves about a third of a
 /// ball's points; this one, with about 100 faces, leaves far fewer, and costs a pass over the
 /// survivors only.
-fn second_pass<K: Kernel>(p: &[[f64; 3]], cand: &[u32], diam: f64) -> Option<Vec<u32>> {
+fn second_pass<K: Kernel>(p: &[Vec3], cand: &[u32], diam: f64) -> Option<Vec<u32>> {
     let dirs = second_pass_dirs();
     let mut best = vec![(f64::NEG_INFINITY, 0u32); dirs.len()];
     for &i in cand.iter().step_by(SECOND_PASS_STRIDE) {
@@ -204,7 +204,7 @@ fn second_pass<K: Kernel>(p: &[[f64; 3]], cand: &[u32], diam: f64) -> Option<Vec
     let mut ext: Vec<u32> = best.iter().map(|b| b.1).collect();
     ext.sort_unstable();
     ext.dedup();
-    let sub_pts: Vec<[f64; 3]> = ext.iter().map(|&i| p[i as usize]).collect();
+    let sub_pts: Vec<Vec3> = ext.iter().map(|&i| p[i as usize]).collect();
     let small = build::<K>(&sub_pts, &(0..sub_pts.len() as u32).collect::<Vec<_>>(), Repair::None).ok()?;
     let planes = inner_planes(&small, &sub_pts, diam)?;
     let quick = Quick::new(&planes, &sub_pts);
@@ -214,7 +214,7 @@ fn second_pass<K: Kernel>(p: &[[f64; 3]], cand: &[u32], diam: f64) -> Option<Vec
 /// For each of `dirs`, point `q` (index `i`) replaces the best so far in `best` when its float
 /// dot product is larger: the first point stays on ties.
 #[inline]
-fn take_extremes(dirs: &[[f64; 3]], best: &mut [(f64, u32)], i: u32, q: &[f64; 3]) {
+fn take_extremes(dirs: &[Vec3], best: &mut [(f64, u32)], i: u32, q: &Vec3) {
     for (d, bst) in dirs.iter().zip(best.iter_mut()) {
         let s = dot(d, q);
         if s > bst.0 {
@@ -225,9 +225,9 @@ fn take_extremes(dirs: &[[f64; 3]], best: &mut [(f64, u32)], i: u32, q: &[f64; 3
 
 /// The extreme point in each of [`DIRS`] (by float dot product, first on ties), ascending and
 /// without repeats, and the bounding box `(lo, hi)`.
-fn extremes(p: &[[f64; 3]]) -> (Vec<u32>, [f64; 3], [f64; 3]) {
+fn extremes(p: &[Vec3]) -> (Vec<u32>, Vec3, Vec3) {
     let mut best = [(f64::NEG_INFINITY, 0u32); 14];
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    let (mut lo, mut hi) = (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY));
     for (i, q) in p.iter().enumerate() {
         take_extremes(&DIRS, &mut best, i as u32, q);
         for k in 0..3 {
@@ -244,11 +244,11 @@ fn extremes(p: &[[f64; 3]]) -> (Vec<u32>, [f64; 3], [f64; 3]) {
 /// The small hull's faces with their margins ([`PREFILTER_MARGIN`]) for points within `diam`
 /// of every corner; None when a face is a sliver ([`SLIVER_MIN_SINE`]) or a margin is not
 /// finite (it always is within `[hull.input.range]`).
-fn inner_planes<K: Kernel>(small: &Builder<'_, K>, sub_pts: &[[f64; 3]], diam: f64) -> Option<Vec<InnerPlane>> {
+fn inner_planes<K: Kernel>(small: &Builder<'_, K>, sub_pts: &[Vec3], diam: f64) -> Option<Vec<InnerPlane>> {
     let mut planes = Vec::new();
     for f in small.faces.iter().filter(|f| f.alive) {
         let (a, b, c) = (sub_pts[f.v[0] as usize], sub_pts[f.v[1] as usize], sub_pts[f.v[2] as usize]);
-        let (e1, e2) = (sub(&b, &a), sub(&c, &a));
+        let (e1, e2) = ((b - a), (c - a));
         let n = cross(&e1, &e2);
         let scale = norm(&e1) * norm(&e2);
         let margin = PREFILTER_MARGIN * scale * diam;
@@ -285,17 +285,17 @@ mod tests {
                 }
             }
         }
-        let mut got: Vec<[i8; 3]> = DIRS.iter().map(|d| d.map(|c| c as i8)).collect();
+        let mut got: Vec<[i8; 3]> = DIRS.iter().map(|d| [d.x as i8, d.y as i8, d.z as i8]).collect();
         got.sort_unstable();
         want.sort_unstable();
         assert_eq!(got, want);
     }
 
-    fn small_hull_planes(p: &[[f64; 3]]) -> (Vec<InnerPlane>, Vec<[f64; 3]>) {
+    fn small_hull_planes(p: &[Vec3]) -> (Vec<InnerPlane>, Vec<Vec3>) {
         let (ext, lo, hi) = extremes(p);
-        let sub_pts: Vec<[f64; 3]> = ext.iter().map(|&i| p[i as usize]).collect();
+        let sub_pts: Vec<Vec3> = ext.iter().map(|&i| p[i as usize]).collect();
         let small = build::<Exact>(&sub_pts, &(0..sub_pts.len() as u32).collect::<Vec<_>>(), Repair::None).unwrap();
-        let diam = norm(&sub(&hi, &lo)) * DIAMETER_SAFETY;
+        let diam = norm(&(hi - lo)) * DIAMETER_SAFETY;
         (inner_planes(&small, &sub_pts, diam).unwrap(), sub_pts)
     }
 
@@ -306,12 +306,12 @@ mod tests {
     /// (an infinite diameter).
     #[test]
     fn a_sliver_face_or_an_infinite_margin_gives_no_planes() {
-        let planes = |p: &[[f64; 3]], diam: f64| {
+        let planes = |p: &[Vec3], diam: f64| {
             let small = build::<Exact>(p, &[0, 1, 2, 3], Repair::None).unwrap();
             inner_planes(&small, p, diam).map(|v| v.len())
         };
-        let sliver = [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0], [500.0, 1e-6, 0.0], [500.0, 500.0, 1000.0]];
-        let fat = [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0], [500.0, 500.0, 0.0], [500.0, 500.0, 1000.0]];
+        let sliver = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1000.0, 0.0, 0.0), Vec3::new(500.0, 1e-6, 0.0), Vec3::new(500.0, 500.0, 1000.0)];
+        let fat = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1000.0, 0.0, 0.0), Vec3::new(500.0, 500.0, 0.0), Vec3::new(500.0, 500.0, 1000.0)];
         assert_eq!(planes(&sliver, 1e4), None);
         assert_eq!(planes(&fat, 1e4), Some(4));
         assert_eq!(planes(&fat, f64::INFINITY), None);
@@ -323,8 +323,16 @@ mod tests {
     /// second copy is none; the bounding box is the points'.
     #[test]
     fn the_extremes_are_the_first_on_ties() {
-        let p = [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
-        assert_eq!(extremes(&p), (vec![0, 2, 3, 4, 5, 6], [-1.0; 3], [1.0; 3]));
+        let p = [
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(-1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, -1.0, 0.0),
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::new(0.0, 0.0, -1.0),
+        ];
+        assert_eq!(extremes(&p), (vec![0, 2, 3, 4, 5, 6], Vec3::repeat(-1.0), Vec3::repeat(1.0)));
     }
 
     /// `[hull.prefilter]` the second pass's 50 directions: the 26 of `{-1, 0, 1}^3` first, in
@@ -333,9 +341,9 @@ mod tests {
     fn the_second_pass_has_the_specs_fifty_directions() {
         let d = second_pass_dirs();
         assert_eq!(d.len(), 50);
-        assert_eq!((d[0], d[12], d[25]), ([-1.0, -1.0, -1.0], [0.0, 0.0, -1.0], [1.0, 1.0, 1.0]));
+        assert_eq!((d[0], d[12], d[25]), (Vec3::new(-1.0, -1.0, -1.0), Vec3::new(0.0, 0.0, -1.0), Vec3::new(1.0, 1.0, 1.0)));
         assert!(d[..26].iter().all(|v| v.iter().all(|c| c.abs() <= 1.0)));
-        let mut rest: Vec<[i32; 3]> = d[26..].iter().map(|v| v.map(|c| c as i32)).collect();
+        let mut rest: Vec<[i32; 3]> = d[26..].iter().map(|v| [v.x as i32, v.y as i32, v.z as i32]).collect();
         assert_eq!((rest[0], rest[23]), ([-2, -1, 0], [2, 1, 0]));
         for v in &rest {
             let mut a = v.map(i32::abs);
@@ -349,11 +357,11 @@ mod tests {
 
     /// 14 points at the axes' ends (distance 1) and the corners of a cube (0.6): each is the
     /// extreme of one of the prefilter's 14 directions.
-    fn axes_and_corners() -> Vec<[f64; 3]> {
-        let mut p: Vec<[f64; 3]> = Vec::new();
+    fn axes_and_corners() -> Vec<Vec3> {
+        let mut p: Vec<Vec3> = Vec::new();
         for k in 0..3 {
             for s in [-1.0, 1.0] {
-                let mut q = [0.0; 3];
+                let mut q = Vec3::zeros();
                 q[k] = s;
                 p.push(q);
             }
@@ -361,7 +369,7 @@ mod tests {
         for x in [-0.6, 0.6] {
             for y in [-0.6, 0.6] {
                 for z in [-0.6, 0.6] {
-                    p.push([x, y, z]);
+                    p.push(Vec3::new(x, y, z));
                 }
             }
         }
@@ -376,7 +384,7 @@ mod tests {
         let mut p = axes_and_corners();
         let mut g = SplitMix64::new(9);
         while p.len() < PREFILTER_MIN_POINTS {
-            p.push([g.uniform(-0.1, 0.1), g.uniform(-0.1, 0.1), g.uniform(-0.1, 0.1)]);
+            p.push(Vec3::new(g.uniform(-0.1, 0.1), g.uniform(-0.1, 0.1), g.uniform(-0.1, 0.1)));
         }
         assert_eq!(prefilter::<Exact>(&p), (0..14).collect::<Vec<u32>>());
         assert_eq!(prefilter::<Exact>(&p[..PREFILTER_MIN_POINTS - 1]).len(), PREFILTER_MIN_POINTS - 1);
@@ -391,11 +399,11 @@ mod tests {
     fn the_prefilter_keeps_the_same_points_at_every_scale() {
         let mut p = axes_and_corners();
         // at most 50 * 2^-45 = 1.4e-12 below the vertex: within 1e-12 D of its faces (D >= 2)
-        p.extend((1..=50).map(|i| [1.0 - f64::from(i) * 2f64.powi(-45), 0.0, 0.0]));
-        p.push([0.0; 3]);
+        p.extend((1..=50).map(|i| Vec3::new(1.0 - f64::from(i) * 2f64.powi(-45), 0.0, 0.0)));
+        p.push(Vec3::zeros());
         let kept: Vec<u32> = (0..p.len() as u32 - 1).collect();
         for k in [-20, 0, 20, 100] {
-            let scaled: Vec<[f64; 3]> = p.iter().map(|q| q.map(|c| c * 2f64.powi(k))).collect();
+            let scaled: Vec<Vec3> = p.iter().map(|q| q.map(|c| c * 2f64.powi(k))).collect();
             assert_eq!(prefilter::<Exact>(&scaled), kept, "scaled by 2^{k}");
         }
     }
@@ -409,21 +417,21 @@ mod tests {
         let mut g = SplitMix64::new(5);
         let mut p = Vec::new();
         while p.len() < 20_000 {
-            let q = [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)];
+            let q = Vec3::new(g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0));
             if q[0] * q[0] + q[1] * q[1] + q[2] * q[2] <= 1.0 {
-                p.push([q[0] * 3.0 + 100.0, q[1] * 3.0 - 7.0, q[2] * 3.0 + 0.5]);
+                p.push(Vec3::new(q[0] * 3.0 + 100.0, q[1] * 3.0 - 7.0, q[2] * 3.0 + 0.5));
             }
         }
         let (planes, sub_pts) = small_hull_planes(&p);
         let quick = Quick::new(&planes, &sub_pts);
         assert!(quick.r2 > 0.0);
-        let face_test = |q: &[f64; 3], float: bool| {
+        let face_test = |q: &Vec3, float: bool| {
             planes.iter().all(|pl| {
-                let h = dot(&pl.n, &sub(q, &pl.a));
+                let h = dot(&pl.n, &(q - pl.a));
                 if float { Float::below_by_margin(h, pl.margin) } else { Exact::below_by_margin(h, pl.margin) }
             })
         };
-        let held: Vec<&[f64; 3]> = p.iter().filter(|q| quick.holds(q)).collect();
+        let held: Vec<&Vec3> = p.iter().filter(|q| quick.holds(q)).collect();
         assert!(held.len() > p.len() / 10, "the ball holds {} of {}", held.len(), p.len());
         assert!(held.iter().all(|q| face_test(q, false) && face_test(q, true)));
         // the ball is the one its radius says: towards the nearest face plane, a point at 1.01
@@ -432,15 +440,15 @@ mod tests {
         let nearest = planes
             .iter()
             .min_by(|a, b| {
-                let da = -dot(&a.n, &sub(&quick.c, &a.a)) / norm(&a.n);
-                let db = -dot(&b.n, &sub(&quick.c, &b.a)) / norm(&b.n);
+                let da = -dot(&a.n, &(quick.c - a.a)) / norm(&a.n);
+                let db = -dot(&b.n, &(quick.c - b.a)) / norm(&b.n);
                 da.total_cmp(&db)
             })
             .unwrap();
         let u = nearest.n.map(|x| x / norm(&nearest.n));
-        let out = [quick.c[0] + 1.01 * r * u[0], quick.c[1] + 1.01 * r * u[1], quick.c[2] + 1.01 * r * u[2]];
+        let out = Vec3::new(quick.c[0] + 1.01 * r * u[0], quick.c[1] + 1.01 * r * u[1], quick.c[2] + 1.01 * r * u[2]);
         assert!(!quick.holds(&out));
-        let inn = [quick.c[0] + 0.99 * r * u[0], quick.c[1] + 0.99 * r * u[1], quick.c[2] + 0.99 * r * u[2]];
+        let inn = Vec3::new(quick.c[0] + 0.99 * r * u[0], quick.c[1] + 0.99 * r * u[1], quick.c[2] + 0.99 * r * u[2]);
         assert!(quick.holds(&inn) && face_test(&inn, false));
     }
 
@@ -449,9 +457,9 @@ mod tests {
     #[test]
     fn no_quick_ball_without_a_centre_inside() {
         let mut g = SplitMix64::new(9);
-        let p: Vec<[f64; 3]> = (0..500).map(|_| [g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0)]).collect();
+        let p: Vec<Vec3> = (0..500).map(|_| Vec3::new(g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0), g.uniform(-1.0, 1.0))).collect();
         let (planes, _) = small_hull_planes(&p);
-        let quick = Quick::new(&planes, &[[5.0, 5.0, 5.0]]);
+        let quick = Quick::new(&planes, &[Vec3::new(5.0, 5.0, 5.0)]);
         assert!(quick.r2 < 0.0);
         assert!(!quick.holds(&quick.c));
     }
@@ -462,8 +470,8 @@ mod tests {
     /// exactly the radius (2 from the centre, exact in floats) is not held, one a step nearer is.
     #[test]
     fn the_quick_ball_is_open() {
-        let quick = Quick { c: [1.0, 2.0, 3.0], r2: 4.0 };
-        assert!(!quick.holds(&[3.0, 2.0, 3.0]) && !quick.holds(&[1.0, 2.0, 1.0]));
-        assert!(quick.holds(&[3.0f64.next_down(), 2.0, 3.0]));
+        let quick = Quick { c: Vec3::new(1.0, 2.0, 3.0), r2: 4.0 };
+        assert!(!quick.holds(&Vec3::new(3.0, 2.0, 3.0)) && !quick.holds(&Vec3::new(1.0, 2.0, 1.0)));
+        assert!(quick.holds(&Vec3::new(3.0f64.next_down(), 2.0, 3.0)));
     }
 }

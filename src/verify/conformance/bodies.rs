@@ -7,6 +7,7 @@ use crate::geom::predicates::Exact;
 use crate::geom::validate::validate;
 use crate::model::particles::{ParticleField, generate};
 use crate::model::scene::{Reading, Scene, SceneErrors, ValidScene};
+use crate::num::vec::Vec3;
 use crate::sim::{RunError, Simulation, Summary};
 use crate::trace;
 use crate::verify::teacher::{TeacherError, teacher_forced};
@@ -108,7 +109,7 @@ pub fn hash_body(text: &str, summary: &Summary) -> String {
 
 /// One line of [`hull_text`]: the exact hull of `pts` (counts, the SHA-256 of its canonical
 /// faces, the checker's verdict), or why there is none.
-fn hull_line(name: &str, pts: &[[f64; 3]]) -> String {
+fn hull_line(name: &str, pts: &[Vec3]) -> String {
     let h = match convex_hull::<Exact>(pts) {
         Ok(h) => h,
         Err(e) => return format!("{name}: {} points, no hull: {e}\n", pts.len()),
@@ -135,7 +136,7 @@ fn hull_line(name: &str, pts: &[[f64; 3]]) -> String {
 pub fn hull_text(scene: &ValidScene) -> Result<String, RunError> {
     let mut sim = Simulation::new(scene)?;
     sim.run_to_end();
-    let stick: Vec<[f64; 3]> = sim.stick().world_positions().iter().map(|p| [p.x, p.y, p.z]).collect();
+    let stick: Vec<Vec3> = sim.stick().world_positions();
     let mut out = hull_line("stick", &stick);
     for set in crate::verify::corpus::corpus(0.01) {
         out += &hull_line(&set.name, &set.points);
