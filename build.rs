@@ -1,5 +1,5 @@
 //! Embeds the conformance scenes, the golden snapshots and the spec version into the library
-//! (`chalk::conformance`), so the `chalk` binary carries its oracle wherever it is copied.
+//! (`chalk::verify::conformance`), so the `chalk` binary carries its oracle wherever it is copied.
 use std::fmt::Write;
 use std::path::Path;
 

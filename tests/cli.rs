@@ -268,3 +268,24 @@ fn smaller_commands_and_options() {
     assert!(forced.status.success(), "{}", String::from_utf8_lossy(&forced.stderr));
     assert_eq!(forced.stdout, o.stdout);
 }
+
+/// `[output.writing]` `[plan.stages]` a writing scene's summary holds the writing quantities
+/// whatever `output.board_png` says: with the board switched off the deposit map is left out,
+/// so `coverage` is null, and the rest are there (the built-in scene, shortened to 0.4 s).
+#[test]
+fn a_writing_summary_does_not_depend_on_the_board() {
+    let d = tmp("writing-no-board");
+    let mut scene = chalk::write::builtin().to_scene();
+    scene.run.duration_s = 0.4;
+    scene.output.board_png = false;
+    std::fs::write(d.join("scene.toml"), scene.to_toml()).unwrap();
+    let o = chalk(&["run", "scene.toml", "--out", "out"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!d.join("out/board.png").exists());
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap()).unwrap();
+    for k in ["worn_volume_m3", "sliding_distance_m", "friction_work_j", "mean_speed_m_s", "hand_lag_max_m"] {
+        assert!(s[k].as_f64().is_some_and(|x| x > 0.0), "summary has {k} > 0: {}", s[k]);
+    }
+    assert!(s["touching_s"].as_f64().is_some_and(|x| x > 0.0) && s["mean_normal_n"].as_f64().is_some());
+    assert!(s.as_object().unwrap().contains_key("coverage") && s["coverage"].is_null(), "{}", s["coverage"]);
+}

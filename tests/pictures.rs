@@ -186,8 +186,8 @@ fn every_figure_is_deterministic_and_captioned() {
     let blue = |r: &Raster| r.rgb.chunks(3).filter(|c| c[2] > 180 && c[0] < 80).count();
     let green = |r: &Raster| r.rgb.chunks(3).filter(|c| c[1] > 130 && c[0] < 60 && c[2] < 100).count();
     for n in figures::NUMBERS {
-        let a = figures::figure(n).unwrap();
-        let b = figures::figure(n).unwrap();
+        let a = chalk::render::figure(n).unwrap();
+        let b = chalk::render::figure(n).unwrap();
         assert_eq!(chalk::export::png(&a.png), chalk::export::png(&b.png), "figure {n} is deterministic");
         assert_eq!(a.svg, b.svg);
         assert_eq!(a.caption, b.caption);
@@ -233,7 +233,7 @@ fn every_figure_is_deterministic_and_captioned() {
             _ => {}
         }
     }
-    assert!(figures::figure(9).is_err() && figures::figure(1).is_err());
+    assert!(chalk::render::figure(9).is_err() && chalk::render::figure(1).is_err());
 }
 
 /// `[figures.cli]` `[cli.outputs.safety]`: `chalk figures` writes the seven figures, their

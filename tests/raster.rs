@@ -117,9 +117,9 @@ fn a_strip_lays_its_volume_by_coverage() {
     let mut d = Deposits::default();
     let vol = 4e-13;
     d.add(&strip([0.0, 0.5 * c], [1e-3, 0.5 * c], 4.0 * c, vol));
-    assert_eq!(d.volume.len(), 50);
+    assert_eq!(d.cells().len(), 50);
     let full = vol / 40.0;
-    let at = |i: i64, j: i64| d.volume.get(&(i, j)).copied().unwrap_or(0.0);
+    let at = |i: i64, j: i64| d.volume_at(i, j);
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b;
     for i in 0..10 {
         for j in -1..=1 {
@@ -129,16 +129,16 @@ fn a_strip_lays_its_volume_by_coverage() {
         assert_eq!((at(i, -3), at(i, 3)), (0.0, 0.0));
     }
     assert_eq!((at(-1, 0), at(10, 0)), (0.0, 0.0));
-    assert!(close(d.total_m3, vol));
+    assert!(close(d.total_m3(), vol));
     let t = full / (c * c);
     assert!((Deposits::opacity(full) - (1.0 - (-t / 1e-6f64).exp())).abs() < 1e-15);
     assert_eq!(Deposits::opacity(0.0), 0.0);
     // a strip of no volume lays nothing; coverage: nothing swept is None, then what was swept
     d.add(&strip([0.0, 5e-3], [1e-3, 5e-3], 4.0 * c, 0.0));
-    assert_eq!(d.volume.len(), 50);
+    assert_eq!(d.cells().len(), 50);
     assert_eq!(d.coverage(), None);
     d.sweep(&strip([0.0, 0.5 * c], [1e-3, 0.5 * c], 4.0 * c, 0.0));
-    assert_eq!(d.swept.len(), 50);
+    assert_eq!(d.swept_cells().len(), 50);
     // a full cell holds 1e-14 m^3 on 1e-8 m^2, 1 um: 1 - exp(-1) = 0.63 opaque, covered; a half
     // cell 1 - exp(-0.5) = 0.39, not: 30 of 50
     assert_eq!(d.coverage(), Some(0.6));
@@ -166,10 +166,10 @@ fn a_diagonal_strip_covers_what_lies_inside() {
             let m = 0.51 * c;
             if q.abs() <= w / 2.0 - m && t >= m && t <= len - m {
                 inside += 1;
-                assert!(d.swept.contains(&(i, j)), "cell ({i}, {j}) is inside");
+                assert!(d.is_swept(i, j), "cell ({i}, {j}) is inside");
             } else if q.abs() >= w / 2.0 + m || t <= -m || t >= len + m {
                 outside += 1;
-                assert!(!d.swept.contains(&(i, j)), "cell ({i}, {j}) is outside");
+                assert!(!d.is_swept(i, j), "cell ({i}, {j}) is outside");
             }
         }
     }
@@ -184,8 +184,8 @@ fn a_strip_thinner_than_a_cell_covers_its_middle() {
     let c = DEPOSIT_CELL_M;
     let mut d = Deposits::default();
     d.add(&strip([3.0 * c, 5.0 * c], [3.0 * c, 5.0 * c], 1e-13, 1e-15));
-    assert_eq!(d.volume.keys().copied().collect::<Vec<_>>(), [(3, 5)]);
-    assert_eq!(d.volume[&(3, 5)], 1e-15);
+    assert_eq!(d.cells().iter().map(|c| c.0).collect::<Vec<_>>(), [(3, 5)]);
+    assert_eq!(d.volume_at(3, 5), 1e-15);
 }
 
 /// `[board.deposit]` a strip of exactly `MAX_STRIP_M` is still laid as a strip (its 500 cells'
@@ -196,10 +196,10 @@ fn the_longest_strip_and_a_jump() {
     let c = DEPOSIT_CELL_M;
     let mut d = Deposits::default();
     d.sweep(&strip([0.0, 0.0], [MAX_STRIP_M, 0.0], 2.0 * c, 0.0));
-    assert_eq!(d.swept.len(), 1000);
+    assert_eq!(d.swept_cells().len(), 1000);
     let mut jump = Deposits::default();
     jump.sweep(&strip([0.0, 0.0], [MAX_STRIP_M + c, 0.0], 2.0 * c, 0.0));
-    let mut cells: Vec<(i64, i64)> = jump.swept.into_iter().collect();
+    let mut cells: Vec<(i64, i64)> = jump.swept_cells();
     cells.sort_unstable();
     assert_eq!(cells, [(500, -1), (500, 0), (501, -1), (501, 0)]);
 }
@@ -208,11 +208,9 @@ fn the_longest_strip_and_a_jump() {
 /// chalk colour at its cell's opacity.
 #[test]
 fn the_deposit_image_is_one_pixel_a_cell() {
-    let mut d = Deposits::default();
     // one cell (3, 5), opaque to 1 - e^-1
     let v = 1e-6 * DEPOSIT_CELL_M * DEPOSIT_CELL_M;
-    d.volume.insert((3, 5), v);
-    d.volume.insert((4, 7), 0.0);
+    let d = Deposits::with_cells([((3, 5), v), ((4, 7), 0.0)]);
     let r = d.raster([0.0, 0.0]);
     // cells i 3..=4, j 5..=7: 2 x 3 plus 16
     assert_eq!((r.width, r.height), (18, 19));
@@ -227,10 +225,7 @@ fn the_deposit_image_is_one_pixel_a_cell() {
     let blank = Deposits::default().raster([0.0, 0.0]);
     assert_eq!((blank.width, blank.height), (EMPTY_RASTER_SIDE + 16, EMPTY_RASTER_SIDE + 16));
     // far apart cells: k x k cells a pixel, the longest side within 4096
-    let mut far = Deposits::default();
-    far.volume.insert((0, 0), v);
-    far.volume.insert((10_000, 0), v);
-    far.volume.insert((10_000, 3_000), v);
+    let far = Deposits::with_cells([((0, 0), v), ((10_000, 0), v), ((10_000, 3_000), v)]);
     let r = far.raster([0.0, 0.0]);
     let k = 10_001usize.div_ceil(MAX_RASTER_SIDE - 16);
     assert_eq!(r.width, 10_001usize.div_ceil(k) + 16);
@@ -244,9 +239,7 @@ fn the_deposit_image_is_one_pixel_a_cell() {
     assert_eq!(chalk_pixels(&r), vec![(10_000 / 3 + 8, r.height - 1 - (3_000 / 3 + 8)), (8, r.height - 9), (10_000 / 3 + 8, r.height - 9)]);
     assert_eq!(r.origin_uv, [(0 - 8 * 3) as f64 * DEPOSIT_CELL_M, (0 - 8 * 3) as f64 * DEPOSIT_CELL_M]);
     // the first span over the limit: 4,081 cells (4,080 apart) are drawn two a pixel
-    let mut edge = Deposits::default();
-    edge.volume.insert((0, 0), v);
-    edge.volume.insert((4_080, 0), v);
+    let edge = Deposits::with_cells([((0, 0), v), ((4_080, 0), v)]);
     let r = edge.raster([0.0, 0.0]);
     assert_eq!((r.width, r.m_per_px), (4_081usize.div_ceil(2) + 16, 2.0 * DEPOSIT_CELL_M));
 }

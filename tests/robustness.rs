@@ -77,9 +77,7 @@ fn a_hostile_initial_step_is_an_error() {
 fn a_reference_state_the_scene_cannot_run_from_names_the_step() {
     let n = Scene::paper().steps();
     let record = |step: u64| {
-        format!(
-            "{{\"step\":{step},\"center\":[0.0,0.0,0.04],\"velocity\":[0.0,0.0,0.0],\"contacts\":0,\"broken\":[],\"receded\":[]}}"
-        )
+        format!("{{\"step\":{step},\"center\":[0.0,0.0,0.04],\"velocity\":[0.0,0.0,0.0],\"contacts\":0,\"broken\":[],\"receded\":[]}}")
     };
     let r = trace_with_initial_step(&n.to_string(), &[&record(n + 1)]);
     let e = chalk::verify::teacher::teacher_forced(&Scene::paper(), &r).expect_err("past the end");

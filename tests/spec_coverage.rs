@@ -158,3 +158,96 @@ fn every_clause_is_exercised_by_a_scene() {
     // the embedded list the reports roll up over is the same list
     assert_eq!(chalk::verify::conformance::SPEC_CLAUSES.iter().map(|s| s.to_string()).collect::<Vec<_>>(), ids);
 }
+
+/// The rows of `spec/errata.md`: id (`E4`) and the row's clause IDs (its Clause cell), from the
+/// table's `| E<n> | ... |` lines.
+fn errata_rows() -> Vec<(String, Vec<String>)> {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("spec/errata.md")).unwrap();
+    let mut rows = Vec::new();
+    for line in text.lines().filter(|l| l.starts_with("| E")) {
+        let cells: Vec<&str> = line.split(" | ").collect();
+        let id = cells[0].trim_start_matches("| ").trim().to_string();
+        let clauses = cited_ids(cells.get(cells.len().saturating_sub(2)).copied().unwrap_or(""));
+        rows.push((id, clauses));
+    }
+    rows
+}
+
+/// The `[a.b]` clause IDs written in `text`.
+fn cited_ids(text: &str) -> Vec<String> {
+    text.split('[')
+        .skip(1)
+        .filter_map(|p| p.split_once(']').map(|(id, _)| id))
+        .filter(|id| id.contains('.') && id.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '.' || c == '-'))
+        .map(str::to_string)
+        .collect()
+}
+
+/// The erratum citations `E<n>` in the comments of `text`: for each, the line (0-based), the
+/// id and the comment block it is in (its contiguous comment lines: for a doc comment, the
+/// item's whole doc).
+fn erratum_citations(text: &str) -> Vec<(usize, String, String)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let is_comment = |l: &str| l.trim_start().starts_with("//");
+    let mut out = Vec::new();
+    for (i, line) in lines.iter().enumerate() {
+        let Some(comment) = line.split_once("//").map(|(_, c)| c) else { continue };
+        for w in comment.split(|c: char| !c.is_ascii_alphanumeric()) {
+            if !(w.len() >= 2 && w.starts_with('E') && w[1..].chars().all(|c| c.is_ascii_digit())) {
+                continue;
+            }
+            let (mut a, mut b) = (i, i);
+            while a > 0 && is_comment(lines[a - 1]) {
+                a -= 1;
+            }
+            while b + 1 < lines.len() && is_comment(lines[b + 1]) {
+                b += 1;
+            }
+            out.push((i, w.to_string(), lines[a..=b].join("\n")));
+        }
+    }
+    out
+}
+
+/// Every erratum cited in `src/` (`E<n>` in a comment) names a row of
+/// `spec/errata.md`, and the comment that cites it (its block of comment lines: for a doc
+/// comment, the item's doc) cites one of that row's clauses too, so a citation says which rule
+/// of the code it is about and a citation of the wrong row (the push-out's E10 on `ffriction =
+/// resist`, whose clause is `[step.resist]`) fails.
+#[test]
+fn every_cited_erratum_is_the_row_the_code_implements() {
+    let rows = errata_rows();
+    assert!(rows.len() >= 20, "{} rows", rows.len());
+    let mut src = Vec::new();
+    read_dir_rs(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"), &mut src);
+    let mut problems = Vec::new();
+    let mut checked = 0;
+    for (path, text) in &src {
+        for (line, id, block) in erratum_citations(text) {
+            checked += 1;
+            let at = format!("{path}:{}: {id}", line + 1);
+            let Some((_, clauses)) = rows.iter().find(|r| r.0 == id) else {
+                problems.push(format!("{at} is not a row of spec/errata.md"));
+                continue;
+            };
+            if !clauses.iter().any(|c| block.contains(&format!("[{c}]"))) {
+                problems.push(format!("{at}: the comment cites none of the row's clauses {clauses:?}"));
+            }
+        }
+    }
+    assert!(checked >= 10, "{checked} citations found");
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// The erratum check reads each citation with its comment block (not the code or
+/// comments around it), and a row's clause IDs from its cell.
+#[test]
+fn erratum_citations_are_read_with_their_block() {
+    let src = "/// [a.b] doc\nfn f() {\n    let x = 1;\n    // first line\n    // cites E4 here\n    y(); // E12 and E\n}\n";
+    let c = erratum_citations(src);
+    assert_eq!(c.len(), 2);
+    assert_eq!((c[0].0, c[0].1.as_str()), (4, "E4"));
+    assert_eq!(c[0].2, "    // first line\n    // cites E4 here");
+    assert_eq!((c[1].0, c[1].1.as_str()), (5, "E12"));
+    assert_eq!(cited_ids("`[step.resist]`, `[x]` and [hull.repair.b]"), ["step.resist", "hull.repair.b"]);
+}

@@ -234,16 +234,16 @@ fn the_chalk_lies_along_the_stroke_without_gaps() {
     let scene = stroke(0.05, Reading::Wear, |_| {});
     let (sim, _) = run(&scene);
     let d = sim.deposits();
-    approx::assert_relative_eq!(d.total_m3, sim.writing().worn_volume_m3, max_relative = 1e-9);
-    let sum: f64 = d.volume.values().sum();
-    approx::assert_relative_eq!(sum, d.total_m3, max_relative = 1e-9);
+    approx::assert_relative_eq!(d.total_m3(), sim.writing().worn_volume_m3, max_relative = 1e-9);
+    let sum: f64 = d.cells().iter().map(|c| c.1).sum();
+    approx::assert_relative_eq!(sum, d.total_m3(), max_relative = 1e-9);
     let cell = chalk::model::board::DEPOSIT_CELL_M;
     let shows = |u: f64, v: f64| {
-        d.volume.iter().any(|(&(i, j), &vol)| {
+        d.cells().iter().any(|&((i, j), vol)| {
             ((i as f64 + 0.5) * cell - u).hypot((j as f64 + 0.5) * cell - v) < 1e-3 && chalk::model::board::Deposits::opacity(vol) > 0.5
         })
     };
-    let tip_v = d.volume.keys().map(|k| k.1).sum::<i64>() as f64 / d.volume.len() as f64 * cell;
+    let tip_v = d.cells().iter().map(|c| c.0.1).sum::<i64>() as f64 / d.cells().len() as f64 * cell;
     for k in 2..98 {
         assert!(shows(k as f64 * 0.0005, tip_v), "a gap at u = {} mm", k as f64 * 0.5);
     }
@@ -267,8 +267,7 @@ fn the_board_image_shows_thickness() {
         volume_m3: vol,
         width_m: 2.0 * cell,
     });
-    let mut cells: Vec<_> = d.volume.iter().map(|(k, v)| (*k, *v)).collect();
-    cells.sort_by_key(|c| c.0);
+    let cells = d.cells();
     // the square spans [1.5, 2.5] cells... centred on a cell corner at (2, 2): four full cells
     assert_eq!(cells.iter().map(|c| c.0).collect::<Vec<_>>(), vec![(1, 1), (1, 2), (2, 1), (2, 2)], "{cells:?}");
     for c in &cells {

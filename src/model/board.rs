@@ -186,17 +186,17 @@ pub const COVERED_OPACITY: f64 = 0.5;
 
 /// The chalk on the board: volume per cell of a grid of [`DEPOSIT_CELL_M`] (`[wear.deposit]`,
 /// `[board.deposit]`), and the cells the touching particles swept (`[board.coverage]`). The cells
-/// are hashed (a sorted map cost 77 % of a long run), and nothing depends on their hash order:
-/// each cell's volume is summed in the order the strips came, coverage counts cells, and the
-/// image visits the cells sorted.
+/// are hashed (a sorted map cost 77 % of a long run), privately, and nothing depends on their
+/// hash order: each cell's volume is summed in the order the strips came, coverage counts
+/// cells, and every reader ([`Deposits::cells`], the image) visits the cells sorted.
 #[derive(Debug, Clone, Default)]
 pub struct Deposits {
     /// Chalk volume per cell `(i, j)` (cell i spans `[i, i + 1) * DEPOSIT_CELL_M` in u), m^3.
-    pub volume: std::collections::HashMap<(i64, i64), f64>,
+    volume: std::collections::HashMap<(i64, i64), f64>,
     /// Cells any touching particle's strip covered.
-    pub swept: std::collections::HashSet<(i64, i64)>,
+    swept: std::collections::HashSet<(i64, i64)>,
     /// Total volume laid down, m^3.
-    pub total_m3: f64,
+    total_m3: f64,
 }
 
 /// `[board.deposit]` a cell's coverage below this is the rounding of a ramp that ends at the
@@ -291,6 +291,46 @@ fn row_extent(corners: &[[f64; 2]], y0: f64, y1: f64) -> (f64, f64) {
 }
 
 impl Deposits {
+    /// A board holding the given volumes per cell (m^3; a cell given twice holds the sum), none
+    /// swept: an image of chosen cells, or a board read back.
+    pub fn with_cells(cells: impl IntoIterator<Item = ((i64, i64), f64)>) -> Deposits {
+        let mut d = Deposits::default();
+        for (cell, v) in cells {
+            *d.volume.entry(cell).or_insert(0.0) += v;
+            d.total_m3 += v;
+        }
+        d
+    }
+
+    /// Total chalk volume laid down, m^3, summed in the order the strips came.
+    pub fn total_m3(&self) -> f64 {
+        self.total_m3
+    }
+
+    /// The cells holding chalk with their volume, m^3, sorted by cell `(i, j)`.
+    pub fn cells(&self) -> Vec<((i64, i64), f64)> {
+        let mut cells: Vec<((i64, i64), f64)> = self.volume.iter().map(|(&k, &v)| (k, v)).collect();
+        cells.sort_unstable_by_key(|c| c.0);
+        cells
+    }
+
+    /// The chalk volume in cell `(i, j)`, m^3 (0 for a cell without chalk).
+    pub fn volume_at(&self, i: i64, j: i64) -> f64 {
+        self.volume.get(&(i, j)).copied().unwrap_or(0.0)
+    }
+
+    /// `[board.coverage]` the cells the touching particles swept, sorted.
+    pub fn swept_cells(&self) -> Vec<(i64, i64)> {
+        let mut cells: Vec<(i64, i64)> = self.swept.iter().copied().collect();
+        cells.sort_unstable();
+        cells
+    }
+
+    /// `[board.coverage]` whether cell `(i, j)` was swept.
+    pub fn is_swept(&self, i: i64, j: i64) -> bool {
+        self.swept.contains(&(i, j))
+    }
+
     /// `[wear.deposit]` lay `volume_m3` evenly (by coverage) over the strip.
     pub fn add(&mut self, d: &crate::model::wear::Deposit) {
         let cells = strip_cells(d.from, d.to, d.width_m);
@@ -340,9 +380,7 @@ impl Deposits {
         let width = ((i1 - i0 + 1) as usize).div_ceil(k as usize) + 2 * margin as usize;
         let height = ((j1 - j0 + 1) as usize).div_ceil(k as usize) + 2 * margin as usize;
         let mut sum = vec![0.0f64; width * height];
-        let mut cells: Vec<(&(i64, i64), &f64)> = self.volume.iter().collect();
-        cells.sort_unstable_by_key(|c| *c.0);
-        for (&(i, j), &v) in cells {
+        for ((i, j), v) in self.cells() {
             let x = ((i - i0) / k + margin) as usize;
             let y = ((j - j0) / k + margin) as usize;
             sum[(height - 1 - y) * width + x] += v;

@@ -7,6 +7,7 @@ pub mod hand;
 pub mod limits;
 pub mod particles;
 pub mod scene;
+pub mod stability;
 pub mod step;
 pub mod stick;
 pub mod wear;

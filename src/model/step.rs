@@ -187,18 +187,18 @@ impl Stick {
         let load_n = dot(&load, &n);
         out.f_normal = match self.reading {
             // literal: fnormal = (fgravity + fapplied).Dot(cbnormal) * cbnormal, the load's own
-            // normal component, which points into the board (erratum E4).
+            // normal component, which points into the board (erratum E4, `[step.normal]`).
             Reading::Literal => n * load_n,
             // physical: the board pushes back on a load into it, and never pulls.
             Reading::Physical | Reading::Wear => n * (-load_n.min(0.0)),
         };
-        // fperp: the tangential component of the load (erratum E5).
+        // fperp: the tangential component of the load (erratum E5, `[step.perp]`).
         let f_perp = load - n * load_n;
         out.f_perp = f_perp;
         let n_mag = norm(&out.f_normal);
         let v_t = self.velocity - n * dot(&self.velocity, &n);
         out.at_rest = match self.reading {
-            // literal: vel == 0, every component exactly zero (erratum E8).
+            // literal: vel == 0, every component exactly zero (erratum E8, `[step.rest]`).
             Reading::Literal => self.velocity.x == 0.0 && self.velocity.y == 0.0 && self.velocity.z == 0.0,
             // physical: kinetic friction would stop the tangential motion within this step.
             Reading::Physical | Reading::Wear => norm(&v_t) <= self.c.mu_kinetic * n_mag * self.c.dt / self.mass,
@@ -210,7 +210,8 @@ impl Stick {
                 -f_perp
             } else {
                 match self.reading {
-                    // literal: ffriction = fperp.Norm() * |fnormal| * mustatic (erratum E7).
+                    // literal: ffriction = fperp.Norm() * |fnormal| * mustatic (erratum E7,
+                    // `[step.friction.breakaway]`).
                     Reading::Literal => unit_or_zero(&f_perp) * (n_mag * self.c.mu_static),
                     // physical: the contact slips; kinetic friction opposes the load.
                     Reading::Physical | Reading::Wear => unit_or_zero(&f_perp) * (-(n_mag * self.c.mu_kinetic)),
@@ -338,7 +339,8 @@ impl Stick {
             // particle touches (so all of its work goes to the touching particles, [wear.bond])
             Reading::Wear if touching.is_empty() => Vec3::zeros(),
             Reading::Wear => forces.f_friction,
-            // ffriction = resist: the magnitude becomes resist, the direction is kept (erratum E10).
+            // ffriction = resist: the magnitude becomes resist, the direction is kept (erratum E14,
+            // `[step.resist]`).
             Reading::Literal | Reading::Physical => unit_or_zero(&forces.f_friction) * ev.resist,
         };
         let f_net = forces.f_gravity + forces.f_applied + forces.f_normal + f_friction;
@@ -349,7 +351,8 @@ impl Stick {
             // [step.stick] static friction held and no bond broke: the contact sticks.
             self.velocity = self.c.board.n * dot(&self.velocity, &self.c.board.n);
         }
-        // Translation T = velocity * timestep (the paper's "timestamp", erratum E14).
+        // Translation T = velocity * timestep (the paper's "timestamp", erratum E16,
+        // `[step.integrate]`).
         self.center += self.velocity * self.c.dt;
         let dx = self.center - before;
         let mut extra = StepExtra { friction_work_j: (-dot(&f_friction, &dx)).max(0.0), ..StepExtra::default() };
@@ -382,7 +385,7 @@ impl Stick {
             self.lay_strips(touching, before, share, extra);
         }
         if wear_on {
-            extra.worn_m3 = share * touching.len() as f64 / wear.energy_density_j_m3;
+            extra.worn_m3 = share * touching.len() as f64 / wear.wear_energy_j_m3;
             for &id in touching {
                 let i = id as usize;
                 self.work[i] += share;
@@ -411,7 +414,7 @@ impl Stick {
             ends.push((id, to));
             extra.swept.push(Deposit { from, to, volume_m3: 0.0, width_m: wear.width_m });
             if self.reading == Reading::Wear {
-                extra.deposits.push(Deposit { from, to, volume_m3: share / wear.energy_density_j_m3, width_m: wear.width_m });
+                extra.deposits.push(Deposit { from, to, volume_m3: share / wear.wear_energy_j_m3, width_m: wear.width_m });
             }
         }
         // a contact that carried no work (the step it lands) laid nothing: the trail goes on

@@ -167,7 +167,7 @@ impl Constants {
             gravity: Vec3::from(scene.motion.gravity_m_s2),
             driver: Driver::Keyframes(scene.motion.applied_force.clone()),
             wear: WearModel::new(&scene.chalk, reading),
-            strips: (reading == Reading::Wear || scene.hand.is_some()) && scene.output.board_png,
+            strips: scene.lays_chalk(),
             trail_steps: (TRAIL_S / scene.run.timestep_s).ceil() as u64,
             trail_m: scene.chalk.radius_m,
             board: BoardFrame::new(Vec3::from(scene.board.point_m), scene.board.normal.vec3()),

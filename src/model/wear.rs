@@ -19,7 +19,7 @@ use crate::model::scene::{Chalk, Reading, Representation};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WearModel {
     /// Specific wear energy w, J/m^3.
-    pub energy_density_j_m3: f64,
+    pub wear_energy_j_m3: f64,
     /// `[wear.volume]` the volume one recession removes, m^3.
     pub volume_m3: f64,
     /// `[wear.bond]` the bond energy `w V`, J.
@@ -48,7 +48,7 @@ impl WearModel {
             }
         };
         let w = chalk.wear_energy_j_m3;
-        WearModel { energy_density_j_m3: w, volume_m3, bond_energy_j: w * volume_m3, width_m }
+        WearModel { wear_energy_j_m3: w, volume_m3, bond_energy_j: w * volume_m3, width_m }
     }
 }
 

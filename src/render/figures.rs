@@ -1,7 +1,7 @@
 //! `[figures.scenes]` the paper's Figures 2 to 8 regenerated from the model, each from a named
 //! scene (`scenes/figures/`, embedded here, or the built-in scene), with a caption naming the
 //! scene and the clauses the figure shows. The figures of particle fields (2, 3, 4, 6) need no
-//! run; Figures 5, 7 and 8 run their scene.
+//! run; Figures 5, 7 and 8 run their scene (`super::collision`), with the helpers here.
 
 use crate::geom::hull::{HullError, convex_hull};
 use crate::geom::predicates::Exact;
@@ -97,18 +97,16 @@ pub fn scene(figure: u32, file: &str) -> Result<ValidScene, FigureError> {
     Scene::from_toml_str(text).map_err(|source| FigureError::Scene { figure, source })
 }
 
-/// `[figures.scenes]` figure `n` (2 to 8).
-pub fn figure(n: u32) -> Result<Figure, FigureError> {
-    match n {
+/// `[figures.scenes]` the figures of particle fields, which need no run: 2, 3, 4 and 6 (None
+/// for another number; [`super::figure`] gives every figure).
+pub fn field_figure(n: u32) -> Option<Result<Figure, FigureError>> {
+    Some(match n {
         2 => cylinder(),
         3 => uniform(),
         4 => tip_rings(),
-        5 => super::collision::figure(),
         6 => hull_progress(),
-        7 => super::collision::displaced(),
-        8 => super::collision::final_rendering(),
-        _ => Err(FigureError::Unknown(n)),
-    }
+        _ => return None,
+    })
 }
 
 /// The world positions of a scene's field as placed (`[place.transform]`), and the field's kinds.

@@ -19,3 +19,17 @@ pub mod stick;
 pub mod view;
 
 pub use stick::stick_on_board;
+
+use figures::{Figure, FigureError};
+
+/// `[figures.scenes]` the paper's figure `n` (2 to 8, [`figures::NUMBERS`]) regenerated: the
+/// particle fields from `figures`, the collision, the displaced surface and the final rendering
+/// from `collision`.
+pub fn figure(n: u32) -> Result<Figure, FigureError> {
+    match n {
+        5 => collision::figure(),
+        7 => collision::displaced(),
+        8 => collision::final_rendering(),
+        _ => figures::field_figure(n).unwrap_or(Err(FigureError::Unknown(n))),
+    }
+}

@@ -7,9 +7,9 @@ pub mod plan;
 use serde::Serialize;
 
 use crate::model::board::{Deposits, Marks};
-use crate::model::limits::{ReachError, reachable, stability_warning};
 use crate::model::particles::{ParticleField, generate};
 use crate::model::scene::{Reading, Start, ValidScene};
+use crate::model::stability::{ReachError, reachable, stability_warning};
 use crate::model::step::StepRecord;
 use crate::model::stick::{StartError, Stick};
 use crate::model::wear::Deposit;

@@ -78,7 +78,7 @@ pub fn plan(scene: &Scene) -> Plan {
     let o = &scene.output;
     let steps = scene.steps();
     let uniform_physical = scene.chalk.representation == Representation::Uniform && scene.run.reading.physical();
-    let deposits = (scene.run.reading == crate::model::scene::Reading::Wear || scene.hand.is_some()) && o.board_png;
+    let deposits = scene.lays_chalk();
     let stage = |id: StageId, kept, why: &str| Stage { id, name: id.as_str(), kept, why: why.to_string() };
     let stages = vec![
         stage(StageId::ParticlesGenerate, true, "every later stage needs the particles"),

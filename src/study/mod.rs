@@ -96,7 +96,7 @@ pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
     let hand_speed = scene.hand.as_ref().map_or(0.0, |h| h.speed_m_s);
     let v0 = norm(&Vec3::from(sim.header().initial.velocity)).max(hand_speed);
     let mass = sim.header().mass_kg;
-    let drive = crate::model::limits::drive_acceleration(scene, mass);
+    let drive = crate::model::stability::drive_acceleration(scene, mass);
     let mut ke_growth: f64 = 0.0;
     let mut marked_length = 0.0;
     let mut last_centroid: Option<Vec3> = None;

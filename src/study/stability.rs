@@ -14,8 +14,9 @@ pub enum Class {
     /// hit.
     Stable,
     /// Finite, but physically wrong: up to [`KE_RUNAWAY`] times the kinetic energy the hand and
-    /// gravity can supply (the literal reading's own forces add energy: errata E4, E7, E15), ends
-    /// behind the board, or hit the correction bound.
+    /// gravity can supply (the literal reading's own forces add energy: errata E4 `[step.normal]`,
+    /// E7 `[step.friction.kinetic]`, E15 `[step.share]`), ends behind the board, or hit the
+    /// correction bound.
     BoundedButWrong,
     /// Non-finite, or a runaway: more than [`KE_RUNAWAY`] times that energy.
     Unstable,

@@ -6,8 +6,8 @@
 use serde::Serialize;
 
 use super::StudyError;
-use crate::model::limits::{grip_limit_s, travel_limit_s};
 use crate::model::scene::{Direction, Reading, Scene, ValidScene};
+use crate::model::stability::{grip_limit_s, travel_limit_s};
 use crate::num::vec::{cross, dot};
 use crate::sim::Simulation;
 use crate::write;
@@ -318,7 +318,7 @@ mod timestep_tests {
     /// grip's (`2 / (2 pi f)` s) at 10 kHz.
     #[test]
     fn the_study_timestep_is_the_margin_times_the_tighter_limit() {
-        use crate::model::limits::{grip_limit_s, travel_limit_s};
+        use crate::model::stability::{grip_limit_s, travel_limit_s};
         let base = crate::model::scene::Scene::from_toml_str(crate::write::BASE_SCENE).expect("the base scene");
         for hz in [1.0, 1e4] {
             let s = super::stroke_scene(&base, 0.01, |s| s.hand.as_mut().expect("hand").frequency_hz = hz).expect("a stroke");

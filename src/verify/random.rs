@@ -508,7 +508,7 @@ mod tests {
         // the largest force, and the density whose mass gives it a reach of 0.7 of the guard's
         // limit (no initial speed; the mass is the density's multiple)
         let f = 1e9;
-        let mass = f / (0.7 * crate::model::limits::MAX_REACH_M / (crate::model::limits::LITERAL_REACH_FACTOR * t) / t - g);
+        let mass = f / (0.7 * crate::model::stability::MAX_REACH_M / (crate::model::stability::LITERAL_REACH_FACTOR * t) / t - g);
         let s = rings
             .edit(|s| {
                 s.chalk.velocity_m_s = [0.0; 3];

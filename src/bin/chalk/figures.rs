@@ -67,7 +67,7 @@ pub fn cmd_figures(a: &FiguresArgs) -> Outcome {
     prepare(&a.out, a.force)?;
     let mut done = Vec::new();
     for n in numbers {
-        let f = figures::figure(n).map_err(|e| Failure::input(e.to_string()))?;
+        let f = chalk::render::figure(n).map_err(|e| Failure::input(e.to_string()))?;
         write_atomic(&a.out, &format!("figure-{n}.png"), &export::png(&f.png))?;
         if let Some(svg) = &f.svg {
             write_atomic(&a.out, &format!("figure-{n}.svg"), svg.as_bytes())?;

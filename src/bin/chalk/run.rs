@@ -305,8 +305,8 @@ pub fn run_scene(scene: &ValidScene, scene_path: Option<&Path>, dir: &Path, opts
     if let Some(r) = render_info {
         summary["render_png"] = r;
     }
-    if plan.keeps(StageId::BoardDeposits) {
-        // [output.writing] what a writing run wrote
+    if scene.writes() {
+        // [output.writing] what a writing run wrote, whether or not its board is drawn
         let w = serde_json::to_value(sim.writing()).expect("writing summary");
         for (k, v) in w.as_object().expect("object") {
             summary[k] = v.clone();

@@ -342,7 +342,7 @@ impl<K: Kernel> Builder<'_, K> {
         eye
     }
 
-    /// Step 4's "each triangle with its normal facing pn" (E19): the faces that see the eye
+    /// `[hull.algorithm]` step 4's "each triangle with its normal facing pn" (E19): the faces that see the eye
     /// strictly, found by a walk across neighbours from `f`, marked with a new epoch.
     fn step_4_visible_walk(&mut self, f: u32, eye: u32, r: &mut Round) {
         r.epoch += 1;
@@ -365,7 +365,7 @@ impl<K: Kernel> Builder<'_, K> {
         }
     }
 
-    /// Step 4's silhouette edges (E20): the visible faces' edges whose neighbour is not
+    /// `[hull.algorithm]` step 4's silhouette edges (E20): the visible faces' edges whose neighbour is not
     /// visible, which must form one simple cycle of at most V + 2 edges. Otherwise the check
     /// fails: with [`Repair::Paper`] the paper's repairs run and the check is made once more
     /// (`[hull.repair]`); a failure that stays is an `Inconsistent` error.

@@ -45,7 +45,7 @@ impl<K: Kernel> Builder<'_, K> {
         true
     }
 
-    /// Repair B (E21): each dropped cluster bounds a hole; the non-visible faces across its
+    /// `[hull.repair]` repair B (E21): each dropped cluster bounds a hole; the non-visible faces across its
     /// edges, and all non-visible faces reached from them without crossing the kept cluster,
     /// join the visible set. None when the flood reaches the far side of a kept edge (not a
     /// hole).

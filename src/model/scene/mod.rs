@@ -18,7 +18,7 @@ pub use fields::{Absent, Direction, DirectionError, FieldInfo, FloatRange, IntRa
 
 use fields::{choice, section};
 
-use crate::model::limits::{MAX_COORD_M, MAX_GRAVITY_M_S2, MAX_PARTICLES, MAX_SPEED_M_S, MAX_STEPS, tip_rings_upper_bound};
+use crate::model::limits::{MAX_COORD_M, MAX_GRAVITY_M_S2, MAX_PARTICLES, MAX_SPEED_M_S, MAX_STEPS};
 use crate::num::vec::{Vec3, norm};
 
 choice! {
@@ -383,6 +383,19 @@ impl Scene {
         if errors.is_empty() { Ok(ValidScene(self)) } else { Err(SceneErrors(errors)) }
     }
 
+    /// `[output.writing]` whether this is a writing scene: the wear reading, or a hand drives the
+    /// stick. Its summary holds the writing quantities.
+    pub fn writes(&self) -> bool {
+        self.run.reading == Reading::Wear || self.hand.is_some()
+    }
+
+    /// `[plan.stages]` whether the run lays chalk on the board and tracks the area the tip swept
+    /// (`board.deposits`, `[wear.deposit]`, `[board.coverage]`): a writing scene whose board is
+    /// drawn (`output.board_png`). The plan and the stick both ask this, and nothing else decides it.
+    pub fn lays_chalk(&self) -> bool {
+        self.writes() && self.output.board_png
+    }
+
     /// Number of steps: `round(duration_s / timestep_s)` (`[run.steps]`).
     pub fn steps(&self) -> u64 {
         (self.run.duration_s / self.run.timestep_s).round() as u64
@@ -539,4 +552,14 @@ impl ValidScene {
         s.run.reading = reading;
         ValidScene(s)
     }
+}
+
+/// `[scene.contradictions]` an upper bound on the particle count of the tip-rings
+/// representation, computed in floating point so absurd spacings cannot overflow:
+/// `(2*floor(R/s)+1)^2 + (floor(L/ring_spacing)+1)*sides`.
+pub fn tip_rings_upper_bound(c: &Chalk) -> f64 {
+    let m = (c.radius_m / c.tip_spacing_m).floor();
+    let disc = (2.0 * m + 1.0) * (2.0 * m + 1.0);
+    let rings = (c.length_m / c.ring_spacing_m).floor() + 1.0;
+    disc + rings * f64::from(c.sides)
 }
