@@ -112,8 +112,15 @@ fn render_imports_neither_verify_nor_study() {
     check_imports("src/render/", &["render", "model", "num", "geom", "sim", "trace", "write"]);
 }
 
-/// The library does no I/O: no files, no terminal, no clock, no environment, no processes, no
-/// threads. Only the command line (src/bin/chalk/) does.
+/// Where the library may start threads, and why: the oracle's `--jobs` (`[conformance.impl]`),
+/// scoped threads that have all ended when the call returns. The model and the simulation never
+/// do, so no result depends on them.
+const THREADS_ALLOWED: [&str; 1] = ["src/verify/par.rs"];
+
+/// The library does no I/O: no files, no terminal, no clock, no environment, no processes, and
+/// no threads but the oracle's (`[conformance.impl]`: [`THREADS_ALLOWED`]). Only the command line
+/// (src/bin/chalk/) does. A time limit is a `core::time::Duration`, a plain value: `core` has no
+/// clock.
 #[test]
 fn the_library_does_no_io() {
     let forbidden = [
@@ -135,6 +142,9 @@ fn the_library_does_no_io() {
     for (p, t) in library() {
         let code = code_only(&t);
         for f in forbidden {
+            if f == "std::thread" && THREADS_ALLOWED.contains(&p.as_str()) {
+                continue;
+            }
             if code.contains(f) {
                 bad.push(format!("{p}: {f}"));
             }

@@ -5,5 +5,6 @@ pub mod compare;
 pub mod conformance;
 pub mod corpus;
 pub mod invariants;
+mod par;
 pub mod random;
 pub mod teacher;

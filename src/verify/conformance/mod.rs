@@ -1,13 +1,17 @@
-//! Conformance (`[conformance.scenes]`, `[conformance.golden]`, `[conformance.report]`): the
-//! embedded scenes and golden snapshots, what each check expects, how a row is judged and how
-//! the report reads. Values in, values out; running an outside program is the CLI's job.
+//! Conformance (`[conformance.scenes]`, `[conformance.golden]`, `[conformance.report]`,
+//! `[conformance.impl]`): the embedded scenes and golden snapshots, what each check expects, the
+//! [`Implementation`] a check runs, how a row is judged and how the report reads. Values in,
+//! values out; running an outside program is the CLI's job (its `Implementation`).
 //!
-//! The public items are all here; the machinery is in four files: `cases` (the embedded scenes
-//! and goldens), `bodies` (what a case's golden holds, computed by this crate), `rows` (judging
-//! a row and rolling the rows up into a report) and `render` (the report as Markdown and HTML).
+//! The public items are all here; the machinery is in five files: `cases` (the embedded scenes
+//! and goldens), `bodies` (what a case's golden holds, computed by this crate),
+//! `implementation` (what an implementation is asked, teacher forcing through its runs, and
+//! [`InProcess`]), `rows` (judging a row and rolling the rows up into a report) and `render`
+//! (the report as Markdown and HTML).
 
 mod bodies;
 mod cases;
+mod implementation;
 mod render;
 mod rows;
 
@@ -19,5 +23,6 @@ pub use cases::{
     Case, CaseError, Expect, GIT_REVISION, GOLDEN, SCENES, SPEC_CLAUSES, SPEC_VERSION, cases, golden, golden_name, manifest_hash,
     parse_case, snapshot_body,
 };
+pub use implementation::{BATCH_IDS, Implementation, InProcess, RunFailure, batches, forced_by_runs};
 pub use render::{render_html, render_md, summary_line};
 pub use rows::{ClauseRow, IMPL_CLAUSE, Report, Row, Status, from_comparison, judge_trace, report};
