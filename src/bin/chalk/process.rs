@@ -1,7 +1,8 @@
 //! Running an outside implementation (`[conformance.impl]`): one process per scene file, in a
 //! process group of its own, with a timeout; what an interrupt ends (those groups, and this
-//! build's own commands) and removes (the work directory the scene files go to); and a small
-//! pool that runs independent jobs on `--jobs` threads, results in input order.
+//! build's own commands) and removes (the work directory the scene files go to); and the
+//! implementation under test as the library's `Implementation`: a scene text written to a file
+//! of the work directory, the command run on it.
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -11,9 +12,32 @@ use std::sync::{Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
+use chalk::verify::conformance::{Implementation, RunFailure};
 use wait_timeout::ChildExt;
 
 use crate::files::Failure;
+
+/// `[conformance.impl]` the implementation under test, `--impl CMD`: each run writes the scene
+/// text to a new file of the work directory and runs CMD on it ([`run_cmd`]).
+pub struct Process<'w> {
+    /// `--impl`, split on whitespace (not empty).
+    pub cmd: Vec<String>,
+    /// Where the scene files go.
+    pub work: &'w WorkDir,
+    /// `--batch`: it reads batch files (`[conformance.batch]`).
+    pub batch: bool,
+}
+
+impl Implementation for Process<'_> {
+    fn run(&self, scene_text: &str, limit: Duration) -> Result<String, RunFailure> {
+        let path = self.work.scene_file(scene_text).map_err(RunFailure::NoRun)?;
+        run_cmd(&self.cmd, &path, limit)
+    }
+
+    fn reads_batches(&self) -> bool {
+        self.batch
+    }
+}
 
 /// `$TMPDIR/chalk-conformance-PID`: the scene files handed to the implementation and the
 /// outputs of this build's own commands. Removed when dropped, however the command ends.
@@ -165,18 +189,6 @@ pub fn run_own(command: &mut Command) -> std::io::Result<std::process::Output> {
     out
 }
 
-/// How one run of the implementation ended.
-pub enum Ran {
-    /// Exit status 0 and its stdout.
-    Ok(String),
-    /// Non-zero exit: code (None if killed by a signal) and stderr.
-    Failed(Option<i32>, String),
-    /// Could not start.
-    NoStart(String),
-    /// Out of time.
-    Timeout,
-}
-
 /// Start the implementation in a process group of its own (`[conformance.impl]`), so that a
 /// timeout ends it together with everything it started (a wrapper script's children).
 fn in_own_group(command: &mut Command) -> &mut Command {
@@ -213,14 +225,15 @@ fn read_all(mut pipe: impl Read + Send + 'static) -> JoinHandle<Vec<u8>> {
     })
 }
 
-/// Run `cmd` with `scene` as its last argument, within `timeout`.
-pub fn run_cmd(cmd: &[String], scene: &Path, timeout: Duration) -> Ran {
+/// Run `cmd` with `scene` as its last argument, within `timeout`: its stdout after exit 0, or
+/// how it failed.
+pub fn run_cmd(cmd: &[String], scene: &Path, timeout: Duration) -> Result<String, RunFailure> {
     let mut command = Command::new(&cmd[0]);
     command.args(&cmd[1..]).arg(scene).stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
     let mut child = match start_listed(&mut command) {
         Ok(c) => c,
-        Err(None) => return Ran::NoStart("interrupted".to_string()),
-        Err(Some(e)) => return Ran::NoStart(format!("cannot start {:?}: {e}", cmd[0])),
+        Err(None) => return Err(RunFailure::NoRun("interrupted".to_string())),
+        Err(Some(e)) => return Err(RunFailure::NoRun(format!("cannot start {:?}: {e}", cmd[0]))),
     };
     let status = wait_within(&mut child, cmd, timeout);
     unlist(child.id());
@@ -229,51 +242,23 @@ pub fn run_cmd(cmd: &[String], scene: &Path, timeout: Duration) -> Ran {
 
 /// The rest of [`run_cmd`]: wait for `child` (killing its group when out of time) and collect
 /// its outputs.
-fn wait_within(child: &mut Child, cmd: &[String], timeout: Duration) -> Ran {
+fn wait_within(child: &mut Child, cmd: &[String], timeout: Duration) -> Result<String, RunFailure> {
     let t_out = read_all(child.stdout.take().expect("piped"));
     let t_err = read_all(child.stderr.take().expect("piped"));
     let status = match child.wait_timeout(timeout) {
         Ok(Some(s)) => s,
         Ok(None) => {
             kill_group(child);
-            return Ran::Timeout;
+            return Err(RunFailure::Timeout { limit: timeout });
         }
         Err(e) => {
             kill_group(child);
-            return Ran::NoStart(format!("waiting for {:?}: {e}", cmd[0]));
+            return Err(RunFailure::NoRun(format!("waiting for {:?}: {e}", cmd[0])));
         }
     };
     let stdout = String::from_utf8_lossy(&t_out.join().unwrap_or_default()).into_owned();
     let stderr = String::from_utf8_lossy(&t_err.join().unwrap_or_default()).into_owned();
-    if status.success() { Ran::Ok(stdout) } else { Ran::Failed(status.code(), stderr) }
-}
-
-/// The last three lines of an output, joined.
-pub fn tail(s: &str) -> String {
-    let t: Vec<&str> = s.lines().rev().take(3).collect();
-    t.into_iter().rev().collect::<Vec<_>>().join(" / ")
-}
-
-/// `--jobs`: `f` on every item, on at most `jobs` threads, results in the items' order.
-pub fn par_map<T: Sync, R: Send>(jobs: usize, items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
-    if jobs <= 1 || items.len() <= 1 {
-        return items.iter().map(f).collect();
-    }
-    let next = AtomicUsize::new(0);
-    let out: Mutex<Vec<Option<R>>> = Mutex::new((0..items.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.min(items.len()) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(item) = items.get(i) else { break };
-                    let r = f(item);
-                    out.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(r);
-                }
-            });
-        }
-    });
-    out.into_inner().unwrap_or_else(|e| e.into_inner()).into_iter().map(|r| r.expect("every item ran")).collect()
+    if status.success() { Ok(stdout) } else { Err(RunFailure::Exit { code: status.code(), stderr }) }
 }
 
 /// `--jobs` by default: the machine's cores.
@@ -284,28 +269,24 @@ pub fn default_jobs() -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::mpsc;
 
-    /// `--jobs` of more than one runs items at the same time: item 0 waits for item 1 to start,
-    /// which one thread taking the items in turn could never give (it would wait the full 30 s);
-    /// one job, or one item, runs on the calling thread. Results keep the items' order.
+    /// `[conformance.impl]` how a run of the implementation ends, as the library judges it: exit 0
+    /// gives its stdout; another status its code and its whole stderr; a signal no code; a
+    /// command that does not exist cannot start. The scene's path is its last argument.
+    #[cfg(unix)]
     #[test]
-    fn par_map_runs_items_at_once_with_jobs_and_in_order() {
-        let here = std::thread::current().id();
-        let on = |jobs: usize, items: &[u32]| par_map(jobs, items, |&i| (i * 2, std::thread::current().id() == here));
-        assert_eq!(on(1, &[1, 2, 3]), [(2, true), (4, true), (6, true)]);
-        assert_eq!(on(4, &[5]), [(10, true)]);
-        assert!(on(3, &[1, 2, 3]).iter().all(|&(_, main)| !main), "several items run on the workers");
-        let (tx, rx) = mpsc::channel::<()>();
-        let (tx, rx) = (Mutex::new(tx), Mutex::new(rx));
-        let out = par_map(2, &[0, 1], |&i| {
-            if i == 1 {
-                tx.lock().unwrap().send(()).unwrap();
-                return 10;
-            }
-            rx.lock().unwrap().recv_timeout(Duration::from_secs(30)).map_or(-1, |()| 0)
-        });
-        assert_eq!(out, [0, 10], "item 0 saw item 1 start (0), or timed out (-1)");
+    fn a_runs_end_is_its_stdout_or_a_typed_failure() {
+        let _g = global_state_for_test();
+        let sh = |s: &str| vec!["sh".to_string(), "-c".to_string(), s.to_string(), "sh".to_string()];
+        let run = |s: &str| run_cmd(&sh(s), Path::new("scene.toml"), Duration::from_secs(30));
+        assert_eq!(run("echo \"got $1\""), Ok("got scene.toml\n".to_string()));
+        assert_eq!(run("echo a >&2; echo b >&2; exit 3"), Err(RunFailure::Exit { code: Some(3), stderr: "a\nb\n".to_string() }));
+        assert_eq!(run("kill -s KILL $$"), Err(RunFailure::Exit { code: None, stderr: String::new() }));
+        let missing = run_cmd(&["/no/such/implementation".to_string()], Path::new("scene.toml"), Duration::from_secs(30));
+        assert!(
+            matches!(&missing, Err(RunFailure::NoRun(m)) if m.starts_with("cannot start \"/no/such/implementation\": ")),
+            "{missing:?}"
+        );
     }
 
     /// `[conformance.impl]` once every run has ended, an interrupt is ignored, so the reports are
@@ -338,9 +319,10 @@ mod tests {
             std::thread::sleep(Duration::from_millis(5));
         }
         assert_eq!(live().groups.len(), 1, "listed while it runs");
-        assert!(matches!(run.join().unwrap(), Ran::Ok(_)));
+        assert!(run.join().unwrap().is_ok());
         assert!(live().groups.is_empty(), "still listed after it ended");
-        assert!(matches!(run_cmd(&cmd("sleep 5"), Path::new("scene.toml"), Duration::from_millis(100)), Ran::Timeout));
+        let limit = Duration::from_millis(100);
+        assert_eq!(run_cmd(&cmd("sleep 5"), Path::new("scene.toml"), limit), Err(RunFailure::Timeout { limit }));
         assert!(live().groups.is_empty(), "still listed after its timeout");
         let w = WorkDir::create().unwrap();
         assert_eq!(live().dirs, std::slice::from_ref(&w.path));
@@ -350,6 +332,6 @@ mod tests {
         live().stopping = true;
         let r = run_cmd(&cmd("exit 0"), Path::new("scene.toml"), Duration::from_secs(30));
         live().stopping = false;
-        assert!(matches!(&r, Ran::NoStart(m) if m == "interrupted"));
+        assert_eq!(r, Err(RunFailure::NoRun("interrupted".to_string())));
     }
 }

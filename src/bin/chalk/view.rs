@@ -9,7 +9,7 @@ use chalk::model::scene::{Reading, ValidScene};
 use chalk::render::view::{self, FirstDivergence, Named, ViewInput};
 use chalk::trace::Decoded;
 use chalk::verify::compare::{self, Divergence, Mode, Policy};
-use chalk::verify::conformance::{self, Row};
+use chalk::verify::conformance::{self, FailureView, Row};
 
 use crate::files::{Failure, Outcome, load_scene, read_trace, refuse_foreign, write_atomic};
 
@@ -76,16 +76,17 @@ fn name(p: &Path) -> String {
 /// `[view.cli]` the view of a failing conformance row, `views/SCENE-READING.html` beside the
 /// reports (`report.html` links it): the golden trace and the implementation's, opened at their
 /// first divergence. A view that cannot be made or written is a warning; the reports still are.
-pub fn row_view(out: &Path, row: &Row, scene: &ValidScene, reference: &str, other: &str) {
+pub fn row_view(out: &Path, row: &Row, v: &FailureView) {
     let d = row.first_divergence.as_ref().map(divergence_text);
     let dir = out.join("views");
-    let file = format!("{}-{}.html", row.scene, row.reading);
-    let page = view::html_from_text(("golden", reference), Some(("implementation", other)), Some(scene), d.as_ref());
+    let file = &v.file;
+    let page =
+        view::html_from_text(("golden", v.reference.as_str()), Some(("implementation", v.other.as_str())), Some(&v.scene), d.as_ref());
     let written = match page {
         Ok(page) => std::fs::create_dir_all(&dir)
             .map_err(|e| Failure::input(format!("{}: {e}", dir.display())))
-            .and_then(|()| refuse_foreign(&dir, &file, |old| old.contains(view::GENERATOR), "a page written by chalk view"))
-            .and_then(|()| write_atomic(&dir, &file, page.as_bytes())),
+            .and_then(|()| refuse_foreign(&dir, file, |old| old.contains(view::GENERATOR), "a page written by chalk view"))
+            .and_then(|()| write_atomic(&dir, file, page.as_bytes())),
         Err(e) => Err(Failure::input(e)),
     };
     if let Err(e) = written {
