@@ -80,15 +80,16 @@ fn self_conformance_passes_and_reports() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// `[conformance.impl]`: a wrapper around `chalk trace` passes every scene it can be given;
-/// one that corrupts one quantity fails exactly the clauses that produce it; one that accepts
-/// everything fails the reject scenes; one that hangs times out.
+/// `[conformance.impl]` through the process edge: a wrapper around `chalk trace` passes every
+/// scene it can be given, whole and (on one scene) teacher-forced a run per step; the hull and
+/// run rows are skipped, and the long run's rows are judged against this build's live trace
+/// and say so. (How rows are judged is tested with implementations in Rust, in
+/// `chalk::verify::conformance`.)
 #[cfg(unix)]
 #[test]
-fn black_box_implementations_are_judged_by_clause() {
+fn an_honest_wrapper_passes_through_the_process_edge() {
     let dir = tmp("impl");
-    let exe = env!("CARGO_BIN_EXE_chalk");
-    let honest = format!("{exe} trace");
+    let honest = format!("{} trace", env!("CARGO_BIN_EXE_chalk"));
     let out = dir.join("honest");
     let o = conformance(&out, &["--impl", &honest]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
@@ -96,70 +97,13 @@ fn black_box_implementations_are_judged_by_clause() {
     let skipped: Vec<&str> =
         rep["rows"].as_array().unwrap().iter().filter(|r| r["status"] == "SKIP").map(|r| r["scene"].as_str().unwrap()).collect();
     assert!(skipped.iter().all(|s| ["hull", "run-outputs", "writing-outputs"].contains(s)), "{skipped:?}");
-    // the long run's rows are judged against this build's live trace, and say so when they pass
     let live = "(against this build's live trace, which matches the golden hash)";
     let long = scene_rows(&rep, "long-run");
     assert!(!long.is_empty() && long.iter().all(|r| r["status"] == "PASS" && r["reason"].as_str().unwrap().ends_with(live)), "{long:?}");
-
-    // corrections doubled in every record that has any
-    // (a refusal passes through: exit 2 and the message)
-    let corrupt = script(
-        &dir,
-        "corrupt.sh",
-        &format!(
-            "t=$({exe} trace \"$@\") || exit $?; printf '%s\\n' \"$t\" | sed 's/\"corrections\":\\([1-9][0-9]*\\)/\"corrections\":9\\1/'"
-        ),
-    );
-    let out = dir.join("corrupt");
-    let o = conformance(&out, &["--impl", &corrupt]);
-    assert_eq!(o.status.code(), Some(1));
-    let rep = report(&out);
-    assert_eq!(clause_status(&rep, "step.pushout"), "FAIL");
-    assert_eq!(clause_status(&rep, "step.correction.bound"), "FAIL");
-    for fine in ["step.normal", "step.bond", "board.mark", "step.friction.kinetic", "scene.ranges"] {
-        assert_ne!(clause_status(&rep, fine), "FAIL", "{fine} is not what was corrupted");
-    }
-    let row = rep["rows"].as_array().unwrap().iter().find(|r| r["scene"] == "pushout" && r["status"] == "FAIL").unwrap();
-    assert_eq!(row["first_divergence"]["field"], "corrections");
-    // a failing long run does not claim a match
-    let long = scene_rows(&rep, "long-run");
-    assert!(long.iter().any(|r| r["status"] == "FAIL") && long.iter().all(|r| !r["reason"].as_str().unwrap().contains(live)), "{long:?}");
-
     // step mode, one run per step, on one scene
     let out = dir.join("step");
     let o = conformance(&out, &["--impl", &honest, "--mode", "step", "--scene", "resume"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
-
-    // accepts everything: prints the default scene's trace whatever it is given
-    let lax = script(&dir, "lax.sh", &format!("{exe} trace"));
-    let out = dir.join("lax");
-    let o = conformance(&out, &["--impl", &lax, "--scene", "reject-range", "--scene", "reject-contradiction"]);
-    assert_eq!(o.status.code(), Some(1));
-    assert_eq!(clause_status(&report(&out), "scene.ranges"), "FAIL");
-    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("- FAIL reject-range literal: "), "{md}");
-
-    // hangs
-    let slow = script(&dir, "slow.sh", "sleep 5");
-    let out = dir.join("slow");
-    let o = conformance(&out, &["--impl", &slow, "--scene", "resting", "--timeout", "0.5"]);
-    assert_eq!(o.status.code(), Some(1));
-    let rep = report(&out);
-    assert!(rep["rows"].as_array().unwrap().iter().all(|r| r["status"] == "TIMEOUT"));
-    // nothing was compared: only [conformance.impl] is charged, not the scene's clauses
-    assert_eq!(rep["errored"], rep["rows"].as_array().unwrap().len());
-    let failing: Vec<&str> =
-        rep["clauses"].as_array().unwrap().iter().filter(|c| c["status"] == "FAIL").map(|c| c["clause"].as_str().unwrap()).collect();
-    assert_eq!(failing, ["conformance.impl"]);
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.trim_end().ends_with("0 passed, 2 failed (2 of them errors or timeouts: nothing compared)"), "{stdout}");
-    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("## Failures\n\n- TIMEOUT resting literal: no result within 0.5 s"), "{md}");
-
-    // bad arguments
-    let o = conformance(&dir.join("x"), &["--scene", "no-such-scene"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("no such scene"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -191,27 +135,6 @@ fn conformance_in(tmpdir: &Path, out: &Path, extra: &[&str]) -> Output {
 /// What is left in a directory.
 fn entries(dir: &Path) -> Vec<String> {
     std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect()
-}
-
-/// `[conformance.impl]` an implementation's trace is untrusted input: a `scene_hash` that is not
-/// ASCII (a character across byte 12, where a note used to cut it) is only a note, so the rows
-/// pass; no panic, and the work directory is removed.
-#[cfg(unix)]
-#[test]
-fn a_non_ascii_scene_hash_from_an_implementation_is_judged() {
-    let dir = tmp("hash");
-    let exe = env!("CARGO_BIN_EXE_chalk");
-    let odd =
-        script(&dir, "odd.sh", &format!("{exe} trace \"$@\" | sed 's/\"scene_hash\":\"[^\"]*\"/\"scene_hash\":\"0éééééééééééééé\"/'"));
-    let tmpdir = dir.join("tmp");
-    let out = dir.join("out");
-    let o = conformance_in(&tmpdir, &out, &["--impl", &odd, "--scene", "resting", "--scene", "pushout"]);
-    let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-    assert_eq!(o.status.code(), Some(0), "{stdout}{stderr}");
-    assert_eq!(stdout.lines().last().unwrap(), "4 passed, 0 failed");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    assert_eq!(entries(&tmpdir), Vec::<String>::new(), "the work directory is left behind");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// `[conformance.scenes]` a scene's comment lines are checked: each problem is a typed error
@@ -348,18 +271,15 @@ fn the_work_directory_is_removed_when_the_command_dies_mid_run() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `[conformance.impl]`: a reject scene must be refused with exit status 2 and a message on
-/// stderr; a crash, a silent refusal or another status is no refusal. The file handed over is
-/// the scene's own text.
+/// `[conformance.impl]` through the process edge: a reject scene is handed over as its own text,
+/// and a refusal (exit 2 with a message on stderr) passes; a process ended by a signal is no
+/// refusal. (The other answers are judged in `chalk::verify::conformance`'s tests.)
 #[cfg(unix)]
 #[test]
 fn a_refusal_is_exit_2_with_a_message() {
     let dir = tmp("refuse");
     let scene = std::fs::read_to_string("scenes/conformance/reject-range.toml").unwrap();
     for (name, body, want) in [
-        ("proper", "echo \"bad scene: $1\" >&2; exit 2", "PASS"),
-        ("silent", "exit 2", "FAIL"),
-        ("crash", "echo panicked >&2; exit 101", "FAIL"),
         ("signal", "kill -s KILL $$", "FAIL"),
         ("copies", &format!("cp \"$1\" {}/handed.toml; echo no >&2; exit 2", dir.display()), "PASS"),
     ] {
@@ -370,30 +290,9 @@ fn a_refusal_is_exit_2_with_a_message() {
         assert!(rows.iter().all(|r| r["status"] == want), "{name}: {rows:?}");
         assert_eq!(o.status.code(), Some(if want == "PASS" { 0 } else { 1 }), "{name}");
     }
+    let signal = report(&dir.join("signal"))["rows"][0]["reason"].as_str().unwrap().to_string();
+    assert!(signal.starts_with("killed by a signal, not exit 2: "), "{signal}");
     assert_eq!(std::fs::read_to_string(dir.join("handed.toml")).unwrap(), scene);
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// `[conformance.impl]` outside step mode the rows run `--jobs` at a time: with `--jobs 2` the
-/// two rows of one scene run at once. Each run of the implementation waits (up to 5 s) until
-/// two runs have started, and says so when it gave up; none gives up.
-#[cfg(unix)]
-#[test]
-fn trajectory_rows_run_jobs_at_a_time() {
-    let dir = tmp("rows-at-once");
-    let exe = env!("CARGO_BIN_EXE_chalk");
-    let d = dir.display();
-    let meet = script(
-        &dir,
-        "meet.sh",
-        &format!(
-            "touch {d}/started.$$; i=0; while [ $(ls {d} | grep -c '^started') -lt 2 ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i+1)); done; [ $i -lt 50 ] || echo alone >> {d}/alone; exec {exe} trace \"$@\""
-        ),
-    );
-    let o = conformance(&dir.join("rep"), &["--impl", &meet, "--scene", "resting", "--jobs", "2"]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
-    assert_eq!(report_rows(&dir.join("rep")).len(), 2);
-    assert!(!dir.join("alone").exists(), "a row ran alone: the rows ran one at a time");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -490,49 +389,21 @@ fn an_interrupt_ends_the_runs_and_removes_the_work_directory() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `[conformance.impl]` in step mode a row's steps run `--jobs` at a time and the rows one after
-/// another, so never more than `--jobs` runs of the implementation at once. Each run marks
-/// itself running, counts the marks, and stays a moment after its trace; no count is above 2.
-/// And they do run `--jobs` at a time: the first two runs wait (up to 5 s) until both have
-/// started, and say so when they gave up; neither gives up.
-#[cfg(unix)]
-#[test]
-fn step_mode_runs_at_most_jobs_at_once() {
-    let dir = tmp("steps-at-once");
-    let exe = env!("CARGO_BIN_EXE_chalk");
-    let d = dir.display();
-    let count = script(
-        &dir,
-        "count.sh",
-        &format!(
-            "touch {d}/started.$$; if [ $(ls {d} | grep -c '^started') -le 2 ]; then i=0; while [ $(ls {d} | grep -c '^started') -lt 2 ] && [ $i -lt 50 ]; do sleep 0.1; i=$((i+1)); done; [ $i -lt 50 ] || echo alone >> {d}/alone; fi; \
-             touch {d}/running.$$; ls {d} | grep -c '^running' >> {d}/seen; {exe} trace \"$@\"; s=$?; sleep 0.05; rm -f {d}/running.$$; exit $s"
-        ),
-    );
-    let o = conformance(&dir.join("rep"), &["--impl", &count, "--mode", "step", "--scene", "pushout", "--jobs", "2"]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
-    assert_eq!(report_rows(&dir.join("rep")).len(), 2);
-    let seen: Vec<usize> = std::fs::read_to_string(dir.join("seen")).unwrap().lines().map(|l| l.trim().parse().unwrap()).collect();
-    assert!(seen.len() > 10, "one run per step: {}", seen.len());
-    assert!(seen.iter().all(|&n| (1..=2).contains(&n)), "runs at once: {seen:?}");
-    assert!(!dir.join("alone").exists(), "a first run ran alone: the steps ran one at a time");
-    let _ = std::fs::remove_dir_all(&dir);
-}
-
 fn report_rows(out: &Path) -> Vec<Value> {
     report(out)["rows"].as_array().unwrap().clone()
 }
 
-/// `[conformance.batch]` and `--jobs`: step mode against `chalk trace` one run per step on one
-/// thread, on three, and one batch run per scene give the same rows, and they pass.
+/// `[conformance.batch]` through the process edge: step mode against `chalk trace` one run per
+/// step and one batch run per scene give the same rows, and they pass (`chalk trace` reads the
+/// batch files); `--batch` without `--impl`, and `--jobs 0`, are refused.
 #[cfg(unix)]
 #[test]
-fn step_mode_is_the_same_one_by_one_in_parallel_and_batched() {
+fn step_mode_is_the_same_one_by_one_and_batched() {
     let dir = tmp("batch");
     let honest = format!("{} trace", env!("CARGO_BIN_EXE_chalk"));
-    let scenes = ["--scene", "resume", "--scene", "pushout", "--scene", "hand-lift"];
+    let scenes = ["--scene", "resume", "--scene", "pushout"];
     let mut runs = Vec::new();
-    for (name, extra) in [("one", vec!["--jobs", "1"]), ("three", vec!["--jobs", "3"]), ("batch", vec!["--batch"])] {
+    for (name, extra) in [("one", vec!["--jobs", "2"]), ("batch", vec!["--batch"])] {
         let out = dir.join(name);
         let mut args = vec!["--impl", &honest, "--mode", "step"];
         args.extend(scenes);
@@ -541,19 +412,8 @@ fn step_mode_is_the_same_one_by_one_in_parallel_and_batched() {
         assert_eq!(o.status.code(), Some(0), "{name}: {}", String::from_utf8_lossy(&o.stdout));
         runs.push(report_rows(&out));
     }
-    assert_eq!(runs[0].len(), 4);
+    assert_eq!(runs[0].len(), 3);
     assert_eq!(runs[0], runs[1]);
-    assert_eq!(runs[0], runs[2]);
-    // an implementation that reads only the first start of a batch fails in step mode
-    let first_only = script(
-        &dir,
-        "first.sh",
-        &format!("awk '/^\\[\\[start\\]\\]/{{n++}} n<2' \"$1\" > {0}/one.toml; {1} {0}/one.toml", dir.display(), honest),
-    );
-    let out = dir.join("first");
-    let o = conformance(&out, &["--impl", &first_only, "--mode", "step", "--scene", "resume", "--batch"]);
-    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
-    // --batch without --impl, and --jobs 0, are refused
     for bad in [vec!["--batch"], vec!["--jobs", "0"]] {
         let o = conformance(&dir.join("bad"), &bad);
         assert_eq!(o.status.code(), Some(2), "{bad:?}");
@@ -562,42 +422,27 @@ fn step_mode_is_the_same_one_by_one_in_parallel_and_batched() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `[conformance.random]`: generated scenes pass against this crate in-process and through
-/// `chalk trace`; a bug in one quantity is found, charged to its clauses, shrunk to a scene of
-/// one or two steps, and written with both traces; the shrunk scene is valid and still fails.
+/// `[conformance.random]` through the process edge: a bug in one quantity is found and the shrunk
+/// scene is written to `shrunk/` with both traces: the scene is valid and resumes, and the pair
+/// still diverges; a second run may write over its own `shrunk/`, not over a stranger's. (The
+/// finding and the shrinking are tested with implementations in Rust, in
+/// `chalk::verify::differential`.)
 #[cfg(unix)]
 #[test]
 fn random_scenes_find_and_shrink_a_divergence() {
     let dir = tmp("random");
     let exe = env!("CARGO_BIN_EXE_chalk");
-    let out = dir.join("self");
-    let o = conformance(&out, &["--random", "12", "--seed", "7"]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
-    let rows = report_rows(&out);
-    assert_eq!(rows.len(), 12);
-    assert!(rows.iter().enumerate().all(|(i, r)| r["scene"] == format!("random-7-{i}")));
-    let out = dir.join("honest");
-    let o = conformance(&out, &["--random", "12", "--seed", "7", "--impl", &format!("{exe} trace")]);
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
-    assert!(!out.join("shrunk").exists());
-
-    // one collision too many on every step from step 2 on that has some: the shrunk scene's
-    // failing step is past its first, so its last try resumes just before it
+    // one collision too many on every step from step 2 on that has some
     let buggy = script(
         &dir,
         "buggy.sh",
-        &format!(
-            "echo >> {}/runs; {exe} trace \"$@\" | perl -pe 's/\"collisions\":([1-9][0-9]*)/q(\"collisions\":).($1+1)/e unless /^.\"step\":[01],/'",
-            dir.display()
-        ),
+        &format!("{exe} trace \"$@\" | perl -pe 's/\"collisions\":([1-9][0-9]*)/q(\"collisions\":).($1+1)/e unless /^.\"step\":[01],/'"),
     );
     let out = dir.join("buggy");
-    // two jobs: the candidates are tried two at a time, on any machine
     let o = conformance(&out, &["--random", "12", "--seed", "7", "--impl", &buggy, "--jobs", "2"]);
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stdout));
     let rep = report(&out);
     assert_eq!(clause_status(&rep, "contact.touching"), "FAIL");
-    assert_ne!(clause_status(&rep, "step.recede"), "FAIL");
     let shrunk = out.join("shrunk");
     for f in ["scene.toml", "original.toml", "reference.jsonl", "implementation.txt", ".chalk-shrunk"] {
         assert!(shrunk.join(f).is_file(), "{f}");
@@ -605,17 +450,9 @@ fn random_scenes_find_and_shrink_a_divergence() {
     let scene = std::fs::read_to_string(shrunk.join("scene.toml")).unwrap();
     assert!(scene.starts_with("# shrunk by chalk conformance --random from random-7-"), "{scene}");
     assert!(scene.contains("\n[start]\n"), "the shrunk scene resumes: {scene}");
-    // the shrinking loop tried candidates (not only the resumed start at the end)
     let note = rep["notes"][0].as_str().unwrap();
-    let tries: usize = note.split("shrunk in ").nth(1).and_then(|t| t.split(' ').next()).and_then(|t| t.parse().ok()).expect(note);
-    assert!(tries > 1, "{note}");
-    // each try is one run of the implementation, after one for each of the 12 scenes
-    let runs = std::fs::read_to_string(dir.join("runs")).unwrap().lines().count();
-    assert_eq!(runs, 12 + tries, "{note}");
-    let records = std::fs::read_to_string(shrunk.join("reference.jsonl")).unwrap().lines().count() - 1;
-    assert!((1..=2).contains(&records), "{records} steps left");
-    let said: usize = note.split("to a scene of ").nth(1).and_then(|t| t.split(' ').next()).and_then(|t| t.parse().ok()).expect(note);
-    assert_eq!(said, records, "the note counts the shrunk scene's steps: {note}");
+    assert!(note.contains(&format!("{}/scene.toml", shrunk.display())), "{note}");
+    assert!(String::from_utf8_lossy(&o.stdout).lines().any(|l| l == note), "the note is printed");
     let v = Command::new(exe).args(["validate"]).arg(shrunk.join("scene.toml")).output().unwrap();
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
     let c =
@@ -670,8 +507,42 @@ fn harness_arguments_and_a_failing_implementation() {
         assert_eq!(r["status"], "ERROR", "{r}");
         assert!(r["reason"].as_str().unwrap().starts_with("cannot start \"/no/such/implementation\": "), "{r}");
     }
+    // a scene that is not one of the embedded ones
+    let o = conformance(&dir.join("x"), &["--scene", "no-such-scene"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no such scene"));
     // the longest timeout allowed is taken
     let o = conformance(&dir.join("long"), &["--impl", &broken, "--scene", "resting", "--timeout", "86400"]);
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `[conformance.impl]` `[compare.modes]` `[conformance.random]` the oracle from Rust: an
+/// implementation written as a Rust type (here this crate's own answers, passed on) is checked
+/// through the public API on embedded scenes, whole and teacher-forced a run per step, and on
+/// generated scenes; it passes every row, and each row is handed over as it is judged.
+#[test]
+fn the_oracle_runs_from_rust() {
+    use chalk::verify::compare::{Mode, Policy};
+    use chalk::verify::conformance::{Implementation, InProcess, RunFailure, Settings, Status, check};
+    use std::time::Duration;
+    struct Mine;
+    impl Implementation for Mine {
+        fn run(&self, scene_text: &str, limit: Duration) -> Result<String, RunFailure> {
+            InProcess.run(scene_text, limit)
+        }
+    }
+    let cases = conformance_cases();
+    let chosen: Vec<_> = cases.iter().filter(|c| ["resting", "reject-range"].contains(&c.name.as_str())).collect();
+    for mode in [Mode::Trajectory, Mode::Step] {
+        let settings = Settings { mode, policy: Policy::default(), timeout: Duration::from_secs(10), jobs: 2 };
+        let handed = std::sync::Mutex::new(0);
+        let judged = check(&Mine, &settings, &chosen, &|_| *handed.lock().unwrap() += 1);
+        assert_eq!((judged.len(), handed.into_inner().unwrap()), (3, 3));
+        assert!(judged.iter().all(|j| j.row.status == Status::Pass && j.view.is_none()), "{mode:?}: {judged:?}");
+        if mode == Mode::Trajectory {
+            let random = chalk::verify::differential::check_random(&Mine, &settings, 3, 1, &|_| {});
+            assert!(random.rows.iter().all(|r| r.status == Status::Pass) && random.shrunk.is_none(), "{:?}", random.rows);
+        }
+    }
 }
