@@ -41,6 +41,29 @@ pub enum RunFailure {
 ///
 /// Only [`Implementation::run`] is required; the other methods have the black box's answers and
 /// are there for an implementation that can do better ([`InProcess`] does).
+///
+/// An implementation in Rust, checked on one embedded scene (here it passes this crate's answers
+/// on, so every row passes):
+///
+/// ```
+/// use std::time::Duration;
+/// use chalk::verify::compare::{Mode, Policy};
+/// use chalk::verify::conformance::{self, Implementation, InProcess, RunFailure, Settings, Status};
+///
+/// struct Mine;
+/// impl Implementation for Mine {
+///     fn run(&self, scene_text: &str, limit: Duration) -> Result<String, RunFailure> {
+///         InProcess.run(scene_text, limit)
+///     }
+/// }
+///
+/// let cases = conformance::cases()?;
+/// let resting: Vec<_> = cases.iter().filter(|c| c.name == "resting").collect();
+/// let settings = Settings { mode: Mode::Trajectory, policy: Policy::default(), timeout: Duration::from_secs(60), jobs: 1 };
+/// let rows = conformance::check(&Mine, &settings, &resting, &|_judged| {});
+/// assert!(rows.iter().all(|j| j.row.status == Status::Pass));
+/// # Ok::<(), conformance::CaseError>(())
+/// ```
 pub trait Implementation: Sync {
     /// Run the scene file `scene_text` (our canonical TOML of a valid scene, a `[start]` or a
     /// batch of `[[start]]` tables in it; for a `reject` case the invalid scene's own text) within
