@@ -1,10 +1,7 @@
 //! Tests of the model's clauses (spec/model.md). Each test names the clauses it checks; every
 //! expected value is worked out here from the clause or a closed form, never copied from a run.
-// Checks worked out independently of the crate may use nalgebra's own reductions, which
-// clippy.toml forbids in the crate itself ([num.arith]).
-#![allow(clippy::disallowed_methods)]
 
-mod common;
+use crate::common;
 
 use approx::assert_relative_eq;
 use chalk::Simulation;

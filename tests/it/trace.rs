@@ -2,7 +2,7 @@
 //! `[plan.stages]` `[plan.outputs]` `[run.finite]` `[board.raster]` `[output.formats]`
 //! `[num.arith]` `[num.unit]` `[particles.surface]`.
 
-mod common;
+use crate::common;
 
 use chalk::sim::plan::StageId;
 use chalk::{Scene, Simulation, export, trace};

@@ -1,8 +1,5 @@
 //! Writing (spec/wear.md): the hand, the wear model, the board's chalk, text and drawings, and
 //! the built-in scene. Expected values are worked out here from the clauses' formulas.
-// Checks worked out independently of the crate may use nalgebra's own reductions, which
-// clippy.toml forbids in the crate itself ([num.arith]).
-#![allow(clippy::disallowed_methods)]
 
 use std::path::PathBuf;
 use std::process::Command;

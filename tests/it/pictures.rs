@@ -1,10 +1,7 @@
 //! Pictures (spec/pictures.md): the renderer, the paper's figures, render.png and the trace
 //! viewer. The browser half of the viewer's tests is `tests/browser/run.sh` (headless Chromium).
-// Checks worked out independently of the crate may use nalgebra's own reductions, which
-// clippy.toml forbids in the crate itself ([num.arith]).
-#![allow(clippy::disallowed_methods)]
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -666,7 +663,7 @@ fn conformance_links_failing_rows_to_their_views() {
 /// slides metres away from them) as well as the stick.
 #[test]
 fn render_of_the_writing_scene_shows_its_marks() {
-    let s = common::scene(include_str!("../scenes/writing.toml"));
+    let s = common::scene(include_str!("../../scenes/writing.toml"));
     let mut sim = chalk::sim::Simulation::new(&s).unwrap();
     while sim.step().is_some() {}
     assert!(sim.summary().marks > 0);

@@ -3,7 +3,7 @@
 //! recomputed after every step with a recession. The hull here is built directly with the
 //! geometry's public API, from the stick's body positions, independently of the model's call.
 
-mod common;
+use crate::common;
 
 use chalk::Simulation;
 use chalk::geom::hull::convex_hull;

@@ -1,7 +1,4 @@
 //! Helpers shared by the integration tests.
-#![allow(dead_code)]
-// independent checks may use nalgebra's own reductions (clippy.toml forbids them in the crate)
-#![allow(clippy::disallowed_methods)]
 
 use chalk::Scene;
 use chalk::model::step::Stick;

@@ -1,7 +1,7 @@
 //! The hull commands (`[cli.hull]`, `[hull.format]`, `[hull.validate]`): `chalk hull` from a file
 //! and from stdin, exit codes, and `chalk check-hull` flagging each kind of broken mesh.
 
-mod common;
+use crate::common;
 
 use std::io::Write;
 use std::path::Path;

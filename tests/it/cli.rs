@@ -1,6 +1,6 @@
 //! The command line: `[cli.exit]` `[cli.outputs.safety]` `[plan.outputs]` `[output.formats]`.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

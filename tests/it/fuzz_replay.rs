@@ -10,31 +10,18 @@
 
 use std::path::Path;
 
-// the targets' `use libfuzzer_sys::fuzz_target;` finds the stand-in below
-extern crate self as libfuzzer_sys;
-
-/// Stand-in for `libfuzzer_sys::fuzz_target!` (its `|data: &[u8]| body` form): defines
-/// `pub fn run(data: &[u8])` with the target's body.
-#[macro_export]
-macro_rules! fuzz_target {
-    (|$data:ident: &[u8]| $body:block) => {
-        /// The fuzz target's body.
-        pub fn run($data: &[u8]) $body
-    };
-}
-
 // each target file starts with `#![no_main]`, a crate-level attribute that means nothing in a module
 #[allow(unused_attributes)]
-#[path = "../fuzz/fuzz_targets/hull_exact.rs"]
+#[path = "../../fuzz/fuzz_targets/hull_exact.rs"]
 mod hull_exact;
 #[allow(unused_attributes)]
-#[path = "../fuzz/fuzz_targets/hull_float_vs_exact.rs"]
+#[path = "../../fuzz/fuzz_targets/hull_float_vs_exact.rs"]
 mod hull_float_vs_exact;
 #[allow(unused_attributes)]
-#[path = "../fuzz/fuzz_targets/hull_order.rs"]
+#[path = "../../fuzz/fuzz_targets/hull_order.rs"]
 mod hull_order;
 #[allow(unused_attributes)]
-#[path = "../fuzz/fuzz_targets/parse_points.rs"]
+#[path = "../../fuzz/fuzz_targets/parse_points.rs"]
 mod parse_points;
 
 fn inputs(target: &str) -> Vec<(String, Vec<u8>)> {

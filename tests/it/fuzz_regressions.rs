@@ -51,10 +51,10 @@ fn every_stored_crash_has_a_named_test() {
         }
     }
     stored.sort();
-    let this = std::fs::read_to_string(root.join("tests/fuzz_regressions.rs")).unwrap();
+    let this = std::fs::read_to_string(root.join("tests/it/fuzz_regressions.rs")).unwrap();
     for (name, bytes) in &stored {
         let Some((_, literal, test)) = CRASHES.iter().find(|(n, _, _)| n == name) else {
-            panic!("fuzz/artifacts/{name} has no named test in tests/fuzz_regressions.rs; its input: {}", bytes_literal(bytes))
+            panic!("fuzz/artifacts/{name} has no named test in tests/it/fuzz_regressions.rs; its input: {}", bytes_literal(bytes))
         };
         assert_eq!(literal, bytes, "the literal for {name} is the stored file");
         assert!(this.contains(&format!("fn {test}(")), "{test} exists");
