@@ -1,8 +1,8 @@
 //! Hull timings (`cargo bench --bench hull`): the exact kernel against the paper's float kernel
 //! on corpus sets, in one run. For the ratio against Qhull's qconvex, `benches/qconvex.sh`.
 
-use chalk::geom::hull::convex_hull;
-use chalk::geom::predicates::{Exact, Float};
+use chalk::geom::convex_hull;
+use chalk::geom::{Exact, Float};
 
 fn main() {
     divan::main();

@@ -10,9 +10,9 @@
 
 use std::path::Path;
 
-use chalk::geom::hull::{Hull, HullError, convex_hull};
-use chalk::geom::predicates::{Exact, Float, Kernel};
-use chalk::geom::validate::validate;
+use chalk::geom::validate;
+use chalk::geom::{Exact, Float, Kernel};
+use chalk::geom::{Hull, HullError, convex_hull};
 use chalk::verify::corpus;
 use chalk::verify::invariants::points_from_bytes;
 use sha2::{Digest, Sha256};
@@ -46,7 +46,7 @@ fn main() {
     }
     for arg in std::env::args().skip(1).filter(|a| !a.starts_with("--")) {
         let text = std::fs::read_to_string(&arg).expect("readable point file");
-        let p = chalk::geom::format::parse_points(&text).expect("a point file");
+        let p = chalk::geom::parse_points(&text).expect("a point file");
         sets.push((format!("file-{}", Path::new(&arg).file_name().unwrap().to_string_lossy()), p));
     }
     for (name, p) in &sets {

@@ -1,6 +1,12 @@
 //! Encoders: bytes out, no files (`[output.formats]`).
+//!
+//! ```
+//! let sim = chalk::Simulation::new(&chalk::Scene::paper()).unwrap();
+//! let png = chalk::export::png(&sim.board_raster());
+//! assert_eq!(&png[1..4], b"PNG");
+//! ```
 
-use crate::model::board::Raster;
+use crate::model::Raster;
 use crate::num::vec::Vec3;
 
 /// Encode a raster as an 8-bit RGB PNG.

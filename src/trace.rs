@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use crate::model::step::StepRecord;
+use crate::model::StepRecord;
 
 /// Trace format version, bumped on any change of meaning.
 pub const TRACE_VERSION: u32 = 1;

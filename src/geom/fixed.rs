@@ -76,7 +76,7 @@ impl U192 {
 /// zero (`Greater` when positive: `d` on the side from which `a, b, c` appear counter-clockwise,
 /// the kernels' `Above`), or None when a coordinate is not finite or the twelve coordinates span
 /// more than [`MAX_SPAN_BITS`] bits. It knows nothing of the kernels: `predicates` names the sign.
-pub fn orient3d_fixed(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Option<Ordering> {
+pub(super) fn orient3d_fixed(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Option<Ordering> {
     let xs = [a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1], c[2], d[0], d[1], d[2]];
     let (mut m, mut unit) = ([0u64; 12], [0i32; 12]);
     let (mut umin, mut umax) = (i32::MAX, i32::MIN);

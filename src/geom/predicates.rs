@@ -167,14 +167,14 @@ impl Kernel for Exact {
     fn below_by_margin(height: f64, margin: f64) -> bool {
         height < -margin
     }
-    /// The float filter on the triangle's plane, then [`exact_sign`].
+    /// The float filter on the triangle's plane, then the exact sign (`exact_sign`).
     fn orient(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
         Self::orient_plane(&Plane::new(a, b, c), a, b, c, d)
     }
 
     /// A float filter in front of the exact sign: `det[b - a, c - a, d - a] = n . (d - a)`
     /// exactly, and the float value has the exact sign when it exceeds the error bound;
-    /// otherwise [`exact_sign`].
+    /// otherwise the exact sign (`exact_sign`).
     fn orient_plane(plane: &Plane, a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
         Self::orient_filtered(plane, a, d).unwrap_or_else(|| exact_sign(a, b, c, d))
     }

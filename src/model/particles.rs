@@ -4,8 +4,8 @@
 //! Clauses: `[particles.frame]`, `[particles.tip-rings]`, `[particles.uniform]`,
 //! `[particles.inset]`, `[particles.surface]`, `[particles.order]`.
 
-use crate::geom::hull::convex_hull;
-use crate::geom::predicates::Exact;
+use crate::geom::Exact;
+use crate::geom::convex_hull;
 use crate::model::scene::{Chalk, Reading, Representation};
 use crate::num::rng::SplitMix64;
 use crate::num::vec::Vec3;

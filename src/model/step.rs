@@ -8,7 +8,7 @@ use serde::Serialize;
 use crate::model::hand::{HandMode, Target};
 use crate::model::scene::Reading;
 use crate::model::stick::Driver;
-pub use crate::model::stick::Stick;
+use crate::model::stick::Stick;
 use crate::model::wear::Deposit;
 use crate::num::vec::{Vec3, dot, norm, unit_or_zero};
 

@@ -9,7 +9,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 
 /// FxHash-style hasher (see the module doc).
 #[derive(Debug, Default, Clone, Copy)]
-pub struct Fx(u64);
+pub(crate) struct Fx(u64);
 
 const K: u64 = 0x51_7c_c1_b7_27_22_0a_95;
 
@@ -42,7 +42,7 @@ impl Hasher for Fx {
 }
 
 /// A `HashMap` with the [`Fx`] hasher.
-pub type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<Fx>>;
+pub(crate) type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<Fx>>;
 
 #[cfg(test)]
 mod tests {

@@ -1,6 +1,6 @@
 //! Numbers with a stated evaluation order: vector arithmetic and the named seeded generator.
 //! Knows nothing of the model or the geometry above it.
 
-pub mod hash;
+pub(crate) mod hash;
 pub mod rng;
 pub mod vec;

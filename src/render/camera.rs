@@ -9,7 +9,7 @@ use super::paint::Px;
 
 /// An orthographic camera looking along `forward`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Camera {
+pub(super) struct Camera {
     /// Unit vector to the picture's right (world).
     pub right: Vec3,
     /// Unit vector up the picture (world).
@@ -36,7 +36,7 @@ impl Camera {
     /// The camera looking along `forward` with `up_hint` as near to the picture's up as it can
     /// be, framing `points` with `margin_px` to spare on every side (the scale is the largest
     /// that fits both ways).
-    pub fn framing(forward: Vec3, up_hint: Vec3, points: &[Vec3], width: usize, height: usize, margin_px: f64) -> Camera {
+    pub(super) fn framing(forward: Vec3, up_hint: Vec3, points: &[Vec3], width: usize, height: usize, margin_px: f64) -> Camera {
         let forward = unit(forward);
         let right = unit(cross(&forward, &up_hint));
         let up = cross(&right, &forward);
@@ -60,7 +60,7 @@ impl Camera {
 
     /// `[render.camera]` the pixel a world point falls on, and its depth along `forward`, m
     /// (larger is farther).
-    pub fn project(&self, p: &Vec3) -> (Px, f64) {
+    pub(super) fn project(&self, p: &Vec3) -> (Px, f64) {
         let d = p - self.center;
         let x = self.width as f64 / 2.0 + dot(&d, &self.right) * self.px_per_m;
         let y = self.height as f64 / 2.0 - dot(&d, &self.up) * self.px_per_m;
@@ -69,14 +69,14 @@ impl Camera {
 
     /// The world point of pixel `px` on the plane through the picture's centre facing the
     /// camera; the ray through it runs along `forward`.
-    pub fn unproject(&self, px: Px) -> Vec3 {
+    pub(super) fn unproject(&self, px: Px) -> Vec3 {
         let x = (px[0] - self.width as f64 / 2.0) / self.px_per_m;
         let y = (self.height as f64 / 2.0 - px[1]) / self.px_per_m;
         self.center + self.right * x + self.up * y
     }
 
     /// `[render.visibility]` whether a face with outward normal `n` faces the camera.
-    pub fn faces(&self, n: &Vec3) -> bool {
+    pub(super) fn faces(&self, n: &Vec3) -> bool {
         dot(n, &self.forward) < 0.0
     }
 }
@@ -84,7 +84,7 @@ impl Camera {
 /// A view direction from azimuth and elevation, degrees, in the frame `(e1, e2, e3)`: the eye
 /// sits at `cos(el) cos(az) e1 + cos(el) sin(az) e2 + sin(el) e3` and looks toward the origin
 /// (cos and sin from core-math, correctly rounded, the same on every platform).
-pub fn view_from(e1: &Vec3, e2: &Vec3, e3: &Vec3, azimuth_deg: f64, elevation_deg: f64) -> Vec3 {
+pub(super) fn view_from(e1: &Vec3, e2: &Vec3, e3: &Vec3, azimuth_deg: f64, elevation_deg: f64) -> Vec3 {
     let (az, el) = (azimuth_deg.to_radians(), elevation_deg.to_radians());
     let eye = e1 * (core_math::cos(el) * core_math::cos(az)) + e2 * (core_math::cos(el) * core_math::sin(az)) + e3 * core_math::sin(el);
     -eye

@@ -3,9 +3,9 @@
 //! show the collision pass; Figure 7 colours the particles recently pushed out or receded;
 //! Figure 8 is `[render.output]`'s picture of the built-in scene.
 
-use crate::model::board::BoardFrame;
-use crate::model::scene::{Reading, ValidScene};
-use crate::model::stick::{CONTACT_SLACK_PER_PARTICLE_RADIUS, Stick};
+use crate::model::BoardFrame;
+use crate::model::{CONTACT_SLACK_PER_PARTICLE_RADIUS, Stick};
+use crate::model::{Reading, ValidScene};
 use crate::num::vec::Vec3;
 use crate::sim::Simulation;
 
@@ -18,7 +18,7 @@ use super::paint::{Painter, Rgb};
 /// `[figures.collision]` what phase 3 of one step does to the particles, found by running the
 /// phases on a copy of the stick.
 #[derive(Debug, Clone)]
-pub struct Probe {
+pub(super) struct Probe {
     /// World positions when phase 3 begins (after phase 2's recessions), m.
     pub before: Vec<Vec3>,
     /// World positions when phase 3 ends (after its push-outs), m.
@@ -37,7 +37,7 @@ pub struct Probe {
 }
 
 /// `[contact.touching]` the contact level of a reading: 0 (literal) or r.
-pub fn contact_level(scene: &ValidScene) -> f64 {
+pub(super) fn contact_level(scene: &ValidScene) -> f64 {
     match scene.run.reading {
         Reading::Literal => 0.0,
         Reading::Physical | Reading::Wear => scene.chalk.particle_radius_m,
@@ -46,7 +46,7 @@ pub fn contact_level(scene: &ValidScene) -> f64 {
 
 /// `[contact.through]` the active particles of `world` lying through the board: signed distance
 /// below `level - slack` (`[contact.slack]`), in id order.
-pub fn through(scene: &ValidScene, stick: &Stick, world: &[Vec3]) -> Vec<u32> {
+pub(super) fn through(scene: &ValidScene, stick: &Stick, world: &[Vec3]) -> Vec<u32> {
     let board = stick.board();
     let lim = contact_level(scene) - CONTACT_SLACK_PER_PARTICLE_RADIUS * scene.chalk.particle_radius_m;
     let active = stick.active();
@@ -55,7 +55,7 @@ pub fn through(scene: &ValidScene, stick: &Stick, world: &[Vec3]) -> Vec<u32> {
 
 /// `[figures.collision]` run the phases of the stick's next step on a copy of it (phase 1, phase
 /// 2, the wear reading's settle, phase 3) and say what phase 3 did.
-pub fn probe(scene: &ValidScene, stick: &Stick) -> Probe {
+pub(super) fn probe(scene: &ValidScene, stick: &Stick) -> Probe {
     let mut s = stick.clone();
     let forces = s.phase1_forces();
     let (receded, _) = s.phase2_recede();
@@ -72,7 +72,7 @@ pub fn probe(scene: &ValidScene, stick: &Stick) -> Probe {
 
 /// `[figures.collision]` the first step of a run whose phase 3 shows all three states: at least
 /// `min_red` penetrations, a push-out and a broken bond. The simulation is left before that step.
-pub fn find_collision(sim: &mut Simulation, min_red: usize) -> Option<Probe> {
+pub(super) fn find_collision(sim: &mut Simulation, min_red: usize) -> Option<Probe> {
     loop {
         let p = probe(sim.scene(), sim.stick());
         if p.through.len() >= min_red && !p.pushed.is_empty() && !p.broken.is_empty() {
@@ -91,7 +91,7 @@ fn plane_of(sim: &Simulation) -> BoardFrame {
 const FIG5_SIZE: (usize, usize) = (1500, 640);
 
 /// `[figures.collision]` Figure 5: the collision pass of one step, seen edge-on to the board.
-pub fn figure() -> Result<Figure, FigureError> {
+pub(super) fn figure() -> Result<Figure, FigureError> {
     let s = scene(5, "collision.toml")?;
     let mut sim = Simulation::new(&s).map_err(|source| FigureError::Run { figure: 5, source })?;
     let p = find_collision(&mut sim, 3).ok_or_else(|| FigureError::NotShown {
@@ -202,7 +202,7 @@ const FIG7_SIZE: (usize, usize) = (1200, 900);
 /// `[figures.displaced]` Figure 7: the displaced chalk surface after the run, particles pushed out
 /// (blue) or receded (green) during it. The paper's "recently" is the scene's run: with the
 /// paper's values the stick settles within its first steps, so a shorter window shows nothing.
-pub fn displaced() -> Result<Figure, FigureError> {
+pub(super) fn displaced() -> Result<Figure, FigureError> {
     let s = scene(7, "displaced.toml")?;
     let mut sim = Simulation::new(&s).map_err(|source| FigureError::Run { figure: 7, source })?;
     let total = sim.total_steps();
@@ -287,7 +287,7 @@ const FIG7_CLAUSES: &[&str] = &["figures.displaced", "step.pushout", "step.reced
 
 /// `[figures.final]` Figure 8: the built-in scene's stick on the board after its last step
 /// (`[render.output]`).
-pub fn final_rendering() -> Result<Figure, FigureError> {
+pub(super) fn final_rendering() -> Result<Figure, FigureError> {
     let s = crate::write::builtin();
     let mut sim = Simulation::new(&s).map_err(|source| FigureError::Run { figure: 8, source })?;
     while sim.step().is_some() {}

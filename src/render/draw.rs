@@ -5,35 +5,35 @@
 
 use std::collections::BTreeMap;
 
-use crate::model::board::{BoardFrame, Raster};
+use crate::model::{BoardFrame, Raster};
 use crate::num::vec::{Vec3, dot, norm};
 
 use super::camera::Camera;
 use super::paint::{Canvas, Painter, Px, Rgb};
 
 /// Fraction of a face's colour it keeps facing away from the light (the ambient term).
-pub const AMBIENT: f64 = 0.45;
+pub(super) const AMBIENT: f64 = 0.45;
 
 /// The light's direction (toward the light), fixed to the camera: from the upper left, in front.
-pub fn light(camera: &Camera) -> Vec3 {
+pub(super) fn light(camera: &Camera) -> Vec3 {
     let l = camera.up * 0.6 - camera.right * 0.45 - camera.forward * 0.65;
     l / norm(&l)
 }
 
 /// `c` shaded by Lambert's law with [`AMBIENT`]: `c (AMBIENT + (1 - AMBIENT) max(0, n.l))`.
-pub fn shade(c: Rgb, n: &Vec3, l: &Vec3) -> Rgb {
+pub(super) fn shade(c: Rgb, n: &Vec3, l: &Vec3) -> Rgb {
     let k = AMBIENT + (1.0 - AMBIENT) * dot(n, l).max(0.0);
     c.map(|x| (f64::from(x) * k).round().clamp(0.0, 255.0) as u8)
 }
 
 /// `c` scaled toward black by `k` in `[0, 1]`.
-pub fn darker(c: Rgb, k: f64) -> Rgb {
+pub(super) fn darker(c: Rgb, k: f64) -> Rgb {
     c.map(|x| (f64::from(x) * k).round() as u8)
 }
 
 /// How a mesh is drawn.
 #[derive(Debug, Clone, Copy)]
-pub struct MeshStyle {
+pub(super) struct MeshStyle {
     /// Base colour of the faces (shaded by [`shade`]).
     pub fill: Rgb,
     /// Opacity of the faces.
@@ -53,7 +53,7 @@ fn normal(p: &[Vec3], f: &[u32; 3]) -> Vec3 {
 /// `[render.visibility]` a closed convex mesh (faces counter-clockwise seen from outside):
 /// each face facing the camera, flat-shaded; an edge is antialiased only on the silhouette
 /// (where the neighbour faces away), so neighbours never show a seam.
-pub fn convex_mesh(painter: &mut dyn Painter, camera: &Camera, points: &[Vec3], faces: &[[u32; 3]], style: &MeshStyle) {
+pub(super) fn convex_mesh(painter: &mut dyn Painter, camera: &Camera, points: &[Vec3], faces: &[[u32; 3]], style: &MeshStyle) {
     let l = light(camera);
     let front: Vec<bool> = faces.iter().map(|f| camera.faces(&normal(points, f))).collect();
     // each directed edge's face, to find the neighbour across it
@@ -86,7 +86,7 @@ pub fn convex_mesh(painter: &mut dyn Painter, camera: &Camera, points: &[Vec3], 
 
 /// One particle to draw.
 #[derive(Debug, Clone, Copy)]
-pub struct Dot {
+pub(super) struct Dot {
     /// World position, m.
     pub at: Vec3,
     /// Fill colour.
@@ -96,11 +96,11 @@ pub struct Dot {
 }
 
 /// Width of the darker rim of a particle disc, as a fraction of its radius (depth cue).
-pub const RIM_FRACTION: f64 = 0.3;
+pub(super) const RIM_FRACTION: f64 = 0.3;
 
 /// `[render.visibility]` particles as discs, farthest first (ties by index, so the order is
 /// total), each with a darker rim so overlapping discs stay distinct.
-pub fn particles(painter: &mut dyn Painter, camera: &Camera, dots: &[Dot]) {
+pub(super) fn particles(painter: &mut dyn Painter, camera: &Camera, dots: &[Dot]) {
     let mut order: Vec<(f64, usize)> = dots.iter().enumerate().map(|(i, d)| (camera.project(&d.at).1, i)).collect();
     order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
     for (_, i) in order {
@@ -116,7 +116,7 @@ pub fn particles(painter: &mut dyn Painter, camera: &Camera, dots: &[Dot]) {
 }
 
 /// Where the camera's ray through pixel `px` meets the board `plane`, in board coordinates.
-pub fn hit(plane: &BoardFrame, camera: &Camera, px: Px) -> Option<[f64; 2]> {
+pub(super) fn hit(plane: &BoardFrame, camera: &Camera, px: Px) -> Option<[f64; 2]> {
     let o = camera.unproject(px);
     let den = dot(&camera.forward, &plane.n);
     if den == 0.0 {
@@ -129,7 +129,7 @@ pub fn hit(plane: &BoardFrame, camera: &Camera, px: Px) -> Option<[f64; 2]> {
 
 /// The colour of board point `uv` in an image of the board (`[board.raster]`, `[board.deposit]`):
 /// bilinear between pixel centres; off the image, the image's own background (its corner pixel).
-pub fn sample(board: &Raster, uv: [f64; 2]) -> [f64; 3] {
+pub(super) fn sample(board: &Raster, uv: [f64; 2]) -> [f64; 3] {
     let px = |x: usize, y: usize| {
         let i = (y * board.width + x) * 3;
         [f64::from(board.rgb[i]), f64::from(board.rgb[i + 1]), f64::from(board.rgb[i + 2])].map(|c| c / 255.0)
@@ -151,7 +151,7 @@ pub fn sample(board: &Raster, uv: [f64; 2]) -> [f64; 3] {
 
 /// The board seen by the camera: every pixel whose ray meets the plane inside `lo..hi` (board
 /// coordinates, m) takes the board image's colour there.
-pub fn board(canvas: &mut Canvas, camera: &Camera, plane: &BoardFrame, image: &Raster, lo: [f64; 2], hi: [f64; 2]) {
+pub(super) fn board(canvas: &mut Canvas, camera: &Camera, plane: &BoardFrame, image: &Raster, lo: [f64; 2], hi: [f64; 2]) {
     let (w, h) = canvas.size();
     for y in 0..h {
         for x in 0..w {
@@ -165,7 +165,7 @@ pub fn board(canvas: &mut Canvas, camera: &Camera, plane: &BoardFrame, image: &R
 
 /// The convex hull of points in the plane, counter-clockwise (Andrew's monotone chain; exact
 /// ties kept out), for a shadow's outline.
-pub fn hull_2d(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+pub(super) fn hull_2d(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
     pts.dedup();
     if pts.len() < 3 {
@@ -188,11 +188,11 @@ pub fn hull_2d(mut pts: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
 }
 
 /// Opacity of a shadow on the board.
-pub const SHADOW_ALPHA: f64 = 0.35;
+pub(super) const SHADOW_ALPHA: f64 = 0.35;
 
 /// The shadow of a convex body (its points) on the plane, cast along `-l` (`l` toward the
 /// light), as a darkened polygon; the part of the body behind the plane casts none.
-pub fn shadow(painter: &mut dyn Painter, camera: &Camera, plane: &BoardFrame, points: &[Vec3], l: &Vec3) {
+pub(super) fn shadow(painter: &mut dyn Painter, camera: &Camera, plane: &BoardFrame, points: &[Vec3], l: &Vec3) {
     let ln = dot(l, &plane.n);
     if ln <= 0.0 {
         return; // the light is behind the board

@@ -5,29 +5,29 @@
 use super::paint::{Anchor, Painter, Px, Rgb, text};
 
 /// Paper white.
-pub const WHITE: Rgb = [255, 255, 255];
+pub(super) const WHITE: Rgb = [255, 255, 255];
 /// Particles with no other role.
-pub const BLACK: Rgb = [24, 24, 24];
+pub(super) const BLACK: Rgb = [24, 24, 24];
 /// The paper's red: hull vertices (Figure 2), ring particles (Figure 4), penetrations (Figure 5).
-pub const RED: Rgb = [214, 32, 32];
+pub(super) const RED: Rgb = [214, 32, 32];
 /// The paper's blue: particles pushed out of the board (Figures 5 and 7).
-pub const BLUE: Rgb = [32, 82, 214];
+pub(super) const BLUE: Rgb = [32, 82, 214];
 /// The paper's green: broken bonds and receded particles (Figures 5 and 7).
-pub const GREEN: Rgb = [24, 160, 64];
+pub(super) const GREEN: Rgb = [24, 160, 64];
 /// Particles drawn only for context.
-pub const GREY: Rgb = [176, 176, 176];
+pub(super) const GREY: Rgb = [176, 176, 176];
 /// Lines drawn only for context (wireframes, the board's edge).
-pub const LIGHT: Rgb = [210, 210, 210];
+pub(super) const LIGHT: Rgb = [210, 210, 210];
 /// Labels.
-pub const INK: Rgb = [40, 40, 40];
+pub(super) const INK: Rgb = [40, 40, 40];
 /// Capital height of a figure's title, pixels.
-pub const TITLE_PX: f64 = 18.0;
+pub(super) const TITLE_PX: f64 = 18.0;
 /// Capital height of a panel's label, pixels.
-pub const LABEL_PX: f64 = 13.0;
+pub(super) const LABEL_PX: f64 = 13.0;
 
 /// A painter that draws into the rectangle at `origin` of size `size` of another one, clipped
 /// to it while the panel lives (panels do not nest: dropping one stops all clipping).
-pub struct Panel<'a, P: Painter + ?Sized> {
+pub(super) struct Panel<'a, P: Painter + ?Sized> {
     inner: &'a mut P,
     origin: Px,
     size: (usize, usize),
@@ -35,7 +35,7 @@ pub struct Panel<'a, P: Painter + ?Sized> {
 
 impl<'a, P: Painter + ?Sized> Panel<'a, P> {
     /// The panel at `origin` (pixels) of `size` in `inner`.
-    pub fn new(inner: &'a mut P, origin: Px, size: (usize, usize)) -> Panel<'a, P> {
+    pub(super) fn new(inner: &'a mut P, origin: Px, size: (usize, usize)) -> Panel<'a, P> {
         inner.set_clip(Some([origin, [origin[0] + size.0 as f64, origin[1] + size.1 as f64]]));
         Panel { inner, origin, size }
     }
@@ -78,18 +78,18 @@ impl<P: Painter + ?Sized> Painter for Panel<'_, P> {
 }
 
 /// A figure's title at the top left.
-pub fn title(p: &mut dyn Painter, s: &str) {
+pub(super) fn title(p: &mut dyn Painter, s: &str) {
     text(p, s, [16.0, 12.0 + TITLE_PX], TITLE_PX, INK, Anchor::Left);
 }
 
 /// A panel's label, centred under its top edge.
-pub fn label(p: &mut dyn Painter, s: &str) {
+pub(super) fn label(p: &mut dyn Painter, s: &str) {
     let (w, _) = p.size();
     text(p, s, [w as f64 / 2.0, 8.0 + LABEL_PX], LABEL_PX, INK, Anchor::Centre);
 }
 
 /// A legend: a disc of each colour and its meaning, in a row from `at`.
-pub fn legend(p: &mut dyn Painter, at: Px, items: &[(Rgb, &str)]) {
+pub(super) fn legend(p: &mut dyn Painter, at: Px, items: &[(Rgb, &str)]) {
     let mut x = at[0];
     for (c, s) in items {
         p.disc([x + 5.0, at[1] - LABEL_PX / 2.0], 5.0, *c, 1.0);

@@ -5,22 +5,35 @@
 //! trace (`[view.*]`).
 //!
 //! *Invariant:* values in, values out, like the rest of the library: a picture is a
-//! [`Raster`](crate::model::board::Raster) or an SVG string, a page is a string; the command
+//! [`Raster`](crate::model::Raster) or an SVG string, a page is a string; the command
 //! line writes them. Nothing here changes the model: it reads a `Simulation`, a stick, a field
 //! or a trace. No clock, no threads, no hash-map order, so the same input gives the same bytes.
 
-pub mod camera;
-pub mod collision;
-pub mod draw;
-pub mod figures;
-pub mod layout;
-pub mod paint;
-pub mod stick;
+//!
+//! The API is what this module re-exports (its files are private): [`stick_on_board`] for
+//! `render.png`, [`figure`] for the paper's figures, and the trace viewer's page
+//! ([`view::html`]):
+//!
+//! ```
+//! let fig = chalk::render::figure(4).unwrap();
+//! assert_eq!((fig.number, fig.name), (4, "tip-rings"));
+//! assert!(fig.png.width > 0 && fig.caption.contains("[figures.tip-rings]"));
+//! ```
+
+mod camera;
+mod collision;
+mod draw;
+mod figures;
+mod layout;
+mod paint;
+mod stick;
+#[cfg(test)]
+mod tests;
 pub mod view;
 
-pub use stick::stick_on_board;
-
-use figures::{Figure, FigureError};
+pub use figures::{Figure, FigureError, HULL_ITERATIONS, NUMBERS as FIGURE_NUMBERS, SCENES as FIGURE_SCENES};
+pub use paint::Rgb;
+pub use stick::{MARK_RGB, RENDER_SIZE, stick_on_board};
 
 /// `[figures.scenes]` the paper's figure `n` (2 to 8, [`figures::NUMBERS`]) regenerated: the
 /// particle fields from `figures`, the collision, the displaced surface and the final rendering

@@ -9,7 +9,7 @@
 
 use std::fmt::Write as _;
 
-use crate::model::board::Raster;
+use crate::model::Raster;
 use crate::write::FONT;
 
 /// An sRGB colour, 8 bits a channel.
@@ -17,14 +17,14 @@ pub type Rgb = [u8; 3];
 
 /// Where picture coordinates live: pixels, x to the right, y down, the origin at the top-left
 /// corner of the top-left pixel (a pixel's centre is at `+0.5`).
-pub type Px = [f64; 2];
+pub(super) type Px = [f64; 2];
 
 /// `[render.raster]` width of the antialiasing ramp across an edge, pixels: coverage goes from 0
 /// to 1 over one pixel centred on the edge (a box filter's coverage of a straight edge).
-pub const AA_RAMP_PX: f64 = 1.0;
+pub(super) const AA_RAMP_PX: f64 = 1.0;
 
 /// What a picture is painted with.
-pub trait Painter {
+pub(super) trait Painter {
     /// Width and height, pixels.
     fn size(&self) -> (usize, usize);
     /// Fill the triangle `p` with `color` at opacity `alpha`. Edge `i` runs from `p[i]` to
@@ -54,7 +54,7 @@ pub trait Painter {
 
 /// The raster surface: RGB values in `[0, 1]`, row-major, top row first.
 #[derive(Debug, Clone)]
-pub struct Canvas {
+pub(super) struct Canvas {
     width: usize,
     height: usize,
     rgb: Vec<f64>,
@@ -67,13 +67,13 @@ fn unit(c: Rgb) -> [f64; 3] {
 
 impl Canvas {
     /// A canvas filled with `background`.
-    pub fn new(width: usize, height: usize, background: Rgb) -> Canvas {
+    pub(super) fn new(width: usize, height: usize, background: Rgb) -> Canvas {
         let b = unit(background);
         Canvas { width, height, rgb: (0..width * height).flat_map(|_| b).collect(), clip: None }
     }
 
     /// Blend `color` at opacity `a` into pixel `(x, y)`.
-    pub fn blend(&mut self, x: usize, y: usize, color: [f64; 3], a: f64) {
+    pub(super) fn blend(&mut self, x: usize, y: usize, color: [f64; 3], a: f64) {
         if a <= 0.0 || x >= self.width || y >= self.height {
             return;
         }
@@ -85,7 +85,7 @@ impl Canvas {
     }
 
     /// Set pixel `(x, y)`.
-    pub fn set(&mut self, x: usize, y: usize, color: [f64; 3]) {
+    pub(super) fn set(&mut self, x: usize, y: usize, color: [f64; 3]) {
         let i = (y * self.width + x) * 3;
         self.rgb[i..i + 3].copy_from_slice(&color);
     }
@@ -101,7 +101,7 @@ impl Canvas {
     }
 
     /// The picture as an 8-bit raster (each value rounded to the nearest level).
-    pub fn into_raster(self) -> Raster {
+    pub(super) fn into_raster(self) -> Raster {
         let rgb = self.rgb.iter().map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect();
         Raster { width: self.width, height: self.height, m_per_px: 0.0, origin_uv: [0.0, 0.0], rgb }
     }
@@ -206,7 +206,7 @@ impl Painter for Canvas {
 
 /// The SVG surface: elements in painting order, coordinates to 0.01 px.
 #[derive(Debug, Clone)]
-pub struct Svg {
+pub(super) struct Svg {
     width: usize,
     height: usize,
     body: String,
@@ -224,14 +224,14 @@ fn opacity(kind: &str, alpha: f64) -> String {
 
 impl Svg {
     /// An SVG document filled with `background`.
-    pub fn new(width: usize, height: usize, background: Rgb) -> Svg {
+    pub(super) fn new(width: usize, height: usize, background: Rgb) -> Svg {
         let mut s = Svg { width, height, body: String::new(), clips: 0, clipping: false };
         let _ = writeln!(s.body, "<rect width=\"{width}\" height=\"{height}\" fill=\"{}\"/>", hex(background));
         s
     }
 
     /// The document's text.
-    pub fn finish(mut self) -> String {
+    pub(super) fn finish(mut self) -> String {
         self.set_clip(None);
         format!(
             "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n{}</svg>\n",
@@ -311,7 +311,7 @@ impl Painter for Svg {
 
 /// `[render.raster]` where a label is anchored.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Anchor {
+pub(super) enum Anchor {
     /// `at` is the left end of the baseline.
     Left,
     /// `at` is the middle of the baseline.
@@ -319,14 +319,14 @@ pub enum Anchor {
 }
 
 /// The width of `text` in pixels at capital height `cap_px`.
-pub fn text_width(text: &str, cap_px: f64) -> f64 {
+pub(super) fn text_width(text: &str, cap_px: f64) -> f64 {
     let s = cap_px / FONT.cap_height;
     text.chars().filter_map(|c| FONT.glyph(c)).map(|g| g.advance * s).sum()
 }
 
 /// `[render.raster]` a label in the Hershey font: capital height `cap_px`, its baseline at `at`
 /// (characters outside the font are skipped).
-pub fn text(p: &mut dyn Painter, text: &str, at: Px, cap_px: f64, color: Rgb, anchor: Anchor) {
+pub(super) fn text(p: &mut dyn Painter, text: &str, at: Px, cap_px: f64, color: Rgb, anchor: Anchor) {
     let s = cap_px / FONT.cap_height;
     let mut pen = match anchor {
         Anchor::Left => at[0],

@@ -3,10 +3,10 @@
 //! plane, the shadow of the stick, and the stick's mesh (`[output.mesh]`'s exact hull) shaded
 //! above it, seen obliquely from the chalk's side of the board.
 
-use crate::geom::hull::{HullError, convex_hull};
-use crate::geom::predicates::Exact;
-use crate::model::board::{BoardFrame, Raster};
-use crate::model::scene::Reading;
+use crate::geom::Exact;
+use crate::geom::{HullError, convex_hull};
+use crate::model::Reading;
+use crate::model::{BoardFrame, Raster};
 use crate::num::vec::Vec3;
 use crate::sim::Simulation;
 
@@ -20,32 +20,32 @@ pub const RENDER_SIZE: (usize, usize) = (1280, 800);
 
 /// `[render.output]` the camera's azimuth and elevation in the board's frame `(u, v, n)`,
 /// degrees: from the lower right of the stick, 55 degrees above the board's plane.
-pub const RENDER_VIEW_DEG: (f64, f64) = (-60.0, 55.0);
+pub(super) const RENDER_VIEW_DEG: (f64, f64) = (-60.0, 55.0);
 
 /// `[render.output]` the most of the board a picture frames, m: a run whose marks spread
 /// farther (a literal-reading stick flung across the board) is framed around the tip.
-pub const FRAME_LIMIT_M: f64 = 0.3;
+pub(super) const FRAME_LIMIT_M: f64 = 0.3;
 
 /// `[render.output]` margin around the framed region, pixels.
-pub const FRAME_MARGIN_PX: f64 = 40.0;
+pub(super) const FRAME_MARGIN_PX: f64 = 40.0;
 
 /// `[render.output]` the least radius a mark is drawn with, pixels: a mark is a particle's disc
 /// (`[board.raster]`), often smaller than a pixel at the picture's scale, and drawn at least this
 /// big so that it shows.
-pub const MARK_MIN_PX: f64 = 1.5;
+pub(super) const MARK_MIN_PX: f64 = 1.5;
 
 /// The colour of a mark drawn over the board's image.
 pub const MARK_RGB: Rgb = [245, 245, 238];
 
 /// The chalk's colour before shading.
-pub const CHALK_RGB: Rgb = [238, 236, 226];
+pub(super) const CHALK_RGB: Rgb = [238, 236, 226];
 
 /// The labels' colour.
-pub const LABEL_RGB: Rgb = [214, 222, 214];
+pub(super) const LABEL_RGB: Rgb = [214, 222, 214];
 
 /// `[board.raster]` / `[board.deposit]` the board's image as `board.png` has it: the chalk laid
 /// in the wear reading, the paper's marks otherwise (`Simulation::board_raster`).
-pub fn board_image(sim: &Simulation) -> Raster {
+pub(super) fn board_image(sim: &Simulation) -> Raster {
     sim.board_raster()
 }
 
@@ -54,7 +54,7 @@ fn scene_reading(sim: &Simulation) -> Reading {
 }
 
 /// The board plane of a simulation (`[board.frame]`).
-pub fn board_plane(sim: &Simulation) -> BoardFrame {
+pub(super) fn board_plane(sim: &Simulation) -> BoardFrame {
     *sim.stick().board()
 }
 
@@ -121,7 +121,7 @@ pub fn stick_on_board(sim: &Simulation) -> Result<Raster, HullError> {
 
 /// `[render.output]` the inset that shows the marks from above when some fall outside the
 /// picture (a stick that slid far from where it marked), pixels: its size, and its margin.
-pub const INSET_SIZE: (usize, usize) = (440, 250);
+pub(super) const INSET_SIZE: (usize, usize) = (440, 250);
 
 /// The marks seen from above in an inset at the top right, with how far they lie from the stick.
 fn marks_inset(canvas: &mut Canvas, plane: &BoardFrame, marks: &[Vec3], stick: Vec3) {

@@ -12,9 +12,9 @@
 use serde::Serialize;
 use serde_json::Value;
 
-use crate::model::particles::{generate, past_the_back, z_back};
-use crate::model::scene::ValidScene;
-use crate::model::stick::Stick;
+use crate::model::Stick;
+use crate::model::ValidScene;
+use crate::model::{generate, past_the_back, z_back};
 use crate::num::vec::{Vec3, dot};
 use crate::trace::{Decoded, TraceError, decode};
 
@@ -439,7 +439,7 @@ pub fn matching_scene(scene: &ValidScene, trace: &Decoded) -> Option<ValidScene>
     if scene.hash() == trace.header.scene_hash {
         return Some(scene.clone());
     }
-    use crate::model::scene::Reading;
+    use crate::model::Reading;
     [Reading::Literal, Reading::Physical, Reading::Wear]
         .into_iter()
         .filter(|r| r.as_str() == trace.header.reading)

@@ -1,11 +1,9 @@
 //! The worn stick's mesh (`[output.mesh]`): the convex hull of the particles' world positions.
 
-use crate::geom::hull::{Hull, HullError, convex_hull};
-use crate::geom::predicates::{Exact, Float, Kernel};
-use crate::model::scene::MeshKernel;
+use crate::geom::{Exact, Float, Kernel};
+use crate::geom::{Hull, HullError, convex_hull};
+use crate::model::MeshKernel;
 use crate::num::vec::Vec3;
-
-use super::Simulation;
 
 /// The worn stick's mesh: the convex hull of the particles' current world positions, with the
 /// scene's kernel.
@@ -19,14 +17,11 @@ pub struct StickMesh {
     pub kernel: &'static str,
 }
 
-impl Simulation {
-    /// `[output.mesh]` the convex hull of the stick as it is now.
-    pub fn mesh(&self) -> Result<StickMesh, HullError> {
-        let points: Vec<Vec3> = self.stick().world_positions();
-        let (hull, kernel) = match self.scene().output.mesh_kernel {
-            MeshKernel::Exact => (convex_hull::<Exact>(&points)?, Exact::NAME),
-            MeshKernel::Float => (convex_hull::<Float>(&points)?, Float::NAME),
-        };
-        Ok(StickMesh { points, hull, kernel })
-    }
+/// `[output.mesh]` the convex hull of a stick's world positions with the scene's kernel.
+pub(super) fn stick_mesh(points: Vec<Vec3>, kernel: MeshKernel) -> Result<StickMesh, HullError> {
+    let (hull, kernel) = match kernel {
+        MeshKernel::Exact => (convex_hull::<Exact>(&points)?, Exact::NAME),
+        MeshKernel::Float => (convex_hull::<Float>(&points)?, Float::NAME),
+    };
+    Ok(StickMesh { points, hull, kernel })
 }

@@ -1,21 +1,22 @@
 //! Runs a scene: plan, particles, steps, board, trace (`[run.loop]`). The caller drives the
 //! steps (so the CLI can show progress); the library keeps no clock.
 
-pub mod mesh;
-pub mod plan;
+mod mesh;
+mod plan;
 
 use serde::Serialize;
 
-use crate::model::board::{Deposits, Marks};
-use crate::model::particles::{ParticleField, generate};
-use crate::model::scene::{Reading, Start, ValidScene};
-use crate::model::stability::{ReachError, reachable, stability_warning};
-use crate::model::step::StepRecord;
-use crate::model::stick::{StartError, Stick};
-use crate::model::wear::Deposit;
+use crate::model::Deposit;
+use crate::model::StepRecord;
+use crate::model::{Deposits, Marks};
+use crate::model::{ParticleField, generate};
+use crate::model::{ReachError, reachable, stability_warning};
+use crate::model::{Reading, Start, ValidScene};
+use crate::model::{StartError, Stick};
 use crate::num::vec::Vec3;
 use crate::trace::{Header, Initial, TRACE_VERSION, Units};
-use plan::{Plan, plan};
+pub use mesh::StickMesh;
+pub use plan::{Plan, Stage, StageId, plan};
 
 /// `[output.writing]` what a run wrote: the quantities of the wear study and of `summary.json`
 /// for writing runs.
@@ -197,6 +198,11 @@ impl Simulation {
         w
     }
 
+    /// `[output.mesh]` the convex hull of the stick as it is now.
+    pub fn mesh(&self) -> Result<StickMesh, crate::geom::HullError> {
+        mesh::stick_mesh(self.stick.world_positions(), self.scene.output.mesh_kernel)
+    }
+
     /// The plan of this run.
     pub fn plan(&self) -> &Plan {
         &self.plan
@@ -316,7 +322,7 @@ impl Simulation {
         if let Some(lag) = e.hand_lag_m {
             w.hand_lag_max_m = Some(w.hand_lag_max_m.map_or(lag, |m: f64| m.max(lag)));
         }
-        if !self.plan.keeps(plan::StageId::BoardDeposits) {
+        if !self.plan.keeps(StageId::BoardDeposits) {
             return;
         }
         for d in &e.swept {
@@ -365,8 +371,8 @@ impl Simulation {
     /// `board.png`'s pixels: in the wear reading the chalk laid on the board
     /// (`[board.deposit]`), in the paper's readings its marks as discs of the particle radius
     /// (`[board.raster]`), around [`Simulation::initial_uv`] when there are none.
-    pub fn board_raster(&self) -> crate::model::board::Raster {
-        if self.scene.run.reading == crate::model::scene::Reading::Wear {
+    pub fn board_raster(&self) -> crate::model::Raster {
+        if self.scene.run.reading == crate::model::Reading::Wear {
             self.deposits.raster(self.initial_uv())
         } else {
             self.marks.raster(self.scene.chalk.particle_radius_m, self.initial_uv())
@@ -400,7 +406,7 @@ mod tests {
     /// those) feels only finite forces (no contact is found), so the state alone decides.
     #[test]
     fn a_non_finite_state_ends_the_run() {
-        let scene = crate::model::scene::Scene::paper();
+        let scene = crate::model::Scene::paper();
         let mut sim = Simulation::new(&scene).unwrap();
         assert!(sim.step().is_some() && sim.summary().finite);
         sim.stick.center = Vec3::new(f64::NAN, 0.0, 0.0);

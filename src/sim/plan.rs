@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::model::scene::{MeshKernel, Representation, Scene};
+use crate::model::{MeshKernel, Representation, Scene};
 
 /// The stages a run can have, in the order they run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

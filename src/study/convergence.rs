@@ -3,9 +3,9 @@
 
 use serde::Serialize;
 
-use super::Metrics;
-use crate::model::limits::MAX_PARTICLES;
-use crate::model::scene::Scene;
+use super::metrics::Metrics;
+use crate::model::MAX_PARTICLES;
+use crate::model::Scene;
 use crate::num::vec::{Vec3, norm};
 
 /// A least-squares fit `log e = c + p log h` (`[study.convergence]`).
@@ -154,10 +154,10 @@ fn reference_value(m: &Metrics, quantity: &str) -> f64 {
 
 /// Whether a quantity counts whole events: the marks always; the worn volume in the paper's
 /// readings (whole recessions), not in the wear reading (the work over w, `[wear.bond]`).
-pub fn is_discrete(quantity: &str, reading: crate::model::scene::Reading) -> bool {
+pub fn is_discrete(quantity: &str, reading: crate::model::Reading) -> bool {
     match quantity {
         "mark_count" | "marked_length" => true,
-        "worn_volume" => reading != crate::model::scene::Reading::Wear,
+        "worn_volume" => reading != crate::model::Reading::Wear,
         _ => false,
     }
 }
@@ -193,7 +193,7 @@ pub fn fit_note(discrete: bool, reference: f64, errors: &[f64], fit: Option<&Fit
 
 /// The fits of every quantity on both ladders (the last rung of each is its reference), for a
 /// scene in `reading`.
-pub fn fit_rows(rungs: &[Rung], reading: crate::model::scene::Reading) -> Vec<FitRow> {
+pub fn fit_rows(rungs: &[Rung], reading: crate::model::Reading) -> Vec<FitRow> {
     let mut fits = Vec::new();
     for ladder in ["timestep", "resolution"] {
         let rs: Vec<&Rung> = rungs.iter().filter(|r| r.ladder == ladder).collect();
@@ -237,7 +237,7 @@ pub struct ReportHeader<'a> {
     /// How the scene is named (its file, or the built-in scene).
     pub scene_name: &'a str,
     /// The scene.
-    pub scene: &'a crate::model::scene::ValidScene,
+    pub scene: &'a crate::model::ValidScene,
     /// Runs per rung.
     pub repeats: u32,
 }
@@ -337,7 +337,7 @@ mod note_tests {
     /// the final position never.
     #[test]
     fn discrete_quantities_by_reading() {
-        use crate::model::scene::Reading;
+        use crate::model::Reading;
         for r in [Reading::Literal, Reading::Physical, Reading::Wear] {
             assert!(is_discrete("mark_count", r) && is_discrete("marked_length", r));
             assert!(!is_discrete("final_position", r));
@@ -402,7 +402,7 @@ mod note_tests {
                 rungs.push(rung(ladder, i, h, all_errors(if i == 3 { 1.0 } else { h.powi(p) })));
             }
         }
-        let fits = fit_rows(&rungs, crate::model::scene::Reading::Physical);
+        let fits = fit_rows(&rungs, crate::model::Reading::Physical);
         assert_eq!(fits.len(), 2 * QUANTITIES.len());
         for (ladder, p) in [("timestep", 1.0), ("resolution", 2.0)] {
             let rows: Vec<&FitRow> = fits.iter().filter(|f| f.ladder == ladder).collect();
@@ -435,7 +435,7 @@ mod note_tests {
     /// own fits, not the other ladder's.
     #[test]
     fn each_ladders_section_has_its_own_rungs_and_fits() {
-        let scene = crate::model::scene::Scene::from_toml_str("[run]\nduration_s = 0.01\n").unwrap();
+        let scene = crate::model::Scene::from_toml_str("[run]\nduration_s = 0.01\n").unwrap();
         let h = ReportHeader { scene_name: "s.toml", scene: &scene, repeats: 1 };
         let row = |ladder: &'static str, order: f64| FitRow {
             ladder,

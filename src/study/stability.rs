@@ -3,8 +3,8 @@
 
 use serde::Serialize;
 
-use super::Metrics;
-use crate::model::scene::{Direction, Reading, Representation, Scene};
+use super::metrics::Metrics;
+use crate::model::{Direction, Reading, Representation, Scene};
 
 /// A case's class (`[study.stability]`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -258,7 +258,7 @@ pub struct CaseRow {
 /// Run one case (validating its scene first) and make its row; `wall_s` is left 0.
 pub fn run_case(c: &Case) -> CaseRow {
     let reading = c.scene.run.reading.as_str().to_string();
-    let measured = c.scene.clone().validate().map_err(super::StudyError::from).and_then(|s| Ok(super::run_metrics(&s)?));
+    let measured = c.scene.clone().validate().map_err(super::metrics::StudyError::from).and_then(|s| Ok(super::metrics::run_metrics(&s)?));
     let mut row = CaseRow {
         grid: c.grid,
         case: c.name.clone(),

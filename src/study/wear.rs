@@ -5,9 +5,9 @@
 
 use serde::Serialize;
 
-use super::StudyError;
-use crate::model::scene::{Direction, Reading, Scene, ValidScene};
-use crate::model::stability::{grip_limit_s, travel_limit_s};
+use super::metrics::StudyError;
+use crate::model::{Direction, Reading, Scene, ValidScene};
+use crate::model::{grip_limit_s, travel_limit_s};
 use crate::num::vec::{cross, dot};
 use crate::sim::Simulation;
 use crate::write;
@@ -81,8 +81,8 @@ fn stroke_scene(base: &ValidScene, d: f64, change: impl FnOnce(&mut Scene)) -> R
     s.output.board_png = false;
     s.output.mesh = false;
     s.output.trace = false;
-    let particles = crate::model::particles::generate(&s.chalk, s.run.reading, s.run.seed).len();
-    let mass = crate::model::stick::chalk_mass(&s, particles);
+    let particles = crate::model::generate(&s.chalk, s.run.reading, s.run.seed).len();
+    let mass = crate::model::chalk_mass(&s, particles);
     s.run.timestep_s = safe_timestep(&s, mass);
     let v = s.clone().validate()?;
     Ok(write::scene(&v, vec![vec![[0.0, 0.0], [d, 0.0]]])?)
@@ -318,12 +318,12 @@ mod timestep_tests {
     /// grip's (`2 / (2 pi f)` s) at 10 kHz.
     #[test]
     fn the_study_timestep_is_the_margin_times_the_tighter_limit() {
-        use crate::model::stability::{grip_limit_s, travel_limit_s};
-        let base = crate::model::scene::Scene::from_toml_str(crate::write::BASE_SCENE).expect("the base scene");
+        use crate::model::{grip_limit_s, travel_limit_s};
+        let base = crate::model::Scene::from_toml_str(crate::write::BASE_SCENE).expect("the base scene");
         for hz in [1.0, 1e4] {
             let s = super::stroke_scene(&base, 0.01, |s| s.hand.as_mut().expect("hand").frequency_hz = hz).expect("a stroke");
-            let particles = crate::model::particles::generate(&s.chalk, s.run.reading, s.run.seed).len();
-            let mass = crate::model::stick::chalk_mass(&s, particles);
+            let particles = crate::model::generate(&s.chalk, s.run.reading, s.run.seed).len();
+            let mass = crate::model::chalk_mass(&s, particles);
             let (travel, grip) = (travel_limit_s(&s, mass), grip_limit_s(&s));
             assert_eq!(grip, 2.0 / (std::f64::consts::TAU * hz));
             assert_eq!(s.run.timestep_s, super::TIMESTEP_MARGIN * travel.min(grip), "{hz} Hz");
@@ -335,7 +335,7 @@ mod timestep_tests {
 #[cfg(test)]
 mod turned_tests {
     use super::turned;
-    use crate::model::scene::Direction;
+    use crate::model::Direction;
 
     /// `[study.wear]` the azimuth sweep turns the stick's axis about the board's normal: by 0
     /// degrees it is the axis itself, by 90 a tilted axis `(1, 0, 1)/sqrt 2` about `z` is

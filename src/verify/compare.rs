@@ -3,7 +3,7 @@
 //!
 //! What is compared is data: [`RECORD_FIELDS`] lists every field of a step record with its
 //! [`Rule`], [`HEADER_FIELDS`] the header's plain fields, [`FLOAT_QUANTITIES`] the tolerances and
-//! [`QUANTITY_CLAUSES`] the clauses charged; `tests/compare.rs` checks the lists against the
+//! [`QUANTITY_CLAUSES`] the clauses charged; `tests/it/compare.rs` checks the lists against the
 //! fields `StepRecord` and `Header` serialise, so a new trace field cannot go unjudged.
 
 use std::collections::BTreeMap;

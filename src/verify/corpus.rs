@@ -1,7 +1,7 @@
 //! Point sets for comparing hulls (`chalk hull-compare`, benches, tests): each is generated from
 //! a seed, so every run and every machine sees the same points (`[hull.corpus]`).
 
-use crate::model::scene::{Scene, ValidScene};
+use crate::model::{Scene, ValidScene};
 use crate::num::rng::SplitMix64;
 use crate::num::vec::Vec3;
 use crate::sim::Simulation;

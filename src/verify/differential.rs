@@ -5,7 +5,7 @@
 //! the same way. Values in, values out: the command line prints the rows and writes the shrunk
 //! scene's [files](Shrunk::files).
 
-use crate::model::scene::{Reading, ValidScene};
+use crate::model::{Reading, ValidScene};
 use crate::sim::Simulation;
 use crate::verify::compare::Mode;
 use crate::verify::conformance::{Case, Expect, Implementation, Row, Settings, Status, failure_row, judge_trace};
@@ -222,7 +222,7 @@ impl Shrunk {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::scene::Scene;
+    use crate::model::Scene;
     use crate::verify::compare::Policy;
     use crate::verify::conformance::{InProcess, RunFailure};
     use core::time::Duration;

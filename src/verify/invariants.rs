@@ -1,13 +1,13 @@
 //! The hull's invariants as functions (`[hull.validate]`, `[hull.canonical]`, `[hull.degenerate]`):
 //! property tests, the fuzz targets in `fuzz/` and the replay of stored fuzz inputs in
-//! `tests/fuzz_replay.rs` all call these, so a failure found one way is checked every way.
+//! `tests/it/fuzz_replay.rs` all call these, so a failure found one way is checked every way.
 
 use std::collections::BTreeSet;
 
-use crate::geom::format::{self, FormatError};
-use crate::geom::hull::{Hull, HullError, HullOptions, Repair, convex_hull, convex_hull_with};
-use crate::geom::predicates::{Exact, Float, Kernel, Orientation, collinear};
-use crate::geom::validate::{Violation, validate};
+use crate::geom::{self, FormatError};
+use crate::geom::{Exact, Float, Kernel, Orientation, collinear};
+use crate::geom::{Hull, HullError, HullOptions, Repair, convex_hull, convex_hull_with};
+use crate::geom::{Violation, validate};
 use crate::num::vec::{Vec3, coord_key};
 
 /// A broken invariant: what a property test, a fuzz target or the corpus replay reports.
@@ -247,13 +247,13 @@ pub fn check_order_invariance(points: &[Vec3], seed: u64) -> Result<(), Invarian
 /// decimals, parses to the same values.
 pub fn check_parser(data: &[u8]) -> Result<(), InvariantError> {
     let Ok(text) = std::str::from_utf8(data) else { return Ok(()) };
-    let _ = format::parse_mesh(text);
-    let Ok(pts) = format::parse_points(text) else { return Ok(()) };
+    let _ = geom::parse_mesh(text);
+    let Ok(pts) = geom::parse_points(text) else { return Ok(()) };
     let mut again = String::new();
     for p in &pts {
         again.push_str(&format!("{:?} {:?} {:?}\n", p[0], p[1], p[2]));
     }
-    match format::parse_points(&again) {
+    match geom::parse_points(&again) {
         Ok(q) if q.iter().zip(&pts).all(|(a, b)| a.map(f64::to_bits) == b.map(f64::to_bits)) && q.len() == pts.len() => Ok(()),
         Ok(_) => Err(InvariantError::RoundTripDiffers),
         Err(e) => Err(InvariantError::RoundTripUnparsed(e)),

@@ -4,7 +4,7 @@
 //! correction bounds and `[start]` states; and the smaller scenes a divergent one is shrunk
 //! through. Values in, values out: running an implementation is the command line's job.
 
-use crate::model::scene::{Direction, Hand, Reading, Representation, Scene, Start, ValidScene};
+use crate::model::{Direction, Hand, Reading, Representation, Scene, Start, ValidScene};
 use crate::num::rng::SplitMix64;
 use crate::num::vec::{Vec3, cross, dot, norm};
 use crate::sim::Simulation;
@@ -508,7 +508,7 @@ mod tests {
         // the largest force, and the density whose mass gives it a reach of 0.7 of the guard's
         // limit (no initial speed; the mass is the density's multiple)
         let f = 1e9;
-        let mass = f / (0.7 * crate::model::stability::MAX_REACH_M / (crate::model::stability::LITERAL_REACH_FACTOR * t) / t - g);
+        let mass = f / (0.7 * crate::model::MAX_REACH_M / (crate::model::LITERAL_REACH_FACTOR * t) / t - g);
         let s = rings
             .edit(|s| {
                 s.chalk.velocity_m_s = [0.0; 3];

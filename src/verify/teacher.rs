@@ -3,9 +3,9 @@
 
 use serde_json::Value;
 
-use crate::model::particles::generate;
-use crate::model::scene::{Start, ValidScene};
-use crate::model::step::StepRecord;
+use crate::model::StepRecord;
+use crate::model::generate;
+use crate::model::{Start, ValidScene};
 use crate::sim::{RunError, Simulation};
 use crate::trace::Decoded;
 

@@ -1,14 +1,21 @@
 //! Writing (`[write.*]`): text laid out in a single-stroke Hershey font, or any polylines,
 //! fitted onto the board as the hand's strokes, and the scene that writes them. Values in,
 //! values out: the command line reads SVG files and writes the outputs.
+//!
+//! ```
+//! use chalk::write::{FONT, builtin, layout, scene};
+//! let strokes = layout("hi", &FONT, 0.05, [0.0, 0.0]).unwrap();
+//! let writing = scene(&builtin(), strokes).unwrap();
+//! assert!(writing.hand.as_ref().unwrap().strokes.len() >= 3);
+//! ```
 
 mod font;
 
 pub use font::{FONT, Font, Glyph};
 
-use crate::model::particles::generate;
-use crate::model::scene::{Hand, Scene, SceneErrors, ValidScene};
-use crate::model::stick::Stick;
+use crate::model::Stick;
+use crate::model::generate;
+use crate::model::{Hand, Scene, SceneErrors, ValidScene};
 use crate::num::vec::Vec3;
 
 /// Why a text or a drawing cannot be written.

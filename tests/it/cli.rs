@@ -117,11 +117,11 @@ fn mesh_is_the_valid_hull_of_the_stick() {
     let o = chalk(&["run", "paper.toml", "--out", "out"], &d);
     assert!(o.status.success());
     let text = std::fs::read_to_string(d.join("out/chalk.obj")).unwrap();
-    let mesh = chalk::geom::format::parse_mesh(&text).unwrap();
+    let mesh = chalk::geom::parse_mesh(&text).unwrap();
     let mut sim = chalk::Simulation::new(&chalk::Scene::paper()).unwrap();
     sim.run_to_end();
     let pts = sim.stick().world_positions();
-    let v = chalk::geom::validate::validate_mesh(&pts, &mesh.vertices, &mesh.faces);
+    let v = chalk::geom::validate_mesh(&pts, &mesh.vertices, &mesh.faces);
     assert!(v.is_empty(), "{v:?}");
     // 32 sides, two end rings: the corners of a prism
     assert_eq!(mesh.vertices.len(), 64);
@@ -248,7 +248,7 @@ fn smaller_commands_and_options() {
     let t = std::fs::read_to_string(d.join("w/trace.jsonl")).unwrap();
     let header: serde_json::Value = serde_json::from_str(t.lines().next().unwrap()).unwrap();
     assert_eq!(header["reading"], "wear");
-    assert_eq!(header["scene_hash"].as_str().unwrap(), s.with_reading(chalk::model::scene::Reading::Wear).hash());
+    assert_eq!(header["scene_hash"].as_str().unwrap(), s.with_reading(chalk::model::Reading::Wear).hash());
 
     std::fs::write(d.join("taken"), "mine\n").unwrap();
     let o = chalk(&["run", "s.toml", "--out", "taken"], &d);

@@ -1,15 +1,15 @@
 //! Helpers shared by the integration tests.
 
 use chalk::Scene;
-use chalk::model::step::Stick;
+use chalk::model::Stick;
 
 /// Parse a scene or panic with the errors (test helper).
-pub fn scene(toml: &str) -> chalk::model::scene::ValidScene {
+pub fn scene(toml: &str) -> chalk::model::ValidScene {
     Scene::from_toml_str(toml).unwrap_or_else(|e| panic!("test scene invalid:\n{e}\n---\n{toml}"))
 }
 
 /// The same scene in the other reading.
-pub fn with_reading(toml: &str, reading: &str) -> chalk::model::scene::ValidScene {
+pub fn with_reading(toml: &str, reading: &str) -> chalk::model::ValidScene {
     let line = format!("reading = \"{reading}\"\n");
     let text =
         if toml.contains("[run]\n") { toml.replacen("[run]\n", &format!("[run]\n{line}"), 1) } else { format!("{toml}\n[run]\n{line}") };
@@ -18,7 +18,7 @@ pub fn with_reading(toml: &str, reading: &str) -> chalk::model::scene::ValidScen
 
 /// A stick built from a scene.
 pub fn stick(s: &Scene) -> Stick {
-    let field = chalk::model::particles::generate(&s.chalk, s.run.reading, s.run.seed);
+    let field = chalk::model::generate(&s.chalk, s.run.reading, s.run.seed);
     Stick::new(s, &field)
 }
 

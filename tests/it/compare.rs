@@ -11,7 +11,7 @@ use serde_json::Value;
 /// A golden trace with some of everything: forces, bonds, recessions, marks, corrections.
 fn reference() -> String {
     let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
-    conformance::trace_text(&conformance::scene_for(&case, chalk::model::scene::Reading::Physical).unwrap()).unwrap()
+    conformance::trace_text(&conformance::scene_for(&case, chalk::model::Reading::Physical).unwrap()).unwrap()
 }
 
 fn decode(t: &str) -> Decoded {
@@ -236,7 +236,7 @@ fn keys(v: &Value) -> Vec<String> {
 #[test]
 fn every_trace_field_is_compared_and_charged() {
     let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
-    let scene = conformance::scene_for(&case, chalk::model::scene::Reading::Physical).unwrap();
+    let scene = conformance::scene_for(&case, chalk::model::Reading::Physical).unwrap();
     let mut sim = chalk::Simulation::new(&scene).unwrap();
     let record = serde_json::to_value(sim.step().unwrap()).unwrap();
     let mut fields = keys(&record);
@@ -348,7 +348,7 @@ fn teacher_forcing_reproduces_our_trace_and_step_mode_lists_every_step() {
     let text = reference();
     let r = decode(&text);
     let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
-    let scene = conformance::scene_for(&case, chalk::model::scene::Reading::Physical).unwrap();
+    let scene = conformance::scene_for(&case, chalk::model::Reading::Physical).unwrap();
     assert_eq!(conformance::forced_text(&scene, &r).unwrap(), text);
     let bad = perturbed(&perturbed(&text, 3, "f_net", Some(0), |x| x * 1.01), 9, "velocity", Some(2), |x| x + 1.0);
     let c = compare::compare(&r, &decode(&bad), &Policy::default(), Mode::Step);
@@ -366,7 +366,7 @@ fn a_resumed_run_continues_the_original_exactly() {
     let text = reference();
     let r = decode(&text);
     let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
-    let scene = conformance::scene_for(&case, chalk::model::scene::Reading::Physical).unwrap();
+    let scene = conformance::scene_for(&case, chalk::model::Reading::Physical).unwrap();
     let starts = chalk::verify::teacher::reference_starts(&r).unwrap();
     let k = starts.iter().position(|s| !s.receded.is_empty() && !s.flagged.is_empty()).expect("a state with flags and recessions");
     let mut st = starts[k].clone();
@@ -395,13 +395,13 @@ fn a_resumed_run_continues_the_original_exactly() {
 fn field_hash_tracks_the_field() {
     let a = chalk::Scene::from_toml_str("[chalk]\nrepresentation = \"uniform\"\nparticles = 50\n").unwrap();
     let b = a.edit(|b| b.run.seed = 2).unwrap();
-    let h = |s: &chalk::model::scene::ValidScene| chalk::Simulation::new(s).unwrap().header().field_hash;
+    let h = |s: &chalk::model::ValidScene| chalk::Simulation::new(s).unwrap().header().field_hash;
     assert_eq!(h(&a).len(), 64);
     assert_eq!(h(&a), h(&a.clone()));
     assert_ne!(h(&a), h(&b));
     // independent recomputation from the field
     let sim = chalk::Simulation::new(&a).unwrap();
-    assert_eq!(chalk::sim::field_hash(sim.field()), h(&a));
+    assert_eq!(chalk::field_hash(sim.field()), h(&a));
 }
 
 fn chalk_cmd() -> Command {
@@ -444,7 +444,7 @@ fn golden_snapshot_files_compare_as_traces() {
     let snap = std::fs::read_to_string(path).unwrap();
     let d = trace::decode(&snap).expect("a snapshot decodes");
     let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "pushout").unwrap();
-    let ours = conformance::trace_text(&conformance::scene_for(&case, chalk::model::scene::Reading::Physical).unwrap()).unwrap();
+    let ours = conformance::trace_text(&conformance::scene_for(&case, chalk::model::Reading::Physical).unwrap()).unwrap();
     assert!(compare::compare(&decode(&ours), &d, &Policy::default(), Mode::Trajectory).passed());
     assert_eq!(d.records.len(), decode(&ours).records.len());
     let o = chalk_cmd().args(["compare", path, path]).output().unwrap();
@@ -466,7 +466,7 @@ fn a_rows_largest_error_and_its_charge() {
     let r = decode(&text);
     let policy = Policy::default();
     let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
-    let reading = chalk::model::scene::Reading::Physical;
+    let reading = chalk::model::Reading::Physical;
     let allowance = |field: &str, step: usize, k: usize| {
         let t = policy.float[field];
         (t.atol + t.rtol * r.records[step - 1][field][k].as_f64().unwrap().abs(), t)
@@ -521,7 +521,7 @@ fn a_rows_largest_error_and_its_charge() {
 #[test]
 fn teacher_starts_carry_the_wear_readings_work() {
     let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "hand-lift").unwrap();
-    let scene = conformance::scene_for(&case, chalk::model::scene::Reading::Wear).unwrap();
+    let scene = conformance::scene_for(&case, chalk::model::Reading::Wear).unwrap();
     let text = conformance::trace_text(&scene).unwrap();
     let r = decode(&text);
     let starts = chalk::verify::teacher::reference_starts(&r).unwrap();
@@ -596,7 +596,7 @@ fn an_exact_quantity_counts_one_value_a_record() {
 #[test]
 fn an_output_that_is_not_a_trace_is_an_error_row() {
     let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
-    let reading = chalk::model::scene::Reading::Physical;
+    let reading = chalk::model::Reading::Physical;
     let text = reference();
     let judge = |r: &str, o: &str| conformance::judge_trace(&case, reading, r, o, &Policy::default(), Mode::Trajectory);
     let row = judge(&text, "not json\n");

@@ -164,7 +164,7 @@ fn case_comment_lines_are_checked() {
 /// is not a JSON object, a `run` case (which needs the binary).
 #[test]
 fn golden_bodies_report_typed_errors() {
-    use chalk::model::scene::Reading;
+    use chalk::model::Reading;
     use chalk::verify::conformance::{ConformanceError, Expect};
     let cases = conformance_cases();
     let run = cases.iter().find(|c| c.expect == Expect::Run).unwrap();

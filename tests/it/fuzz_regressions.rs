@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use chalk::geom::format;
+use chalk::geom;
 use chalk::num::vec::Vec3;
 use chalk::verify::invariants::{self, bytes_literal, points_literal};
 
@@ -24,15 +24,15 @@ const FACET_COUNT_USIZE_MAX: &[u8] = b"18446744073709551615\n";
 /// Found by the `parse_points` target: a one-line file holding `usize::MAX`. `parse_mesh`
 /// took the line for the facet count of Qhull's `i` format and tested `all.len() == n + 1`,
 /// which overflows (a panic in debug builds, a wrong answer in release). Guarded by the fix in
-/// `format::parse_mesh`: `n.checked_add(1) == Some(all.len())`; the input is then read as a
+/// `geom::parse_mesh`: `n.checked_add(1) == Some(all.len())`; the input is then read as a
 /// `qconvex o` OFF header and refused for its dimension. Checked: with the old comparison put
 /// back, this test panics with "attempt to add with overflow".
 #[test]
 fn parse_mesh_facet_count_usize_max() {
     let text = std::str::from_utf8(FACET_COUNT_USIZE_MAX).unwrap();
-    let e = format::parse_mesh(text).unwrap_err();
+    let e = geom::parse_mesh(text).unwrap_err();
     assert_eq!(e.to_string(), "line 1: dimension 18446744073709551615: only 3-dimensional meshes are supported");
-    assert!(format::parse_points(text).is_err(), "not a point file either");
+    assert!(geom::parse_points(text).is_err(), "not a point file either");
     assert_eq!(invariants::check_parser(FACET_COUNT_USIZE_MAX), Ok(()));
 }
 

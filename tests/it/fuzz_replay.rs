@@ -43,7 +43,7 @@ fn inputs(target: &str) -> Vec<(String, Vec<u8>)> {
 
 /// Run the target on each of its stored inputs; each failure names the file, the target's
 /// panic message (the broken invariant and the decoded input as Rust) and the raw input as a
-/// byte string, either to paste into `tests/fuzz_regressions.rs`.
+/// byte string, either to paste into `tests/it/fuzz_regressions.rs`.
 fn replay(target: &str, run: fn(&[u8])) {
     let all = inputs(target);
     assert!(all.len() >= 5, "fuzz/corpus/{target} holds its seeds: {}", all.len());

@@ -16,7 +16,7 @@ fn settings(case: &conformance::Case, reading: &str) -> insta::Settings {
     s
 }
 
-fn run_body(case: &conformance::Case, reading: chalk::model::scene::Reading) -> String {
+fn run_body(case: &conformance::Case, reading: chalk::model::Reading) -> String {
     let dir = std::env::temp_dir().join(format!("chalk-golden-{}-{}", case.name, std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

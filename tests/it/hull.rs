@@ -3,9 +3,9 @@
 //! is valid on degenerate-heavy sets and on the whole comparison corpus; the paper's float hull
 //! and its repairs behave as errata E18 to E22 say; the checker flags broken meshes.
 
-use chalk::geom::hull::{HullError, HullOptions, Repair, convex_hull, convex_hull_with};
-use chalk::geom::predicates::{Exact, Float, Kernel, Orientation};
-use chalk::geom::validate::{Violation, validate};
+use chalk::geom::{Exact, Float, Kernel, Orientation};
+use chalk::geom::{HullError, HullOptions, Repair, convex_hull, convex_hull_with};
+use chalk::geom::{Violation, validate};
 use chalk::num::rng::SplitMix64;
 use chalk::num::vec::Vec3;
 
@@ -256,7 +256,7 @@ impl Kernel for ExactPlain {
     fn orient(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
         Exact::orient(a, b, c, d)
     }
-    fn orient_plane(plane: &chalk::geom::predicates::Plane, a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
+    fn orient_plane(plane: &chalk::geom::Plane, a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
         Exact::orient_plane(plane, a, b, c, d)
     }
     fn collinear(a: &Vec3, b: &Vec3, c: &Vec3) -> bool {

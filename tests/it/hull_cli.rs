@@ -230,8 +230,8 @@ fn hull_streams_points_and_notes_all_vertices() {
 /// line counts the invalid exact hulls.
 #[test]
 fn hull_compare_rows_are_the_library_hulls() {
-    use chalk::geom::hull::convex_hull;
-    use chalk::geom::predicates::{Exact, Float};
+    use chalk::geom::convex_hull;
+    use chalk::geom::{Exact, Float};
     let d = tmp("compare-rows");
     let t0 = std::time::Instant::now();
     let (code, out, err) = chalk(&["hull-compare", "--scale", "0.05"], &d, None);
@@ -255,8 +255,8 @@ fn hull_compare_rows_are_the_library_hulls() {
         }
         let float = convex_hull::<Float>(&s.points).map(|h| (h.vertices().len(), h.faces.len())).unwrap_or((0, 0));
         assert_eq!(counts(&three[1]), float, "{}", s.name);
-        let opts = chalk::geom::hull::HullOptions { repair: chalk::geom::hull::Repair::Paper, ..Default::default() };
-        let (pv, pf, fired) = chalk::geom::hull::convex_hull_with::<Float>(&s.points, &opts)
+        let opts = chalk::geom::HullOptions { repair: chalk::geom::Repair::Paper, ..Default::default() };
+        let (pv, pf, fired) = chalk::geom::convex_hull_with::<Float>(&s.points, &opts)
             .map(|h| (h.vertices().len(), h.faces.len(), h.repairs.fired()))
             .unwrap_or((0, 0, 0));
         assert_eq!((counts(&three[2]), three[2][6].parse::<usize>().unwrap()), ((pv, pf), fired), "{}", s.name);
@@ -281,8 +281,8 @@ fn hull_compare_rows_are_the_library_hulls() {
 /// exact time); `points --list` and its N range.
 #[test]
 fn hull_commands_rarer_paths() {
-    use chalk::geom::hull::{HullError, HullOptions, Repair, convex_hull, convex_hull_with};
-    use chalk::geom::predicates::Float;
+    use chalk::geom::Float;
+    use chalk::geom::{HullError, HullOptions, Repair, convex_hull, convex_hull_with};
     let d = tmp("rarer");
     std::fs::write(d.join("latin1.txt"), b"0 0 0\n1 0 0\n0 1 0\n0 0 1 \xe9\n").unwrap();
     let (code, _, err) = chalk(&["hull", "latin1.txt"], &d, None);
@@ -310,7 +310,7 @@ fn hull_commands_rarer_paths() {
         let opts = HullOptions { repair, ..HullOptions::default() };
         let Some((set, wrong)) = chalk::verify::corpus::corpus(0.05).into_iter().find_map(|s| {
             let h = convex_hull_with::<Float>(&s.points, &opts).ok()?;
-            let v = chalk::geom::validate::validate(&s.points, &h.faces);
+            let v = chalk::geom::validate(&s.points, &h.faces);
             (!v.is_empty()).then_some((s, v))
         }) else {
             panic!("the corpus has a set the float hull ({repair:?}) gets wrong")

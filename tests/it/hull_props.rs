@@ -2,8 +2,8 @@
 //! `[hull.kernel.float]`, `[hull.repair]`), with generators biased to degenerate input. The
 //! invariants themselves live in `chalk::verify::invariants`, shared with the fuzz targets.
 
-use chalk::geom::hull::{HullOptions, Repair, convex_hull_with};
-use chalk::geom::predicates::Float;
+use chalk::geom::Float;
+use chalk::geom::{HullOptions, Repair, convex_hull_with};
 use chalk::num::vec::Vec3;
 use chalk::verify::invariants::{check_exact, check_float_vs_exact, check_order_invariance, points_literal, ulps};
 use proptest::prelude::*;
@@ -141,7 +141,7 @@ proptest! {
 }
 
 /// `[hull.repair]` the float-against-exact invariant runs the paper's repairs too: on a pinched
-/// chalk stick, where the float hull needs them (tests/hull.rs), it passes and they fired.
+/// chalk stick, where the float hull needs them (tests/it/hull.rs), it passes and they fired.
 #[test]
 fn float_against_exact_runs_the_repairs() {
     let pts = chalk::verify::corpus::chalk_stick(12, false);

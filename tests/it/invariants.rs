@@ -87,11 +87,11 @@ fn degeneracy_is_told_apart() {
 /// a face is outside; a mesh vertex that is no input point is named with it.
 #[test]
 fn each_violation_is_named_and_described() {
-    use chalk::geom::validate::{validate, validate_mesh};
+    use chalk::geom::{validate, validate_mesh};
     let pts = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)];
     let tet: Vec<[u32; 3]> = vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]];
     assert!(validate(&pts, &tet).is_empty());
-    let names = |v: &[chalk::geom::validate::Violation]| v.iter().map(|x| x.property()).collect::<Vec<_>>();
+    let names = |v: &[chalk::geom::Violation]| v.iter().map(|x| x.property()).collect::<Vec<_>>();
     let open = validate(&pts, &tet[..3]);
     assert_eq!(names(&open), ["not-manifold"]);
     let manifold = open[0].to_string();
@@ -123,7 +123,7 @@ fn each_violation_is_named_and_described() {
     assert_eq!(names(&v), ["point-outside"]);
     // (1, 1, 1) is 2 / sqrt(3) above the face x + y + z = 1 (face 3), inside the other three
     match &v[0] {
-        chalk::geom::validate::Violation::PointOutside { point, face, distance, count } => {
+        chalk::geom::Violation::PointOutside { point, face, distance, count } => {
             assert_eq!((*point, *face, *count), (4, 2, 1));
             assert!((distance - 2.0 / 3f64.sqrt()).abs() < 1e-15, "{distance}");
         }
@@ -143,10 +143,7 @@ fn each_violation_is_named_and_described() {
     let inside_out: Vec<[u32; 3]> = tet.iter().map(|f| [f[0], f[2], f[1]]).collect();
     let v = validate(&pts[..4], &inside_out);
     let reflex = v.iter().find(|x| x.property() == "reflex-edge").unwrap_or_else(|| panic!("{v:?}"));
-    assert!(
-        matches!(reflex, chalk::geom::validate::Violation::Reflex { edge: (0, 1), distance, count: 6 } if *distance == 1.0),
-        "{reflex:?}"
-    );
+    assert!(matches!(reflex, chalk::geom::Violation::Reflex { edge: (0, 1), distance, count: 6 } if *distance == 1.0), "{reflex:?}");
     // a point outside by 2^-540 over a tetrahedron 2^-560 high: every face's error term is
     // larger than the centroid's height, so the inner ball's radius is 0, and the point's
     // squared distance from the centroid underflows to 0 too; on the ball's sphere is not inside
@@ -155,14 +152,14 @@ fn each_violation_is_named_and_described() {
     let flat =
         [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, h), Vec3::new(0.25, 0.25, q)];
     let v = validate(&flat, &tet);
-    assert!(matches!(v[..], [chalk::geom::validate::Violation::PointOutside { point: 4, count: 1, .. }]), "{v:?}");
+    assert!(matches!(v[..], [chalk::geom::Violation::PointOutside { point: 4, count: 1, .. }]), "{v:?}");
     // a face naming a vertex one past the mesh's list is a bad face, not a panic
     let verts = [Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0)];
     let mut past = tet.clone();
     past[1][2] = 4;
     let v = validate_mesh(&pts, &verts, &past);
     assert_eq!(names(&v), ["bad-face"], "{v:?}");
-    assert!(matches!(v[0], chalk::geom::validate::Violation::BadFace { face: 1, count: 1 }), "{v:?}");
+    assert!(matches!(v[0], chalk::geom::Violation::BadFace { face: 1, count: 1 }), "{v:?}");
 }
 
 /// `[hull.validate]` the reported distance of a point outside is its height over the face's
@@ -171,7 +168,7 @@ fn each_violation_is_named_and_described() {
 /// rotations, and a point 0.5 m below it.
 #[test]
 fn the_distance_outside_does_not_depend_on_the_faces_rotation() {
-    use chalk::geom::validate::{Violation, validate};
+    use chalk::geom::{Violation, validate};
     let pts =
         [Vec3::new(0.0, 0.0, 0.0), Vec3::new(4.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, 1.0), Vec3::new(1.0, 0.2, -0.5)];
     for bottom in [[0, 2, 1], [2, 1, 0], [1, 0, 2]] {
@@ -193,8 +190,8 @@ fn the_distance_outside_does_not_depend_on_the_faces_rotation() {
 /// invent one).
 #[test]
 fn a_float_coplanar_refusal_of_an_exact_tetrahedron_is_accepted() {
-    use chalk::geom::hull::{HullError, convex_hull};
-    use chalk::geom::predicates::{Exact, Float};
+    use chalk::geom::{Exact, Float};
+    use chalk::geom::{HullError, convex_hull};
     use chalk::verify::invariants::check_float_vs_exact;
     let mut g = chalk::num::rng::SplitMix64::new(11);
     let pts = (0..10_000)

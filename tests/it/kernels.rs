@@ -1,7 +1,7 @@
 //! The orientation kernels, decision by decision: `[hull.kernel]` `[hull.kernel.exact]`
 //! `[hull.kernel.float]`.
 
-use chalk::geom::predicates::{Exact, Float, Kernel, Orientation, Plane};
+use chalk::geom::{Exact, Float, Kernel, Orientation, Plane};
 use chalk::num::vec::Vec3;
 
 const A: Vec3 = Vec3::new(0.0, 0.0, 0.0);
@@ -114,7 +114,7 @@ fn float_is_the_plain_determinant_and_exact_is_exact() {
 /// the bound is FILTER * (81 + 36 + 6.5) (no component 1, so a product is not a quotient).
 #[test]
 fn the_filter_bound_is_the_permanent() {
-    use chalk::geom::predicates::FILTER;
+    use chalk::geom::FILTER;
     let a = Vec3::new(1.0, 1.0, 1.0);
     let (b, c) = (Vec3::new(2.0, 3.0, 4.0), Vec3::new(-3.0, 6.0, 7.0));
     let p = Plane::new(&a, &b, &c);

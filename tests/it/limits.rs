@@ -2,8 +2,8 @@
 //! bound), `[scene.ranges]`.
 
 use chalk::Scene;
-use chalk::model::limits::MAX_PARTICLES;
-use chalk::model::scene::tip_rings_upper_bound;
+use chalk::model::MAX_PARTICLES;
+use chalk::model::tip_rings_upper_bound;
 
 fn tip_rings(radius: f64, tip: f64, length: f64, ring: f64, sides: u32) -> String {
     format!(
@@ -66,8 +66,8 @@ fn the_particle_bound_is_inclusive() {
 /// short); a mesh file's vertex count likewise.
 #[test]
 fn the_point_limit_is_inclusive() {
-    use chalk::geom::format::{parse_mesh, parse_points};
-    use chalk::geom::hull::MAX_POINTS;
+    use chalk::geom::MAX_POINTS;
+    use chalk::geom::{parse_mesh, parse_points};
     let over = parse_points(&format!("3\n{}\n0 0 0\n", MAX_POINTS + 1)).unwrap_err();
     assert_eq!(over.line, 2);
     assert_eq!(over.message, format!("point count {}: at most {MAX_POINTS} points", MAX_POINTS + 1));
@@ -85,7 +85,7 @@ fn the_point_limit_is_inclusive() {
 /// valid; 1/16 s more is one step over and is refused, naming run.duration_s.
 #[test]
 fn the_step_limit_is_inclusive() {
-    use chalk::model::limits::MAX_STEPS;
+    use chalk::model::MAX_STEPS;
     let run = |duration: f64| Scene::from_toml_str(&format!("[run]\ntimestep_s = 0.0625\nduration_s = {duration:?}\n"));
     let at = run(MAX_STEPS as f64 / 16.0).unwrap();
     assert_eq!(at.steps(), MAX_STEPS);
@@ -103,7 +103,7 @@ fn the_travel_limit_without_acceleration_is_the_diameter_over_the_speed() {
     )
     .unwrap();
     let sim = chalk::Simulation::new(&s).unwrap();
-    let w = chalk::model::stability::stability_warning(&s, sim.header().mass_kg);
+    let w = chalk::model::stability_warning(&s, sim.header().mass_kg);
     let (key, msg) = w.first().expect("0.02 s at 0.5 m/s is 25 particle diameters");
     assert_eq!(*key, "run.timestep_s");
     let limit: f64 = msg.rsplit("run.timestep_s <= ").next().unwrap().split(' ').next().unwrap().parse().unwrap();
@@ -117,7 +117,7 @@ fn the_travel_limit_without_acceleration_is_the_diameter_over_the_speed() {
 fn the_travel_limit_with_acceleration_is_where_a_dt2_over_2_is_the_diameter() {
     let s = Scene::from_toml_str("[run]\nreading = \"physical\"\n").unwrap();
     let sim = chalk::Simulation::new(&s).unwrap();
-    let w = chalk::model::stability::stability_warning(&s, sim.header().mass_kg);
+    let w = chalk::model::stability_warning(&s, sim.header().mass_kg);
     let (key, msg) = w.first().expect("the paper's 0.02 s is outside the limit");
     assert_eq!(*key, "run.timestep_s");
     let limit: f64 = msg.rsplit("run.timestep_s <= ").next().unwrap().split(' ').next().unwrap().parse().unwrap();
@@ -130,14 +130,14 @@ fn the_travel_limit_with_acceleration_is_where_a_dt2_over_2_is_the_diameter() {
             ok.run.duration_s = ok.run.timestep_s * 10.0;
         })
         .unwrap();
-    assert!(chalk::model::stability::stability_warning(&ok, sim.header().mass_kg).is_empty());
+    assert!(chalk::model::stability_warning(&ok, sim.header().mass_kg).is_empty());
     assert!(chalk::Simulation::new(&ok).unwrap().warnings().is_empty());
     // the limit the warning names is `travel_limit_s`, where a dt^2 / 2 is the diameter (the
     // stick starts at rest); without a hand the grip has no limit
-    let exact = chalk::model::stability::travel_limit_s(&s, sim.header().mass_kg);
+    let exact = chalk::model::travel_limit_s(&s, sim.header().mass_kg);
     approx::assert_relative_eq!(a * exact * exact / 2.0, 2.0 * s.chalk.particle_radius_m, max_relative = 1e-12);
     approx::assert_relative_eq!(exact, limit, max_relative = 1e-3);
-    assert_eq!(chalk::model::stability::grip_limit_s(&s), f64::INFINITY);
+    assert_eq!(chalk::model::grip_limit_s(&s), f64::INFINITY);
 }
 
 /// `[num.stability]` a stick that starts moving: the travel limit is the timestep where
@@ -145,7 +145,7 @@ fn the_travel_limit_with_acceleration_is_where_a_dt2_over_2_is_the_diameter() {
 /// nothing driving it (no force, no gravity), where `|v0| dt` is.
 #[test]
 fn the_travel_limit_of_a_moving_stick_counts_its_start_speed() {
-    use chalk::model::stability::travel_limit_s;
+    use chalk::model::travel_limit_s;
     let s = Scene::from_toml_str("[chalk]\nvelocity_m_s = [0.3, 0.0, 0.4]\n[motion]\napplied_force = [[0.0, 0.0, 0.0, -1.0]]\n").unwrap();
     let mass = chalk::Simulation::new(&s).unwrap().header().mass_kg;
     let (v0, a, d) = (0.5, 1.0 / mass + 9.81, 2.0 * s.chalk.particle_radius_m);
@@ -162,7 +162,7 @@ fn the_travel_limit_of_a_moving_stick_counts_its_start_speed() {
 /// one row more than the limit are refused, naming the key; exactly the limit is read.
 #[test]
 fn the_keyframe_list_limit_is_inclusive() {
-    use chalk::model::limits::MAX_KEYFRAMES;
+    use chalk::model::MAX_KEYFRAMES;
     let rows = |n: usize| {
         let r: Vec<String> = (0..n).map(|k| format!("[{k}.0, 0.0, 0.0, -1.0]")).collect();
         Scene::from_toml_str(&format!("[motion]\napplied_force = [{}]\n", r.join(", ")))
@@ -184,16 +184,16 @@ fn a_hands_drive_bound_is_press_friction_and_grip_pull() {
         "[board]\nmu_static = 0.5\nmu_kinetic = 0.4\n[motion]\ngravity_m_s2 = [0.0, 0.0, -10.0]\n[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\npress_n = 2.0\nfrequency_hz = 5.0\nspeed_m_s = 0.3\n",
     )
     .unwrap();
-    let f = chalk::model::stability::drive_bound_n(&s, 0.01);
+    let f = chalk::model::drive_bound_n(&s, 0.01);
     approx::assert_relative_eq!(f, 3.05 + 0.03 * std::f64::consts::PI, max_relative = 1e-12);
-    approx::assert_relative_eq!(chalk::model::stability::drive_acceleration(&s, 0.01), f / 0.01 + 10.0, max_relative = 1e-12);
+    approx::assert_relative_eq!(chalk::model::drive_acceleration(&s, 0.01), f / 0.01 + 10.0, max_relative = 1e-12);
 }
 
 /// `[scene.ranges]` a `[start]` list (ids or works) of up to `MAX_IDS` items is accepted, one
 /// more is not (the limit is inclusive; checked on the count, so no list that long is built).
 #[test]
 fn the_start_list_limit_is_inclusive() {
-    use chalk::model::limits::{MAX_IDS, ids_fit};
+    use chalk::model::{MAX_IDS, ids_fit};
     assert!(ids_fit(0) && ids_fit(MAX_IDS));
     assert!(!ids_fit(MAX_IDS + 1));
 }
@@ -221,7 +221,7 @@ fn the_grip_is_warned_about_from_w_dt_of_two() {
         ))
         .unwrap();
         let sim = chalk::Simulation::new(&s).unwrap();
-        chalk::model::stability::stability_warning(&s, sim.header().mass_kg).into_iter().find(|(k, _)| *k == "hand.frequency_hz")
+        chalk::model::stability_warning(&s, sim.header().mass_kg).into_iter().find(|(k, _)| *k == "hand.frequency_hz")
     };
     let (_, msg) = grip(f).unwrap_or_else(|| panic!("w dt = {} at {f} Hz", wdt(f)));
     assert!(
@@ -230,12 +230,12 @@ fn the_grip_is_warned_about_from_w_dt_of_two() {
     );
     assert_eq!(grip(below), None, "{below} Hz: w dt = {}", wdt(below));
     let s = Scene::from_toml_str(&format!("[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\nfrequency_hz = {f:?}\n")).unwrap();
-    assert_eq!(chalk::model::stability::grip_limit_s(&s), 2.0 / (std::f64::consts::TAU * f));
+    assert_eq!(chalk::model::grip_limit_s(&s), 2.0 / (std::f64::consts::TAU * f));
     assert_eq!(grip(f / 2.0), None);
 }
 
 /// The messages of `key`'s errors when `toml` is read (none when it is valid).
-fn key_errors(r: Result<chalk::model::scene::ValidScene, chalk::model::scene::SceneErrors>, key: &str) -> Vec<String> {
+fn key_errors(r: Result<chalk::model::ValidScene, chalk::model::SceneErrors>, key: &str) -> Vec<String> {
     match r {
         Ok(_) => vec![],
         Err(e) => e.0.into_iter().filter(|e| e.key == key).map(|e| e.message).collect(),
@@ -247,7 +247,7 @@ fn key_errors(r: Result<chalk::model::scene::ValidScene, chalk::model::scene::Sc
 /// scene built in code.
 #[test]
 fn the_stroke_limits_are_inclusive() {
-    use chalk::model::limits::{MAX_STROKE_POINTS, MAX_STROKES};
+    use chalk::model::{MAX_STROKE_POINTS, MAX_STROKES};
     let file = |strokes: &str| key_errors(Scene::from_toml_str(&format!("[hand]\nstrokes = {strokes}\n")), "hand.strokes");
     let many = |n: usize, point: &str| format!("[{}]", vec![format!("[{point}]"); n].join(", "));
     assert!(file(&many(MAX_STROKES, "[0.0, 0.0]")).is_empty());
@@ -280,7 +280,7 @@ fn the_stroke_limits_are_inclusive() {
 /// limit in code as in the file (`the_keyframe_list_limit_is_inclusive`).
 #[test]
 fn the_keyframe_values_are_bounded_inclusively() {
-    use chalk::model::limits::{MAX_FORCE_N, MAX_KEYFRAME_TIME_S, MAX_KEYFRAMES};
+    use chalk::model::{MAX_FORCE_N, MAX_KEYFRAME_TIME_S, MAX_KEYFRAMES};
     let file = |rows: &str| key_errors(Scene::from_toml_str(&format!("[motion]\napplied_force = {rows}\n")), "motion.applied_force");
     let (t, f) = (MAX_KEYFRAME_TIME_S, MAX_FORCE_N);
     assert!(file(&format!("[[0.0, {f:?}, {:?}, {f:?}], [{t:?}, 0.0, 0.0, {:?}]]", -f, -f)).is_empty());
@@ -325,7 +325,7 @@ fn a_step_of_exactly_a_diameter_is_not_warned_about() {
         ))
         .unwrap();
         let mass = chalk::Simulation::new(&s).unwrap().header().mass_kg;
-        chalk::model::stability::stability_warning(&s, mass).iter().any(|(k, _)| *k == "run.timestep_s")
+        chalk::model::stability_warning(&s, mass).iter().any(|(k, _)| *k == "run.timestep_s")
     };
     assert_eq!(0.5 * 0.0008, 2.0 * 0.0002);
     assert!(!at(0.0008));
@@ -337,8 +337,8 @@ fn a_step_of_exactly_a_diameter_is_not_warned_about() {
 #[test]
 fn the_reach_guard_refuses_a_mass_that_is_not_positive_and_finite() {
     let s = Scene::paper();
-    assert!(chalk::model::stability::reachable(&s, 0.01).is_ok());
+    assert!(chalk::model::reachable(&s, 0.01).is_ok());
     for m in [f64::INFINITY, f64::NAN, -0.01, 0.0] {
-        assert!(chalk::model::stability::reachable(&s, m).is_err(), "mass {m}");
+        assert!(chalk::model::reachable(&s, m).is_err(), "mass {m}");
     }
 }

@@ -22,11 +22,13 @@ macro_rules! fuzz_target {
 #[allow(dead_code)]
 mod common;
 
+mod api;
 mod architecture;
 mod cli;
 mod compare;
 mod conformance;
 mod corpus;
+mod cycles;
 mod fuzz_regressions;
 mod fuzz_replay;
 mod golden;

@@ -5,9 +5,9 @@ use crate::common;
 
 use approx::assert_relative_eq;
 use chalk::Simulation;
-use chalk::model::particles::ParticleKind;
-use chalk::model::step::applied_force;
-use chalk::model::stick::CONTACT_SLACK_PER_PARTICLE_RADIUS;
+use chalk::model::CONTACT_SLACK_PER_PARTICLE_RADIUS;
+use chalk::model::ParticleKind;
+use chalk::model::applied_force;
 use common::{distances, stick, with_reading};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -68,7 +68,7 @@ fn tip_rings_counts_and_inset() {
     // physical: Rd/s = 0.0048/0.0004 = 12 -> i^2 + j^2 < 144; rings: 0.0796/0.0004 = 199 -> 200
     for (reading, r2x4, rings, z_tip, rd) in [("literal", 625, 201, 0.04, 0.005), ("physical", 576, 200, 0.0398, 0.0048)] {
         let s = with_reading("", reading);
-        let f = chalk::model::particles::generate(&s.chalk, s.run.reading, 1);
+        let f = chalk::model::generate(&s.chalk, s.run.reading, 1);
         let tip = (-13i64..=13).flat_map(|j| (-13i64..=13).map(move |i| (i, j))).filter(|(i, j)| 4 * (i * i + j * j) < r2x4).count();
         assert_eq!(f.len(), tip + rings * 32, "{reading}");
         assert!(f.kind[..tip].iter().all(|k| *k == ParticleKind::Tip));
@@ -92,9 +92,9 @@ fn tip_rings_counts_and_inset() {
 fn uniform_literal_on_surface_physical_in_volume() {
     let base = "[chalk]\nrepresentation = \"uniform\"\nparticles = 2000\n";
     let lit = with_reading(base, "literal");
-    let f = chalk::model::particles::generate(&lit.chalk, lit.run.reading, 7);
+    let f = chalk::model::generate(&lit.chalk, lit.run.reading, 7);
     assert_eq!((f.len(), f.is_empty()), (2000, false));
-    let none = chalk::model::particles::ParticleField { body: vec![], surface: vec![], kind: vec![] };
+    let none = chalk::model::ParticleField { body: vec![], surface: vec![], kind: vec![] };
     assert_eq!((none.len(), none.is_empty()), (0, true));
     let sim = Simulation::new(&lit).unwrap();
     assert_eq!((sim.stick().len(), sim.stick().is_empty()), (2000, false));
@@ -103,7 +103,7 @@ fn uniform_literal_on_surface_physical_in_volume() {
         assert!(p.z >= -0.04 && p.z < 0.04);
     }
     let phy = with_reading(base, "physical");
-    let g = chalk::model::particles::generate(&phy.chalk, phy.run.reading, 7);
+    let g = chalk::model::generate(&phy.chalk, phy.run.reading, 7);
     let mut inner = 0;
     for p in &g.body {
         let rho = (p.x * p.x + p.y * p.y).sqrt();
@@ -115,9 +115,9 @@ fn uniform_literal_on_surface_physical_in_volume() {
     // area fraction of the inner half-radius disc is 1/4: about 500 of 2000
     assert!((400..600).contains(&inner), "physical field is uniform in the disc: {inner}");
     assert!(g.surface.iter().any(|s| !s), "interior particles exist and are not surface particles");
-    let again = chalk::model::particles::generate(&phy.chalk, phy.run.reading, 7);
+    let again = chalk::model::generate(&phy.chalk, phy.run.reading, 7);
     assert_eq!(g.body, again.body);
-    let other = chalk::model::particles::generate(&phy.chalk, phy.run.reading, 8);
+    let other = chalk::model::generate(&phy.chalk, phy.run.reading, 8);
     assert_ne!(g.body, other.body);
 }
 
@@ -126,7 +126,7 @@ fn uniform_literal_on_surface_physical_in_volume() {
 fn tip_sits_at_center_plus_half_length() {
     let s = with_reading("[chalk]\naxis = [1.0, 2.0, -2.0]\ncenter_m = [0.1, 0.2, 0.3]\n", "literal");
     let st = stick(&s);
-    let f = chalk::model::particles::generate(&s.chalk, s.run.reading, 1);
+    let f = chalk::model::generate(&s.chalk, s.run.reading, 1);
     let centre_id = f.body.iter().position(|p| p.x == 0.0 && p.y == 0.0 && f.kind[0] == ParticleKind::Tip).unwrap();
     let d = Vector3::new(1.0, 2.0, -2.0) / 3.0;
     let expect = Vector3::new(0.1, 0.2, 0.3) + d * 0.04;
@@ -250,7 +250,7 @@ fn perp_is_the_tangential_load() {
 
 /// A copy of `toml` with the stick lowered so its lowest active particle sits exactly at the
 /// contact level (`depth` = 0) or `depth` below it.
-fn placed_at_depth(toml: &str, reading: &str, depth: f64) -> chalk::model::scene::ValidScene {
+fn placed_at_depth(toml: &str, reading: &str, depth: f64) -> chalk::model::ValidScene {
     let s = with_reading(toml, reading);
     let st = stick(&s);
     let level = if reading == "literal" { 0.0 } else { s.chalk.particle_radius_m };

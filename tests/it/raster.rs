@@ -3,8 +3,8 @@
 //! from the clauses' words, and both images of a scene with chalk on it locked by a golden
 //! (`golden/raster/`).
 
-use chalk::model::board::{DEPOSIT_CELL_M, Deposits, EMPTY_RASTER_SIDE, MAX_RASTER_SIDE, MAX_STRIP_M, Mark, Marks, Raster};
-use chalk::model::wear::Deposit;
+use chalk::model::Deposit;
+use chalk::model::{DEPOSIT_CELL_M, Deposits, EMPTY_RASTER_SIDE, MAX_RASTER_SIDE, MAX_STRIP_M, Mark, Marks, Raster};
 use sha2::{Digest, Sha256};
 
 const BOARD: [u8; 3] = [38, 58, 45];
@@ -265,8 +265,8 @@ fn board_images_are_golden() {
     settings.set_snapshot_path(concat!(env!("CARGO_MANIFEST_DIR"), "/golden/raster"));
     settings.set_prepend_module_to_snapshot(false);
     for (name, path, reading) in [
-        ("writing-physical", "scenes/writing.toml", chalk::model::scene::Reading::Physical),
-        ("writing-outputs-wear", "scenes/conformance/writing-outputs.toml", chalk::model::scene::Reading::Wear),
+        ("writing-physical", "scenes/writing.toml", chalk::model::Reading::Physical),
+        ("writing-outputs-wear", "scenes/conformance/writing-outputs.toml", chalk::model::Reading::Wear),
     ] {
         let scene = chalk::Scene::from_toml_str(&std::fs::read_to_string(path).unwrap()).unwrap().with_reading(reading);
         let mut sim = chalk::Simulation::new(&scene).unwrap();
@@ -283,7 +283,7 @@ fn board_images_are_golden() {
 fn a_mark_is_kept_in_board_coordinates() {
     use nalgebra::Vector3;
     let mut m = Marks::default();
-    let frame = chalk::model::board::BoardFrame {
+    let frame = chalk::model::BoardFrame {
         origin: Vector3::new(1.0, 2.0, 3.0),
         u: Vector3::new(0.0, 1.0, 0.0),
         v: Vector3::new(0.0, 0.0, -1.0),

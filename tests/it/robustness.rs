@@ -2,7 +2,7 @@
 //! hostile `[start]` states and reference traces (issue 9's defects, each once a panic).
 
 use chalk::Scene;
-use chalk::model::step::applied_force;
+use chalk::model::applied_force;
 use chalk::num::vec::Vec3;
 
 /// `[motion.applied]`: with no keyframes (possible only in code) the hand's force is zero,
@@ -21,7 +21,7 @@ fn a_start_that_does_not_fit_is_an_error() {
     let text = "[run]\nreading = \"physical\"\n[start]\nstep = 3\ncenter_m = [0.0, 0.0, 0.04]\nvelocity_m_s = [0.0, 0.0, 0.0]\ncontacts = 4000000\n";
     let s = Scene::from_toml_str(text).unwrap();
     let e = chalk::Simulation::new(&s).expect_err("too many contacts");
-    assert!(matches!(e, chalk::sim::RunError::Start(ref st) if st.key == "start.contacts"), "{e}");
+    assert!(matches!(e, chalk::RunError::Start(ref st) if st.key == "start.contacts"), "{e}");
     assert!(e.to_string().contains("more than the scene's"), "{e}");
     // every particle may have collided, not one more; the last id is an id, the next is not
     let n = chalk::Simulation::new(&Scene::from_toml_str("[run]\nreading = \"physical\"\n").unwrap()).unwrap().header().particles;
@@ -29,12 +29,12 @@ fn a_start_that_does_not_fit_is_an_error() {
         |c: u64, extra: &str| Scene::from_toml_str(&text.replace("contacts = 4000000", &format!("contacts = {c}\n{extra}"))).unwrap();
     assert!(chalk::Simulation::new(&with(n as u64, &format!("flagged = [{}]", n - 1))).is_ok());
     let e = chalk::Simulation::new(&with(n as u64 + 1, "")).expect_err("one contact more than particles");
-    assert!(matches!(e, chalk::sim::RunError::Start(ref st) if st.key == "start.contacts"), "{e}");
+    assert!(matches!(e, chalk::RunError::Start(ref st) if st.key == "start.contacts"), "{e}");
     let e = chalk::Simulation::new(&with(0, &format!("flagged = [{n}]"))).expect_err("one past the last id");
     assert!(e.to_string().contains(&format!("start.flagged[0] = {n} is not a particle id")), "{e}");
     let s = Scene::from_toml_str(&text.replace("contacts = 4000000", "contacts = 0\nflagged = [999999]")).unwrap();
     let e = chalk::Simulation::new(&s).expect_err("no such particle");
-    assert!(matches!(e, chalk::sim::RunError::Start(ref st) if st.key == "start.flagged"), "{e}");
+    assert!(matches!(e, chalk::RunError::Start(ref st) if st.key == "start.flagged"), "{e}");
     assert!(e.to_string().contains("start.flagged[0] = 999999 is not a particle id"), "{e}");
 }
 
@@ -43,7 +43,7 @@ fn a_start_that_does_not_fit_is_an_error() {
 fn the_reach_guard_is_an_error_value() {
     let s = Scene::from_toml_str("[chalk]\ndensity_kg_m3 = 1e-300\n[motion]\napplied_force = [[0.0, 1e9, 0.0, -1e9]]\n").unwrap();
     match chalk::Simulation::new(&s) {
-        Err(chalk::sim::RunError::Unreachable(r)) => {
+        Err(chalk::RunError::Unreachable(r)) => {
             assert!(r.reach_m > 1e150 && r.mass_kg > 0.0, "{r:?}");
             assert!(r.to_string().starts_with("chalk.density_kg_m3:"));
         }
@@ -158,7 +158,7 @@ fn the_reach_guard_is_the_spec_formula() {
             let s = Scene::from_toml_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
             let r = chalk::Simulation::new(&s);
             assert_eq!(
-                matches!(r, Err(chalk::sim::RunError::Unreachable(_))),
+                matches!(r, Err(chalk::RunError::Unreachable(_))),
                 refused,
                 "hand {hand}, {steps} steps, density {density:e}: reach {:e}",
                 spec_reach(density, hand, steps)
@@ -180,7 +180,7 @@ fn start_rules_are_errors_naming_the_key() {
         )
     };
     let key_of = |text: &str| match chalk::Simulation::new(&Scene::from_toml_str(text).unwrap_or_else(|e| panic!("{e}"))) {
-        Err(chalk::sim::RunError::Start(e)) => Some(e.key),
+        Err(chalk::RunError::Start(e)) => Some(e.key),
         Err(e) => panic!("{e}"),
         Ok(_) => None,
     };
@@ -193,7 +193,7 @@ fn start_rules_are_errors_naming_the_key() {
     // the physical uniform field has interior particles: one of them cannot recede
     let uniform = "[chalk]\nrepresentation = \"uniform\"\nparticles = 400\n[run]\nreading = \"physical\"\n";
     let s = Scene::from_toml_str(uniform).unwrap();
-    let field = chalk::model::particles::generate(&s.chalk, s.run.reading, s.run.seed);
+    let field = chalk::model::generate(&s.chalk, s.run.reading, s.run.seed);
     let interior = field.surface.iter().position(|on| !on).expect("an interior particle") as u32;
     let text = format!(
         "{uniform}[start]\nstep = 1\ncenter_m = [0.0, 0.0, 0.0401]\nvelocity_m_s = [0.0, 0.0, 0.0]\ncontacts = 0\nreceded = [{interior}]\n"

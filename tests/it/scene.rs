@@ -3,7 +3,7 @@
 
 use chalk::Scene;
 
-fn errors(toml: &str) -> Vec<chalk::model::scene::SceneError> {
+fn errors(toml: &str) -> Vec<chalk::model::SceneError> {
     match Scene::from_toml_str(toml) {
         Ok(_) => panic!("expected an error for:\n{toml}"),
         Err(e) => e.0,
@@ -137,7 +137,7 @@ fn scene_hash_is_stable_and_sensitive() {
 #[test]
 fn schema_covers_every_field() {
     let schema = Scene::json_schema();
-    for f in chalk::model::scene::fields() {
+    for f in chalk::model::fields() {
         let (s, k) = f.key.split_once('.').unwrap();
         let p = &schema["properties"][s]["properties"][k];
         assert!(p.is_object(), "{} missing from the schema", f.key);
@@ -239,14 +239,14 @@ fn every_key_round_trips_with_a_non_default_value() {
         assert_eq!(back.to_toml(), text, "the canonical text is a fixed point");
         texts.push((src, text));
     }
-    for f in chalk::model::scene::fields() {
+    for f in chalk::model::fields() {
         let set = texts.iter().find(|(src, _)| value_of(src, f.key).is_some());
         let (_, text) = set.unwrap_or_else(|| panic!("{} is not set by a test scene", f.key));
         let v = value_of(text, f.key).unwrap_or_else(|| panic!("{} is not written out", f.key));
         assert_ne!(Some(v), value_of(&defaults, f.key), "{} is at its default in the test scene", f.key);
     }
     // and nothing is written that the table does not list
-    let keys = chalk::model::scene::fields();
+    let keys = chalk::model::fields();
     let mut section = String::new();
     for l in texts.iter().flat_map(|t| t.1.lines()).filter(|l| !l.is_empty()) {
         match l.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
@@ -278,13 +278,13 @@ fn a_scene_built_in_code_is_validated() {
     assert!(bad(|s| s.motion.applied_force = vec![[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]]).contains("strictly increase"));
     assert!(bad(|s| s.chalk.particle_radius_m = 0.01).contains("must be less than chalk.radius_m"));
     // a hostile [start]: steps that overflow are an error, not a panic
-    let st = chalk::model::scene::Start { steps: Some(u64::MAX), ..with_start_work(&[]) };
+    let st = chalk::model::Start { steps: Some(u64::MAX), ..with_start_work(&[]) };
     let e = Scene::paper().edit(|s| s.start = Some(st)).expect_err("overflowing steps").to_string();
     assert!(e.contains("start.steps"), "{e}");
     // a valid change passes, and directions stay unit vectors (they can only be made so)
-    let d = chalk::model::scene::Direction::new([0.0, 3.0, 4.0]).unwrap();
+    let d = chalk::model::Direction::new([0.0, 3.0, 4.0]).unwrap();
     assert_eq!(d.get(), [0.0, 0.6, 0.8]);
-    assert!(chalk::model::scene::Direction::new([0.0, 0.0, 0.0]).is_err());
+    assert!(chalk::model::Direction::new([0.0, 0.0, 0.0]).is_err());
     assert!(Scene::paper().edit(|s| s.chalk.axis = d).is_ok());
 }
 
@@ -303,7 +303,7 @@ fn spec_scene_keys_is_the_table_of_keys() {
         have == want,
         "spec/scene-keys.md is not the table of keys: regenerate it with `cargo run -- schema --markdown > spec/scene-keys.md`"
     );
-    for f in chalk::model::scene::fields() {
+    for f in chalk::model::fields() {
         let row = have.lines().find(|l| l.starts_with(&format!("| `{}` |", f.key))).unwrap_or_else(|| panic!("{} has no row", f.key));
         assert!(row.contains(&f.kind.range_text("").replace('|', "\\|")), "{row}");
     }
@@ -338,7 +338,7 @@ fn a_rewritten_scene_normalises_its_directions_as_the_original() {
         assert_eq!(b.to_toml(), text);
         assert_eq!(a.chalk.axis.given(), v, "the axis is kept as given");
         let unit = a.chalk.axis.get();
-        if chalk::model::scene::Direction::new(unit).unwrap().get() != unit {
+        if chalk::model::Direction::new(unit).unwrap().get() != unit {
             renormalised_differs += 1;
         }
     }
@@ -454,7 +454,7 @@ fn a_batch_is_one_scene_per_start() {
     assert_eq!(chalk::verify::conformance::batch_text(&batch).unwrap(), alone);
     // starts of another reading or seed get their own field ([particles.order]: it depends on
     // the stick, the reading and the seed): a batch that mixes them is each start's trace run alone
-    use chalk::model::scene::Reading;
+    use chalk::model::Reading;
     // (each start differs from the one before in one of the three; a uniform stick's field
     // depends on the seed, a tip-rings one's does not; it is pressed into the board, so its
     // field shows in its collisions)
@@ -552,16 +552,16 @@ fn rarer_bad_values_name_the_item() {
     assert!(e.trim_end().ends_with("got -1.5"), "a short value is shown whole: {e}");
     let st = with_start_work(&[0.5, -1.0]);
     let e = code(&|s| {
-        s.run.reading = chalk::model::scene::Reading::Wear;
+        s.run.reading = chalk::model::Reading::Wear;
         s.start = Some(st.clone());
     });
     assert!(e.contains("start.work_j") && e.contains("item 1 (-1) is out of range"), "{e}");
-    assert!(chalk::model::scene::Direction::new([2e6, 0.0, 0.0]).is_err());
-    assert!(chalk::model::scene::Direction::new([1e6, 0.0, 0.0]).is_ok());
+    assert!(chalk::model::Direction::new([2e6, 0.0, 0.0]).is_err());
+    assert!(chalk::model::Direction::new([1e6, 0.0, 0.0]).is_ok());
 }
 
-fn with_start_work(work: &[f64]) -> chalk::model::scene::Start {
-    chalk::model::scene::Start {
+fn with_start_work(work: &[f64]) -> chalk::model::Start {
+    chalk::model::Start {
         step: 1,
         center_m: [0.0, 0.0, 0.04],
         velocity_m_s: [0.0; 3],
@@ -585,12 +585,12 @@ fn range_errors(toml: &str, key: &str, range: &str) -> usize {
 
 /// `[scene.ranges]` every number-valued key, from the table of keys, at each end of its range
 /// and one step (the next float, the next integer) past it: a bound is in or out as the range
-/// says, in the file (a scene built in code: tests/limits.rs).
+/// says, in the file (a scene built in code: tests/it/limits.rs).
 #[test]
 fn every_range_holds_at_its_ends() {
-    use chalk::model::scene::Kind;
+    use chalk::model::Kind;
     let mut checked = 0;
-    for f in chalk::model::scene::fields() {
+    for f in chalk::model::fields() {
         let (sec, name) = f.key.split_once('.').unwrap();
         let range = f.range_text();
         let at = |v: String, ok: bool| {

@@ -74,9 +74,15 @@ fn every_clause_is_cited_by_code_and_by_a_test() {
     read_dir_rs(&root.join("tests"), &mut tests);
     let mut src = Vec::new();
     read_dir_rs(&root.join("src"), &mut src);
-    // tests inside src count as tests; the rest of src is code
-    let src_tests: String = src.iter().filter_map(|(_, t)| t.split_once("#[cfg(test)]").map(|(_, b)| test_docs(b))).collect();
-    let src_code: String = src.iter().map(|(_, t)| t.split("#[cfg(test)]").next().unwrap().to_string()).collect();
+    // tests inside src count as tests (a `tests.rs` file, or what follows `#[cfg(test)]`); the
+    // rest of src is code
+    let test_file = |p: &str| p.ends_with("/tests.rs");
+    let src_tests: String = src
+        .iter()
+        .filter_map(|(p, t)| if test_file(p) { Some(test_docs(t)) } else { t.split_once("#[cfg(test)]").map(|(_, b)| test_docs(b)) })
+        .collect();
+    let src_code: String =
+        src.iter().filter(|(p, _)| !test_file(p)).map(|(_, t)| t.split("#[cfg(test)]").next().unwrap().to_string()).collect();
     let test_text: String = tests.iter().map(|(_, t)| test_docs(t)).collect::<String>() + &src_tests;
     let mut missing = Vec::new();
     for id in &ids {
@@ -143,7 +149,7 @@ fn every_clause_is_exercised_by_a_scene() {
     let listed: Vec<&String> = cases.iter().flat_map(|c| &c.clauses).collect();
     // study.* clauses describe reports over many runs (spec/study.md says so), not one scene;
     // [conformance.batch] and [conformance.random] are ways of running many scenes (tested in
-    // tests/conformance.rs), as [conformance.scenes] says; render.*, figures.* and view.* are
+    // tests/it/conformance.rs), as [conformance.scenes] says; render.*, figures.* and view.* are
     // about pictures, not traces (spec/pictures.md says so)
     let harness = ["conformance.batch", "conformance.random"];
     let pictures = |id: &str| ["render.", "figures.", "view."].iter().any(|p| id.starts_with(p));

@@ -5,7 +5,7 @@ use std::process::Command;
 use chalk::Scene;
 use chalk::study::{self, Class, Metrics};
 
-fn scene(toml: &str) -> chalk::model::scene::ValidScene {
+fn scene(toml: &str) -> chalk::model::ValidScene {
     Scene::from_toml_str(toml).unwrap()
 }
 
@@ -112,7 +112,7 @@ fn the_matrix_has_its_cases() {
     for c in &cases {
         c.scene.clone().validate().unwrap_or_else(|e| panic!("{}: {e}", c.name));
     }
-    let literal = cases.iter().filter(|c| c.scene.run.reading == chalk::model::scene::Reading::Literal).count();
+    let literal = cases.iter().filter(|c| c.scene.run.reading == chalk::model::Reading::Literal).count();
     assert_eq!(literal * 3, cases.len());
     // the spec's count, and each grid it names is there
     assert_eq!(cases.len(), 312);
@@ -144,7 +144,7 @@ fn the_matrix_has_its_cases() {
 #[test]
 fn metrics_match_the_trace() {
     let case = chalk::verify::conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
-    let s = chalk::verify::conformance::scene_for(&case, chalk::model::scene::Reading::Physical).unwrap();
+    let s = chalk::verify::conformance::scene_for(&case, chalk::model::Reading::Physical).unwrap();
     let m = study::run_metrics(&s).unwrap();
     let mut sim = chalk::Simulation::new(&s).unwrap();
     let (mut len, mut last, mut marks, mut receded) = (0.0, None::<[f64; 3]>, 0, 0);
@@ -443,8 +443,8 @@ fn the_wear_reading_obeys_archard() {
     let rows: Vec<_> = cases
         .iter()
         .filter(|c| {
-            c.scene.run.reading == chalk::model::scene::Reading::Wear
-                || (c.sweep == "distance" && c.scene.run.reading == chalk::model::scene::Reading::Physical)
+            c.scene.run.reading == chalk::model::Reading::Wear
+                || (c.sweep == "distance" && c.scene.run.reading == chalk::model::Reading::Physical)
         })
         .map(|c| study::wear::run_wear_case(c).unwrap())
         .collect();

@@ -6,9 +6,9 @@
 use crate::common;
 
 use chalk::Simulation;
-use chalk::geom::hull::convex_hull;
-use chalk::geom::predicates::Exact;
-use chalk::model::particles::generate;
+use chalk::geom::Exact;
+use chalk::geom::convex_hull;
+use chalk::model::generate;
 use chalk::num::vec::Vec3;
 use common::{scene, with_reading};
 

@@ -4,11 +4,11 @@
 
 use crate::common;
 
-use chalk::sim::plan::StageId;
+use chalk::StageId;
 use chalk::{Scene, Simulation, export, trace};
 use common::{scene, with_reading};
 
-fn encoded(s: &chalk::model::scene::ValidScene) -> String {
+fn encoded(s: &chalk::model::ValidScene) -> String {
     let mut sim = Simulation::new(s).unwrap();
     let mut out = trace::encode_header(&sim.header()) + "\n";
     while let Some(r) = sim.step() {
@@ -72,17 +72,14 @@ fn trace_layout_and_float_round_trip() {
 #[test]
 fn plan_leaves_out_what_is_not_asked_for() {
     let s = scene("[output]\nboard_png = false\nmesh = false\n");
-    let p = chalk::sim::plan::plan(&s);
+    let p = chalk::plan(&s);
     assert!(!p.keeps(StageId::BoardRaster) && !p.keeps(StageId::Mesh) && p.keeps(StageId::TraceEncode));
     assert!(p.stages.iter().find(|x| x.name == "mesh").unwrap().why.contains("output.mesh = false"));
     let z = scene("[run]\nduration_s = 0.0\n");
-    assert!(!chalk::sim::plan::plan(&z).keeps(StageId::Step));
+    assert!(!chalk::plan(&z).keeps(StageId::Step));
     // [particles.surface]: only the physical uniform field needs a surface selection
-    assert!(
-        chalk::sim::plan::plan(&scene("[chalk]\nrepresentation = \"uniform\"\n[run]\nreading = \"physical\"\n"))
-            .keeps(StageId::ParticlesSurface)
-    );
-    assert!(!chalk::sim::plan::plan(&Scene::paper()).keeps(StageId::ParticlesSurface));
+    assert!(chalk::plan(&scene("[chalk]\nrepresentation = \"uniform\"\n[run]\nreading = \"physical\"\n")).keeps(StageId::ParticlesSurface));
+    assert!(!chalk::plan(&Scene::paper()).keeps(StageId::ParticlesSurface));
 }
 
 /// `[run.finite]`: an extreme but valid scene stays finite, and the flag is reported.
@@ -206,7 +203,7 @@ fn the_float_layout_is_the_one_the_spec_gives() {
 }
 
 /// The pushout conformance scene and the state before each step of its run, as `[start]`s.
-fn pushout_and_its_starts() -> (chalk::model::scene::ValidScene, Vec<chalk::model::scene::Start>) {
+fn pushout_and_its_starts() -> (chalk::model::ValidScene, Vec<chalk::model::Start>) {
     let scene = chalk::Scene::from_toml_str(&std::fs::read_to_string("scenes/conformance/pushout.toml").unwrap()).unwrap();
     let (trace, _) = chalk::verify::conformance::trace_run(&scene).unwrap();
     let starts = chalk::verify::teacher::reference_starts(&chalk::trace::decode(&trace).unwrap()).unwrap();
@@ -220,7 +217,7 @@ fn pushout_and_its_starts() -> (chalk::model::scene::ValidScene, Vec<chalk::mode
 fn the_summary_is_the_records_totals_also_when_resumed() {
     let (scene, starts) = pushout_and_its_starts();
     let mut resumed = scene.to_scene();
-    resumed.start = Some(chalk::model::scene::Start { steps: None, ..starts[4].clone() });
+    resumed.start = Some(chalk::model::Start { steps: None, ..starts[4].clone() });
     for s in [scene.clone(), resumed.validate().unwrap()] {
         let mut sim = Simulation::new(&s).unwrap();
         let recs = sim.run_to_end();
@@ -249,7 +246,7 @@ fn the_summary_is_the_records_totals_also_when_resumed() {
 fn a_resumed_run_starts_at_its_step_and_takes_its_steps() {
     let (scene, starts) = pushout_and_its_starts();
     let mut s = scene.to_scene();
-    s.start = Some(chalk::model::scene::Start { steps: Some(2), ..starts[4].clone() });
+    s.start = Some(chalk::model::Start { steps: Some(2), ..starts[4].clone() });
     let s = s.validate().unwrap();
     let mut sim = Simulation::new(&s).unwrap();
     assert_eq!(sim.header().initial.step, 4);

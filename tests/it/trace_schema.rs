@@ -37,7 +37,7 @@ fn golden_traces_follow_the_schema() {
 fn schema_rejects_broken_records() {
     let v = validator();
     let case = conformance::cases().unwrap().into_iter().find(|c| c.name == "bonds-breaking").unwrap();
-    let body = conformance::golden(&conformance::golden_name(&case, chalk::model::scene::Reading::Physical)).unwrap();
+    let body = conformance::golden(&conformance::golden_name(&case, chalk::model::Reading::Physical)).unwrap();
     let rec: Value = serde_json::from_str(body.lines().nth(3).unwrap()).unwrap();
     assert!(v.is_valid(&rec));
     for (k, bad) in [("f_normal", serde_json::json!([1.0, 2.0])), ("contacts", serde_json::json!(-1)), ("broken", serde_json::json!([1.5]))]

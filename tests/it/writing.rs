@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-use chalk::model::hand::{HandInput, HandMode, HandPlan};
-use chalk::model::scene::{Reading, Scene, ValidScene};
+use chalk::model::{HandInput, HandMode, HandPlan};
+use chalk::model::{Reading, Scene, ValidScene};
 use chalk::num::vec::Vec3;
 use chalk::write;
 
@@ -16,7 +16,7 @@ fn stroke(d: f64, reading: Reading, change: impl FnOnce(&mut chalk::Scene)) -> V
     write::scene(&base.validate().unwrap(), vec![vec![[0.0, 0.0], [d, 0.0]]]).unwrap()
 }
 
-fn run(scene: &ValidScene) -> (chalk::Simulation, Vec<chalk::model::step::StepRecord>) {
+fn run(scene: &ValidScene) -> (chalk::Simulation, Vec<chalk::model::StepRecord>) {
     let mut sim = chalk::Simulation::new(scene).unwrap();
     let recs = sim.run_to_end();
     (sim, recs)
@@ -108,7 +108,7 @@ fn the_grip_is_a_spring_and_a_damper() {
     let w = 2.0 * std::f64::consts::PI * f;
     approx::assert_relative_eq!(plan.stiffness_n_m, m * w * w, max_relative = 1e-12);
     approx::assert_relative_eq!(plan.damping_n_s_m, 2.0 * zeta * m * w, max_relative = 1e-12);
-    let frame = chalk::model::board::BoardFrame { origin: Vec3::zeros(), u: Vec3::x(), v: Vec3::y(), n: Vec3::z() };
+    let frame = chalk::model::BoardFrame { origin: Vec3::zeros(), u: Vec3::x(), v: Vec3::y(), n: Vec3::z() };
     let drawing = plan.target(plan.segments[1].t0 + 0.1);
     assert_eq!(drawing.mode, HandMode::Press);
     let tip = Vec3::new(drawing.position[0] - 0.001, drawing.position[1] + 0.0005, 0.0);
@@ -163,12 +163,12 @@ fn the_wear_reading_is_physical_where_nothing_slides() {
 #[test]
 fn the_volume_one_recession_removes() {
     let s = Scene::from_toml_str("[chalk]\ntip_spacing_m = 0.0005\nparticle_radius_m = 0.0001\nwear_energy_j_m3 = 3.0e7\n").unwrap();
-    let m = chalk::model::wear::WearModel::new(&s.chalk, Reading::Wear);
+    let m = chalk::model::WearModel::new(&s.chalk, Reading::Wear);
     approx::assert_relative_eq!(m.volume_m3, 0.0005 * 0.0005 * 0.0002, max_relative = 1e-15);
     assert_eq!(m.width_m, 0.0005);
     approx::assert_relative_eq!(m.bond_energy_j, 3.0e7 * m.volume_m3, max_relative = 1e-15);
     let u = Scene::from_toml_str("[chalk]\nrepresentation = \"uniform\"\nparticles = 2000\n").unwrap();
-    let m = chalk::model::wear::WearModel::new(&u.chalk, Reading::Wear);
+    let m = chalk::model::WearModel::new(&u.chalk, Reading::Wear);
     let rd: f64 = 0.005 - 0.0002;
     approx::assert_relative_eq!(m.volume_m3, std::f64::consts::PI * rd * rd * 0.08 / 2000.0, max_relative = 1e-12);
     approx::assert_relative_eq!(m.width_m, (m.volume_m3 / 0.0004).sqrt(), max_relative = 1e-12);
@@ -234,10 +234,10 @@ fn the_chalk_lies_along_the_stroke_without_gaps() {
     approx::assert_relative_eq!(d.total_m3(), sim.writing().worn_volume_m3, max_relative = 1e-9);
     let sum: f64 = d.cells().iter().map(|c| c.1).sum();
     approx::assert_relative_eq!(sum, d.total_m3(), max_relative = 1e-9);
-    let cell = chalk::model::board::DEPOSIT_CELL_M;
+    let cell = chalk::model::DEPOSIT_CELL_M;
     let shows = |u: f64, v: f64| {
         d.cells().iter().any(|&((i, j), vol)| {
-            ((i as f64 + 0.5) * cell - u).hypot((j as f64 + 0.5) * cell - v) < 1e-3 && chalk::model::board::Deposits::opacity(vol) > 0.5
+            ((i as f64 + 0.5) * cell - u).hypot((j as f64 + 0.5) * cell - v) < 1e-3 && chalk::model::Deposits::opacity(vol) > 0.5
         })
     };
     let tip_v = d.cells().iter().map(|c| c.0.1).sum::<i64>() as f64 / d.cells().len() as f64 * cell;
@@ -255,15 +255,10 @@ fn the_chalk_lies_along_the_stroke_without_gaps() {
 /// over the board by that opacity (values worked out by hand).
 #[test]
 fn the_board_image_shows_thickness() {
-    let cell = chalk::model::board::DEPOSIT_CELL_M;
-    let mut d = chalk::model::board::Deposits::default();
+    let cell = chalk::model::DEPOSIT_CELL_M;
+    let mut d = chalk::model::Deposits::default();
     let vol = 4.0 * cell * cell * 1.0e-6; // 1 um over four cells
-    d.add(&chalk::model::wear::Deposit {
-        from: [2.0 * cell, 2.0 * cell],
-        to: [2.0 * cell, 2.0 * cell],
-        volume_m3: vol,
-        width_m: 2.0 * cell,
-    });
+    d.add(&chalk::model::Deposit { from: [2.0 * cell, 2.0 * cell], to: [2.0 * cell, 2.0 * cell], volume_m3: vol, width_m: 2.0 * cell });
     let cells = d.cells();
     // the square spans [1.5, 2.5] cells... centred on a cell corner at (2, 2): four full cells
     assert_eq!(cells.iter().map(|c| c.0).collect::<Vec<_>>(), vec![(1, 1), (1, 2), (2, 1), (2, 2)], "{cells:?}");
@@ -271,7 +266,7 @@ fn the_board_image_shows_thickness() {
         approx::assert_relative_eq!(c.1, vol / 4.0, max_relative = 1e-9);
     }
     let a = 1.0 - (-1.0f64).exp(); // 1 um against 1 um
-    approx::assert_relative_eq!(chalk::model::board::Deposits::opacity(vol / 4.0), a, max_relative = 1e-9);
+    approx::assert_relative_eq!(chalk::model::Deposits::opacity(vol / 4.0), a, max_relative = 1e-9);
     let r = d.raster([0.0, 0.0]);
     assert_eq!((r.width, r.height), (2 + 16, 2 + 16));
     let px = |x: usize, y: usize| &r.rgb[(y * r.width + x) * 3..(y * r.width + x) * 3 + 3];

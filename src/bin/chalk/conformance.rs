@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 
-use chalk::model::scene::ValidScene;
+use chalk::model::ValidScene;
 use chalk::verify::compare::Mode;
 use chalk::verify::conformance::{
     self, Case, CaseError, Finding, Implementation, InProcess, Judged, OwnBuild, OwnRun, Report, Row, RunOutputs, Settings, Status,

@@ -95,7 +95,7 @@ mod tests {
         let _g = crate::process::global_state_for_test();
         assert!(!crate::process::interrupts_ignored());
         let d = crate::files::scratch::fresh("shrunk-write");
-        let s = chalk::model::scene::Scene::from_toml_str("[run]\nduration_s = 0.01\ntimestep_s = 0.001\n").unwrap();
+        let s = chalk::model::Scene::from_toml_str("[run]\nduration_s = 0.01\ntimestep_s = 0.001\n").unwrap();
         let reading = s.run.reading;
         let g = Generated { name: "random-1-0".into(), scene: s, about: "a test".into() };
         let case = Case {

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use chalk::export;
-use chalk::render::figures::{self, Figure};
+use chalk::render::{FIGURE_NUMBERS, Figure};
 
 use crate::files::{Failure, Outcome, write_atomic};
 
@@ -60,8 +60,8 @@ fn index(done: &[Figure]) -> String {
 
 /// `chalk figures --out DIR [--only N]`.
 pub fn cmd_figures(a: &FiguresArgs) -> Outcome {
-    let numbers: Vec<u32> = if a.only.is_empty() { figures::NUMBERS.to_vec() } else { a.only.clone() };
-    if let Some(bad) = numbers.iter().find(|n| !figures::NUMBERS.contains(n)) {
+    let numbers: Vec<u32> = if a.only.is_empty() { FIGURE_NUMBERS.to_vec() } else { a.only.clone() };
+    if let Some(bad) = numbers.iter().find(|n| !FIGURE_NUMBERS.contains(n)) {
         return Err(Failure::input(format!("--only {bad}: the figures are 2 to 8")));
     }
     prepare(&a.out, a.force)?;

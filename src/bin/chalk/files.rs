@@ -5,9 +5,9 @@ use std::io::{IsTerminal, Read};
 use std::path::Path;
 use std::process::ExitCode;
 
-use chalk::geom::hull::HullError;
-use chalk::model::scene::{Reading, Scene, SceneErrors, ValidScene};
-use chalk::sim::RunError;
+use chalk::RunError;
+use chalk::geom::HullError;
+use chalk::model::{Reading, Scene, SceneErrors, ValidScene};
 use chalk::trace;
 
 /// `[cli.exit]` exit code of a negative verdict (compare and check commands).

@@ -8,10 +8,10 @@ use std::time::Instant;
 
 use clap::ValueEnum;
 
-use chalk::geom::format::{self, ObjVertices};
-use chalk::geom::hull::{Hull, HullError, HullOptions, Repair, convex_hull_with};
-use chalk::geom::predicates::{Exact, Float};
-use chalk::geom::validate::{Violation, validate, validate_mesh};
+use chalk::geom::{self, ObjVertices};
+use chalk::geom::{Exact, Float};
+use chalk::geom::{Hull, HullError, HullOptions, Repair, convex_hull_with};
+use chalk::geom::{Violation, validate, validate_mesh};
 
 use crate::files::{Failure, Outcome, failure, read_text, shown, to_stdout};
 
@@ -119,12 +119,12 @@ fn read_points(path: &Path) -> Result<Vec<Vec3>, Failure> {
     read_points_from(reader, path)
 }
 
-/// Stream the point file a line at a time ([`format::PointParser`]): a 10^6-point file is never
+/// Stream the point file a line at a time ([`geom::PointParser`]): a 10^6-point file is never
 /// held whole, so peak memory is the points and the hull (`benches/qconvex.sh` measures it).
 fn read_points_from(mut reader: impl BufRead, path: &Path) -> Result<Vec<Vec3>, Failure> {
-    let mut parser = format::PointParser::new();
+    let mut parser = geom::PointParser::new();
     let mut line = String::new();
-    let bad = |e: format::FormatError| Failure::input(format!("{}: {e}", shown(path)));
+    let bad = |e: geom::FormatError| Failure::input(format!("{}: {e}", shown(path)));
     loop {
         line.clear();
         match reader.read_line(&mut line) {
@@ -216,7 +216,7 @@ pub fn cmd_hull(a: &HullArgs) -> Outcome {
             points.len()
         );
     }
-    let obj = format::write_obj(&points, &hull.faces, which, &comments);
+    let obj = geom::write_obj(&points, &hull.faces, which, &comments);
     let r = &hull.repairs;
     eprintln!(
         "chalk hull: {} points, {nv} vertices, {} faces, {kname} kernel, {:.1} ms{cpu}, repairs fired {} (A {}, B {}; checks failed {})",
@@ -262,7 +262,7 @@ fn report(v: &[Violation], nv: usize, nf: usize) {
 pub fn cmd_check_hull(a: &CheckHullArgs) -> Outcome {
     let points = read_points(&a.points)?;
     let text = read_text(&a.mesh)?;
-    let mut mesh = format::parse_mesh(&text).map_err(|e| Failure::input(format!("{}: {e}", shown(&a.mesh))))?;
+    let mut mesh = geom::parse_mesh(&text).map_err(|e| Failure::input(format!("{}: {e}", shown(&a.mesh))))?;
     if a.flip {
         for f in &mut mesh.faces {
             f.swap(1, 2);
@@ -310,7 +310,7 @@ fn compare_sets(a: &HullCompareArgs) -> Result<Vec<chalk::verify::corpus::PointS
     let mut sets = chalk::verify::corpus::corpus(a.scale);
     for f in &a.add {
         let text = read_text(f)?;
-        let points = format::parse_points(&text).map_err(|e| Failure::input(format!("{}: {e}", f.display())))?;
+        let points = geom::parse_points(&text).map_err(|e| Failure::input(format!("{}: {e}", f.display())))?;
         sets.push(chalk::verify::corpus::PointSet {
             name: f.file_stem().map_or("file".into(), |s| s.to_string_lossy().into_owned()),
             about: format!("from {}", f.display()),

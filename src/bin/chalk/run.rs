@@ -5,8 +5,8 @@ use std::io::{BufWriter, IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use chalk::model::scene::ValidScene;
-use chalk::sim::plan::StageId;
+use chalk::StageId;
+use chalk::model::ValidScene;
 use chalk::{Simulation, export, trace};
 
 use crate::files::{EXIT_NON_FINITE, Failure, Outcome, ReadingArg, failure, load_scene_in, scene_name, write_atomic};
@@ -203,7 +203,7 @@ fn write_mesh(sim: &Simulation, dir: &Path, written: &mut Vec<&'static str>) -> 
                 format!("the worn chalk stick: convex hull of its {} particles, world frame, metres ([output.mesh])", m.points.len()),
                 format!("{} kernel, {} vertices, {} faces", m.kernel, m.hull.vertices().len(), m.hull.faces.len()),
             ];
-            let obj = chalk::geom::format::write_obj(&m.points, &m.hull.faces, chalk::geom::format::ObjVertices::Hull, &comments);
+            let obj = chalk::geom::write_obj(&m.points, &m.hull.faces, chalk::geom::ObjVertices::Hull, &comments);
             write_atomic(dir, "chalk.obj", obj.as_bytes())?;
             written.push("chalk.obj");
             Ok(serde_json::json!({"kernel": m.kernel, "vertices": m.hull.vertices().len(), "faces": m.hull.faces.len()}))

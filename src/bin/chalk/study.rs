@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use chalk::model::scene::{Scene, ValidScene};
+use chalk::model::{Scene, ValidScene};
 use chalk::study::convergence::{self, MARK, QUANTITIES, ReportHeader};
 use chalk::study::{self, Metrics, Rung, stability, wear};
 

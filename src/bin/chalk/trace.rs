@@ -81,7 +81,7 @@ pub fn cmd_trace(a: &TraceArgs) -> Outcome {
         (Some(path), None) => {
             let batch = load_batch(path, a.reading)?;
             if batch.len() > 1 {
-                let at = |(k, e): (usize, chalk::sim::RunError)| Failure::input(format!("{}: [[start]] {k}: {e}", path.display()));
+                let at = |(k, e): (usize, chalk::RunError)| Failure::input(format!("{}: [[start]] {k}: {e}", path.display()));
                 (conformance::batch_text(&batch).map_err(at)?, None)
             } else {
                 let (text, summary) = conformance::trace_run(&batch[0]).map_err(Failure::input)?;
@@ -107,10 +107,7 @@ fn print_trace(text: &str) -> Outcome {
 
 /// `[conformance.batch]` the scene file at `path` as a batch (one scene per `[[start]]`, or the
 /// scene itself), `--reading` applied to each.
-pub fn load_batch(
-    path: &std::path::Path,
-    reading: Option<crate::files::ReadingArg>,
-) -> Result<Vec<chalk::model::scene::ValidScene>, Failure> {
+pub fn load_batch(path: &std::path::Path, reading: Option<crate::files::ReadingArg>) -> Result<Vec<chalk::model::ValidScene>, Failure> {
     let text = crate::files::read_text(path)?;
     let scenes = chalk::Scene::batch_from_toml_str(&text).map_err(|e| crate::files::failure(&path.display().to_string(), &e))?;
     Ok(scenes.into_iter().map(|s| reading.map_or_else(|| s.clone(), |r| s.with_reading(r.reading()))).collect())

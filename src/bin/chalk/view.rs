@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use chalk::model::scene::{Reading, ValidScene};
+use chalk::model::{Reading, ValidScene};
 use chalk::render::view::{self, FirstDivergence, Named, ViewInput};
 use chalk::trace::Decoded;
 use chalk::verify::compare::{self, Divergence, Mode, Policy};

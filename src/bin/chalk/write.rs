@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use chalk::model::scene::{Scene, ValidScene};
+use chalk::model::{Scene, ValidScene};
 use chalk::write::{self, Strokes};
 
 use crate::files::{Failure, Outcome, ReadingArg, failure, load_scene, read_text};

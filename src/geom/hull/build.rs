@@ -5,7 +5,7 @@
 
 use std::marker::PhantomData;
 
-use super::{HullError, Repair, Repairs};
+use super::types::{HullError, MAX_COORD, MIN_COORD, Repair, Repairs};
 use crate::geom::predicates::{Kernel, Orientation, Plane, orient3d_float};
 use crate::num::hash::FxMap;
 use crate::num::vec::{Vec3, cross, dot, lex_cmp};
@@ -253,7 +253,7 @@ impl<K: Kernel> Builder<'_, K> {
         // unequal weights, so that the centre shares no symmetry plane with the points (a centre
         // in the plane of a ring of points makes every cone test against that ring degenerate)
         let x = Vec3::from_fn(|k, _| (0.1 * a[k] + 0.2 * b[k]) + (0.3 * c[k] + 0.4 * d[k]));
-        let in_range = |v: f64| v == 0.0 || (super::MIN_COORD..=super::MAX_COORD).contains(&v.abs());
+        let in_range = |v: f64| v == 0.0 || (MIN_COORD..=MAX_COORD).contains(&v.abs());
         (x.iter().all(|&v| in_range(v)) && (0..4).all(|f| self.orient_at(f, &x) == Orientation::Below)).then_some(x)
     }
 

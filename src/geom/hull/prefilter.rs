@@ -7,8 +7,8 @@
 //! ([`Hull::prefiltered`](super::Hull::prefiltered) counts the others), as long as
 //! [`PREFILTER_MARGIN`] stays above the float error bound derived in its doc.
 
-use super::Repair;
 use super::build::{Builder, build};
+use super::types::Repair;
 use crate::geom::predicates::Kernel;
 use crate::num::vec::{Vec3, cross, dot, norm};
 
@@ -154,12 +154,12 @@ fn inside<K: Kernel>(planes: &[InnerPlane], quick: &Quick, q: &Vec3) -> bool {
 
 /// Fewest points left after the first pass for which the exact kernel runs a second one (a
 /// count; a speed choice only, like every prefilter constant but the margin).
-pub const SECOND_PASS_MIN_POINTS: usize = 4096;
+pub(super) const SECOND_PASS_MIN_POINTS: usize = 4096;
 
 /// The second pass looks for its extremes among every this-many-th survivor of the first (a
 /// count; a speed choice only: any input points span a small hull that is inside the whole
 /// hull, and the extremes of an eighth of the survivors are nearly those of all of them).
-pub const SECOND_PASS_STRIDE: usize = 8;
+pub(super) const SECOND_PASS_STRIDE: usize = 8;
 
 /// The second pass's 50 directions: the 26 of `{-1, 0, 1}^3` and the 24 orderings of
 /// `(+-1, +-2, 0)`, in that order, each loop ascending.

@@ -1,7 +1,7 @@
 //! The canonical TOML of a scene: every section, every present key, in file order, floats as
 //! shortest round-trip decimals (`{:?}`), so the text parses back to an equal scene.
 
-use super::Scene;
+use super::{Scene, Start};
 
 /// `Scene::to_toml`.
 pub(super) fn to_toml(s: &Scene) -> String {
@@ -31,17 +31,30 @@ pub(super) fn to_toml(s: &Scene) -> String {
     section(super::Run::SECTION, &|o| s.run.emit(o));
     section(super::Output::SECTION, &|o| s.output.emit(o));
     if let Some(st) = &s.start {
-        section(super::Start::SECTION, &|o| st.emit(o));
+        section(Start::SECTION, &|o| st.emit(o));
     }
     out
 }
 
 /// `Scene::batch_to_toml`.
-pub(super) fn batch_to_toml(s: &Scene, starts: &[super::Start]) -> String {
+pub(super) fn batch_to_toml(s: &Scene, starts: &[Start]) -> String {
     let mut out = to_toml(&Scene { start: None, ..s.clone() });
     for st in starts {
-        out.push_str(&format!("\n[[{}]]\n", super::Start::SECTION));
+        out.push_str(&format!("\n[[{}]]\n", Start::SECTION));
         st.emit(&mut out);
     }
     out
+}
+
+impl Scene {
+    /// The scene as TOML 1.0 text that parses back to an equal scene: every key written out.
+    pub fn to_toml(&self) -> String {
+        to_toml(self)
+    }
+
+    /// `[conformance.batch]` the scene without its `[start]`, then one `[[start]]` table per
+    /// state of `starts`, in order: the file [`Scene::batch_from_toml_str`] reads back.
+    pub fn batch_to_toml(&self, starts: &[Start]) -> String {
+        batch_to_toml(self, starts)
+    }
 }

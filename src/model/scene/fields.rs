@@ -7,7 +7,7 @@ use std::ops::Range;
 
 use serde::Serialize;
 use toml::Spanned;
-use toml::de::DeValue;
+use toml::de::{DeTable, DeValue};
 
 use crate::model::limits::{
     MAX_DIRECTION_COMPONENT, MAX_FORCE_N, MAX_IDS, MAX_KEYFRAME_TIME_S, MAX_KEYFRAMES, MAX_STROKE_POINTS, MAX_STROKES, MIN_DIRECTION_NORM,
@@ -132,7 +132,7 @@ impl Kind {
 
 /// What is wrong with a value: the whole of it, or one element (its index into the array).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Offense {
+pub(crate) struct Offense {
     /// The element at fault, for arrays; `None`: the value as a whole.
     pub part: Option<usize>,
     /// The message (it includes the allowed range).
@@ -146,7 +146,7 @@ impl Offense {
 }
 
 /// A value one key can hold: read from TOML, checked against its range, written back.
-pub trait FieldValue: Sized + Clone + Serialize {
+pub(crate) trait FieldValue: Sized + Clone + Serialize {
     /// The range the value is checked against.
     type Range: Copy;
     /// The kind, for messages and the schema.
@@ -164,7 +164,7 @@ pub trait FieldValue: Sized + Clone + Serialize {
 }
 
 /// How a TOML value is shown in a message: its literal, or its type.
-pub fn describe(v: &DeValue<'_>) -> String {
+pub(super) fn describe(v: &DeValue<'_>) -> String {
     match v {
         DeValue::Float(f) => f.as_str().to_string(),
         DeValue::Integer(i) => i.to_string(),
@@ -185,7 +185,7 @@ fn must_be_value(allowed: &str, got: &str) -> Offense {
 }
 
 /// A TOML number (integers are accepted where floats are expected).
-pub fn number(v: &DeValue<'_>) -> Option<f64> {
+pub(super) fn number(v: &DeValue<'_>) -> Option<f64> {
     match v {
         DeValue::Float(f) => f.as_str().replace('_', "").parse::<f64>().ok(),
         DeValue::Integer(i) => i64::from_str_radix(&i.as_str().replace('_', ""), i.radix()).ok().map(|x| x as f64),
@@ -208,7 +208,7 @@ fn array<'a, 'i>(v: &'a DeValue<'i>) -> Option<&'a [Spanned<DeValue<'i>>]> {
 }
 
 /// The span of element `part` of an array value, or of the value itself.
-pub fn part_span(v: &Spanned<DeValue<'_>>, part: Option<usize>) -> Range<usize> {
+pub(super) fn part_span(v: &Spanned<DeValue<'_>>, part: Option<usize>) -> Range<usize> {
     match (part, v.get_ref()) {
         (Some(k), DeValue::Array(a)) if k < a.len() => a[k].span(),
         _ => v.span(),
@@ -406,7 +406,7 @@ impl FieldValue for bool {
 }
 
 /// A closed set of names: an enum written as a string in the scene file.
-pub trait Choice: Sized + Copy + 'static {
+pub(super) trait Choice: Sized + Copy + 'static {
     /// Every value, in declaration order.
     const ALL: &'static [Self];
     /// Every name, in the same order.
@@ -461,7 +461,7 @@ macro_rules! choice {
 pub(crate) use choice;
 
 /// Read a [`Choice`] from a TOML string.
-pub fn choice_from_toml<C: Choice>(v: &DeValue<'_>, allowed: &str) -> Result<C, Offense> {
+pub(super) fn choice_from_toml<C: Choice>(v: &DeValue<'_>, allowed: &str) -> Result<C, Offense> {
     match v {
         DeValue::String(s) => C::from_name(s).ok_or_else(|| must_be(allowed, v)),
         _ => Err(must_be(allowed, v)),
@@ -686,7 +686,7 @@ impl FieldInfo {
 }
 
 /// The schema's view of a default: a value, unless it is an unset optional (JSON null).
-pub fn absent_default<T: FieldValue>(value: &T) -> Absent {
+pub(super) fn absent_default<T: FieldValue>(value: &T) -> Absent {
     match serde_json::to_value(value).expect("scene values serialise") {
         serde_json::Value::Null => Absent::Unset,
         v => Absent::Default(v),
@@ -748,7 +748,7 @@ macro_rules! section {
 
             /// Read the section from its table (`None`: absent, every key at its default).
             #[allow(unused_variables, clippy::redundant_clone)]
-            pub(super) fn parse(p: &mut $crate::model::scene::parse::Parser<'_>, table: Option<&toml::de::DeTable<'_>>) -> $name {
+            pub(super) fn parse(p: &mut $crate::model::scene::fields::Parser<'_>, table: Option<&toml::de::DeTable<'_>>) -> $name {
                 $(
                     let $field: $ty = match p.value::<$ty>(table, concat!($sec, ".", stringify!($field)), $range, $unit) {
                         Some(v) => v,
@@ -834,11 +834,107 @@ macro_rules! on_absent {
 pub(crate) use on_absent;
 
 /// `[scene.ranges]` check one key's value; a failure becomes an error naming the key.
-pub fn check_one<T: FieldValue>(out: &mut Vec<super::SceneError>, key: &'static str, value: &T, range: T::Range, unit: &str) {
+pub(super) fn check_one<T: FieldValue>(out: &mut Vec<SceneError>, key: &'static str, value: &T, range: T::Range, unit: &str) {
     let allowed = T::kind(range).range_text(unit);
     if let Err(o) = value.check(range, &allowed) {
-        out.push(super::SceneError { key: key.to_string(), line: None, column: None, message: o.message });
+        out.push(SceneError { key: key.to_string(), line: None, column: None, message: o.message });
     }
+}
+
+/// One problem with a scene: the key, where it is, and what is allowed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneError {
+    /// `section.key` (or the section, or `scene` for a whole-file problem).
+    pub key: String,
+    /// 1-based line, when the problem has a place in the file.
+    pub line: Option<usize>,
+    /// 1-based column (in characters).
+    pub column: Option<usize>,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl std::fmt::Display for SceneError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match (self.line, self.column) {
+            (Some(l), Some(c)) => write!(f, "{} (line {l}, column {c}): {}", self.key, self.message),
+            _ => write!(f, "{}: {}", self.key, self.message),
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+/// All the problems found in a scene (at least one), in file order.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}", self.0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
+pub struct SceneErrors(pub Vec<SceneError>);
+
+/// The scene file being read, a key at a time (`[scene.format]`): the sections' parsers that
+/// `section!` writes call it.
+/// The parser's state: the text (for line and column numbers) and the problems found so far.
+pub(crate) struct Parser<'s> {
+    pub(super) src: &'s str,
+    pub(super) errors: Vec<SceneError>,
+}
+
+/// 1-based line and column (in characters) of a byte offset.
+pub(crate) fn line_col(src: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(src.len());
+    let before = &src[..offset];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = src[line_start..offset].chars().count() + 1;
+    (line, column)
+}
+
+impl Parser<'_> {
+    pub(super) fn err(&mut self, key: &str, span: Option<Range<usize>>, message: String) {
+        let (line, column) = match span {
+            Some(s) => {
+                let (l, c) = line_col(self.src, s.start);
+                (Some(l), Some(c))
+            }
+            None => (None, None),
+        };
+        self.errors.push(SceneError { key: key.to_string(), line, column, message });
+    }
+
+    /// The value of `key` (`section.name`) in `table`, read and range-checked; `None` when the
+    /// key is absent or its value is wrong (the error is recorded).
+    pub(crate) fn value<T: FieldValue>(
+        &mut self,
+        table: Option<&DeTable<'_>>,
+        key: &'static str,
+        range: T::Range,
+        unit: &str,
+    ) -> Option<T> {
+        let v = table?.get(name_of(key))?;
+        let allowed = T::kind(range).range_text(unit);
+        match T::from_toml(v.get_ref(), range, &allowed) {
+            Ok(x) => Some(x),
+            Err(o) => {
+                self.err(key, Some(part_span(v, o.part)), o.message);
+                None
+            }
+        }
+    }
+
+    /// Record an error if the required `key` is absent from a section that is present.
+    pub(crate) fn required(&mut self, table: Option<&DeTable<'_>>, key: &'static str) {
+        if let Some(t) = table
+            && t.get(name_of(key)).is_none()
+        {
+            let section = key.split('.').next().unwrap_or(key);
+            // the [start] table (`Start::SECTION`; the machinery knows no section by its type)
+            let why = if section == "start" { " (the state to resume from)" } else { "" };
+            self.err(key, None, format!("required when the scene has a [{section}] table{why}"));
+        }
+    }
+}
+
+pub(super) fn name_of(key: &str) -> &str {
+    key.split_once('.').map_or(key, |(_, k)| k)
 }
 
 #[cfg(test)]
@@ -856,5 +952,17 @@ mod part_span_tests {
         assert_eq!(&src[part_span(a, Some(2))], "[10, 20]");
         assert_eq!(&src[part_span(a, None)], "[10, 20]");
         assert_eq!(&src[part_span(b, Some(0))], "3");
+    }
+}
+
+#[cfg(test)]
+mod line_col_tests {
+    use super::line_col;
+
+    /// `[scene.format]` an error's line and column are 1-based.
+    #[test]
+    fn line_and_column_are_one_based() {
+        assert_eq!(line_col("ab\ncd", 3), (2, 1));
+        assert_eq!(line_col("ab\ncd", 1), (1, 2));
     }
 }

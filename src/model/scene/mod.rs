@@ -7,14 +7,14 @@
 //! kind a simulation runs. This module parses strings; it opens no files.
 
 mod emit;
-pub mod fields;
+mod fields;
 pub(crate) mod parse;
 mod schema;
 
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 
-pub use fields::{Absent, Direction, DirectionError, FieldInfo, FloatRange, IntRange, Kind, MaxAbs};
+pub use fields::{Absent, Direction, DirectionError, FieldInfo, FloatRange, IntRange, Kind, MaxAbs, SceneError, SceneErrors};
 
 use fields::{choice, section};
 
@@ -224,6 +224,7 @@ section! {
     /// `[scene.start]` the state a run resumes from: the state after `step` steps, as a trace
     /// records it. Absent in an ordinary scene; `chalk conformance --mode step` writes it to
     /// give an implementation the reference state before one step (teacher forcing).
+    #[allow(rustdoc::broken_intra_doc_links)] // the keys' docs say "[start]", the table's name
     pub struct Start in "start" {
         /// [start] only (teacher forcing): steps already taken; required in [start]
         pub step: u64 = required, range IntRange::new(0, MAX_STEPS as i64), unit "";
@@ -292,35 +293,6 @@ impl std::ops::Deref for ValidScene {
     }
 }
 
-/// One problem with a scene: the key, where it is, and what is allowed.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SceneError {
-    /// `section.key` (or the section, or `scene` for a whole-file problem).
-    pub key: String,
-    /// 1-based line, when the problem has a place in the file.
-    pub line: Option<usize>,
-    /// 1-based column (in characters).
-    pub column: Option<usize>,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
-
-impl std::fmt::Display for SceneError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match (self.line, self.column) {
-            (Some(l), Some(c)) => write!(f, "{} (line {l}, column {c}): {}", self.key, self.message),
-            _ => write!(f, "{}: {}", self.key, self.message),
-        }
-    }
-}
-
-impl std::error::Error for SceneError {}
-
-/// All the problems found in a scene (at least one), in file order.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{}", self.0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
-pub struct SceneErrors(pub Vec<SceneError>);
-
 /// The sections of the scene file, in file order.
 pub const SECTIONS: &[&str] =
     &[Chalk::SECTION, Board::SECTION, Motion::SECTION, Hand::SECTION, Run::SECTION, Output::SECTION, Start::SECTION];
@@ -343,19 +315,6 @@ impl Scene {
     /// section 5 (f_bond 0.15 N, timestep 0.02 s, density 1425 kg/m^3, mu_kinetic 0.634).
     pub fn paper() -> ValidScene {
         Scene::from_toml_str("").expect("the empty scene is valid")
-    }
-
-    /// Parse and validate a scene from TOML text (`[scene.format]`, `[scene.ranges]`).
-    /// Every problem found is returned, each naming its key, line, column and allowed range.
-    pub fn from_toml_str(src: &str) -> Result<ValidScene, SceneErrors> {
-        parse::parse(src)
-    }
-
-    /// `[conformance.batch]` parse and validate a batch: a scene file whose `[[start]]` tables
-    /// each give a state to resume from. One scene per start, in the file's order; an ordinary
-    /// scene file gives one scene.
-    pub fn batch_from_toml_str(src: &str) -> Result<Vec<ValidScene>, SceneErrors> {
-        parse::parse_batch(src)
     }
 
     /// Check a scene built in code against the same ranges and contradictions as a parsed one.
@@ -482,17 +441,6 @@ impl Scene {
         w
     }
 
-    /// The scene as TOML 1.0 text that parses back to an equal scene: every key written out.
-    pub fn to_toml(&self) -> String {
-        emit::to_toml(self)
-    }
-
-    /// `[conformance.batch]` the scene without its `[start]`, then one `[[start]]` table per
-    /// state of `starts`, in order: the file [`Scene::batch_from_toml_str`] reads back.
-    pub fn batch_to_toml(&self, starts: &[Start]) -> String {
-        emit::batch_to_toml(self, starts)
-    }
-
     /// `[trace.scene_hash]`: SHA-256 of the canonical JSON of the scene (sections and keys in
     /// file order, floats as shortest round-trip decimals), as lowercase hex.
     pub fn hash(&self) -> String {
@@ -502,17 +450,6 @@ impl Scene {
     /// `[trace.scene_hash]` the bytes [`Scene::hash`] hashes: the scene as compact JSON.
     pub fn hash_input(&self) -> String {
         serde_json::to_string(self).expect("scene serialises")
-    }
-
-    /// JSON Schema (draft 2020-12) of the scene file, generated from [`fields`].
-    pub fn json_schema() -> serde_json::Value {
-        schema::json_schema()
-    }
-
-    /// `spec/scene-keys.md` (`[scene.format]`, `[scene.ranges]`): every key's type and range,
-    /// unit, default and meaning as a Markdown table, generated from [`fields`].
-    pub fn keys_markdown() -> String {
-        schema::keys_markdown()
     }
 }
 

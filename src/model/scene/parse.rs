@@ -1,73 +1,13 @@
 //! Reading a scene from TOML 1.0 text (`[scene.format]`, `[scene.ranges]`): every key's value
 //! through its [`FieldValue`], every problem reported with its key, line, column and range.
 
-use std::ops::Range;
-
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use super::fields::{FieldValue, part_span};
-use super::{Board, Chalk, Hand, Motion, Output, Run, SECTIONS, Scene, SceneError, SceneErrors, Start, ValidScene, fields};
-
-/// The parser's state: the text (for line and column numbers) and the problems found so far.
-pub(crate) struct Parser<'s> {
-    src: &'s str,
-    errors: Vec<SceneError>,
-}
-
-/// 1-based line and column (in characters) of a byte offset.
-pub(crate) fn line_col(src: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(src.len());
-    let before = &src[..offset];
-    let line = before.matches('\n').count() + 1;
-    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-    let column = src[line_start..offset].chars().count() + 1;
-    (line, column)
-}
+use super::fields::{Parser, name_of};
+use super::{Board, Chalk, Hand, Motion, Output, Run, SECTIONS, Scene, SceneErrors, Start, ValidScene, fields};
 
 impl Parser<'_> {
-    fn err(&mut self, key: &str, span: Option<Range<usize>>, message: String) {
-        let (line, column) = match span {
-            Some(s) => {
-                let (l, c) = line_col(self.src, s.start);
-                (Some(l), Some(c))
-            }
-            None => (None, None),
-        };
-        self.errors.push(SceneError { key: key.to_string(), line, column, message });
-    }
-
-    /// The value of `key` (`section.name`) in `table`, read and range-checked; `None` when the
-    /// key is absent or its value is wrong (the error is recorded).
-    pub(crate) fn value<T: FieldValue>(
-        &mut self,
-        table: Option<&DeTable<'_>>,
-        key: &'static str,
-        range: T::Range,
-        unit: &str,
-    ) -> Option<T> {
-        let v = table?.get(name_of(key))?;
-        let allowed = T::kind(range).range_text(unit);
-        match T::from_toml(v.get_ref(), range, &allowed) {
-            Ok(x) => Some(x),
-            Err(o) => {
-                self.err(key, Some(part_span(v, o.part)), o.message);
-                None
-            }
-        }
-    }
-
-    /// Record an error if the required `key` is absent from a section that is present.
-    pub(crate) fn required(&mut self, table: Option<&DeTable<'_>>, key: &'static str) {
-        if let Some(t) = table
-            && t.get(name_of(key)).is_none()
-        {
-            let section = key.split('.').next().unwrap_or(key);
-            let why = if section == Start::SECTION { " (the state to resume from)" } else { "" };
-            self.err(key, None, format!("required when the scene has a [{section}] table{why}"));
-        }
-    }
-
     /// Unknown sections and keys, and sections that are not tables (`[[start]]`, an array of
     /// tables, only in a batch).
     fn unknown(&mut self, doc: &DeTable<'_>, batch: bool) {
@@ -116,14 +56,25 @@ impl Parser<'_> {
     }
 }
 
-fn name_of(key: &str) -> &str {
-    key.split_once('.').map_or(key, |(_, k)| k)
-}
-
 fn section<'a, 'i>(doc: &'a DeTable<'i>, name: &str) -> Option<&'a DeTable<'i>> {
     match doc.get(name).map(Spanned::get_ref) {
         Some(DeValue::Table(t)) => Some(t),
         _ => None,
+    }
+}
+
+impl Scene {
+    /// Parse and validate a scene from TOML text (`[scene.format]`, `[scene.ranges]`).
+    /// Every problem found is returned, each naming its key, line, column and allowed range.
+    pub fn from_toml_str(src: &str) -> Result<ValidScene, SceneErrors> {
+        parse(src)
+    }
+
+    /// `[conformance.batch]` parse and validate a batch: a scene file whose `[[start]]` tables
+    /// each give a state to resume from. One scene per start, in the file's order; an ordinary
+    /// scene file gives one scene.
+    pub fn batch_from_toml_str(src: &str) -> Result<Vec<ValidScene>, SceneErrors> {
+        parse_batch(src)
     }
 }
 
@@ -213,16 +164,5 @@ fn key_at(src: &str, offset: usize) -> String {
         Some((k, _)) if !section.is_empty() => format!("{section}.{}", k.trim()),
         Some((k, _)) => k.trim().to_string(),
         None => "scene".to_string(),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn line_and_column_are_one_based() {
-        assert_eq!(line_col("ab\ncd", 3), (2, 1));
-        assert_eq!(line_col("ab\ncd", 1), (1, 2));
     }
 }

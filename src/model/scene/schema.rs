@@ -85,7 +85,7 @@ pub(super) fn keys_markdown() -> String {
     let mut out = String::from(
         "# Scene keys\n\n\
          Generated from the scene's one table of keys (`section!` in `src/model/scene/mod.rs`) by\n\
-         `chalk schema --markdown`; `tests/scene.rs` fails when this file and the table differ.\n\
+         `chalk schema --markdown`; `tests/it/scene.rs` fails when this file and the table differ.\n\
          This is the table `[scene.format]` and `[scene.ranges]` refer to: every key, what it\n\
          holds, the range a value must lie in (a value outside is an error naming the key and this\n\
          range), its unit and what it takes when left out. Ranges are written as intervals: `[a, b]`\n\
@@ -107,4 +107,17 @@ pub(super) fn keys_markdown() -> String {
         }
     }
     out
+}
+
+impl super::Scene {
+    /// JSON Schema (draft 2020-12) of the scene file, generated from [`fields`](super::fields).
+    pub fn json_schema() -> serde_json::Value {
+        json_schema()
+    }
+
+    /// `spec/scene-keys.md` (`[scene.format]`, `[scene.ranges]`): every key's type and range,
+    /// unit, default and meaning as a Markdown table, generated from [`fields`](super::fields).
+    pub fn keys_markdown() -> String {
+        keys_markdown()
+    }
 }

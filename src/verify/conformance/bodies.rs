@@ -2,11 +2,11 @@
 //! trace, the teacher-forced trace, the trace's hash and totals, the hull, the scene's errors
 //! and `chalk run`'s summary.
 
-use crate::geom::hull::convex_hull;
-use crate::geom::predicates::Exact;
-use crate::geom::validate::validate;
-use crate::model::particles::{ParticleField, generate};
-use crate::model::scene::{Reading, Scene, SceneErrors, ValidScene};
+use crate::geom::Exact;
+use crate::geom::convex_hull;
+use crate::geom::validate;
+use crate::model::{ParticleField, generate};
+use crate::model::{Reading, Scene, SceneErrors, ValidScene};
 use crate::num::vec::Vec3;
 use crate::sim::{RunError, Simulation, Summary};
 use crate::trace;
@@ -164,7 +164,7 @@ pub fn run_text(summary_json: &str) -> Result<String, ConformanceError> {
     Ok(serde_json::to_string_pretty(&v).expect("JSON") + "\n")
 }
 
-/// The golden body of a case in a reading, computed by this crate (what `tests/golden.rs`
+/// The golden body of a case in a reading, computed by this crate (what `tests/it/golden.rs`
 /// locks). `run` cases need `chalk run`'s summary, so they are not computed here.
 pub fn expected_body(case: &Case, reading: Reading) -> Result<String, ConformanceError> {
     Ok(match case.expect {

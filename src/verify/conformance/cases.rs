@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use crate::model::scene::Reading;
+use crate::model::Reading;
 use crate::trace;
 
 include!(concat!(env!("OUT_DIR"), "/embedded.rs"));

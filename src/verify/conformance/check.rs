@@ -7,7 +7,7 @@
 
 use core::time::Duration;
 
-use crate::model::scene::{Reading, ValidScene};
+use crate::model::{Reading, ValidScene};
 use crate::sim::Simulation;
 use crate::trace;
 use crate::verify::compare::{Mode, Policy};

@@ -6,7 +6,7 @@
 
 use core::time::Duration;
 
-use crate::model::scene::{Scene, Start, ValidScene};
+use crate::model::{Scene, Start, ValidScene};
 use crate::trace::Decoded;
 use crate::verify::par::par_map;
 use crate::verify::teacher::reference_starts;
@@ -205,7 +205,7 @@ mod tests {
     use super::super::bodies::scene_for;
     use super::super::cases::{cases, golden};
     use super::*;
-    use crate::model::scene::Reading;
+    use crate::model::Reading;
     use crate::verify::compare::{Mode, Policy, compare};
     use std::sync::Mutex;
 

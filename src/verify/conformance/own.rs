@@ -6,9 +6,9 @@
 //! `chalk run`'s files) are asked of an [`OwnBuild`], which the command line provides. The
 //! verdicts on what the binary did are made here.
 
-use crate::geom::format::parse_mesh;
-use crate::geom::validate::validate_mesh;
-use crate::model::scene::{Reading, ValidScene};
+use crate::geom::parse_mesh;
+use crate::geom::validate_mesh;
+use crate::model::{Reading, ValidScene};
 use crate::sim::Simulation;
 
 use super::bodies::{hash_body, hull_text, reject_text, run_text, scene_for, trace_run};
@@ -188,7 +188,7 @@ pub fn output_problems(scene: &ValidScene, outputs: &RunOutputs) -> Vec<String> 
 mod tests {
     use super::super::cases::{cases, golden};
     use super::*;
-    use crate::model::scene::Scene;
+    use crate::model::Scene;
     use crate::verify::compare::{Mode, Policy};
     use core::time::Duration;
 

@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use crate::model::scene::Reading;
+use crate::model::Reading;
 use crate::trace;
 use crate::verify::compare::{self, Comparison, Divergence, Mode, Policy};
 
