@@ -319,6 +319,11 @@ impl Deposits {
         self.volume.get(&(i, j)).copied().unwrap_or(0.0)
     }
 
+    /// `[board.deposit]` the opacity of cell `(i, j)`: [`Deposits::opacity`] of its volume.
+    pub fn cell_opacity(&self, i: i64, j: i64) -> f64 {
+        Deposits::opacity(self.volume_at(i, j))
+    }
+
     /// `[board.coverage]` the cells the touching particles swept, sorted.
     pub fn swept_cells(&self) -> Vec<(i64, i64)> {
         let mut cells: Vec<(i64, i64)> = self.swept.iter().copied().collect();

@@ -12,6 +12,7 @@
 //! ```
 
 pub mod convergence;
+pub mod line;
 mod metrics;
 pub mod stability;
 pub mod wear;
