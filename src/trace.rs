@@ -139,22 +139,152 @@ pub enum TraceError {
     },
 }
 
-/// Decode a trace; the error names the line and what is wrong. An insta snapshot of a trace
-/// (a file of `golden/`: a `---` header, then the trace) reads as the trace it holds.
+/// `[trace.format]` the longest line a reader takes, bytes: a record lists the ids a step broke
+/// and receded and a mark per recession (about 70 bytes an id), so 64 MiB holds a step that
+/// recedes nearly a million particles, far beyond any scene of the suite (the conformance
+/// scenes' longest line is under 100 kB), while a line with no end (`/dev/zero`) is refused
+/// before it fills the memory. The command line stops reading a line at this length.
+pub const MAX_LINE_BYTES: usize = 64 << 20;
+
+/// What one line of a trace is, as [`LineReader::line`] reads it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Line {
+    /// The header (the first line that is not blank or a snapshot's front matter).
+    Header(Box<Header>),
+    /// A step record, its step number greater than every earlier one's.
+    Record(serde_json::Value),
+    /// A blank line, or a line of an insta snapshot's front matter: nothing.
+    Skipped,
+}
+
+/// `[trace.format]` a trace read a line at a time, in bounded memory: the header first, then
+/// records whose `step` (a non-negative integer) is greater than the last record's (or the
+/// header's `initial.step`). A repeated step, a step out of order and a line that is not a
+/// record (not JSON, not an object, no integer `step`) are errors naming the line (1-based).
+/// Blank lines are skipped; an insta snapshot (a `---` line, its front matter, a `---` line,
+/// then the trace) reads as the trace it holds.
+#[derive(Debug, Clone, Default)]
+pub struct LineReader {
+    /// Lines read so far.
+    line: usize,
+    /// Inside a snapshot's front matter.
+    front_matter: bool,
+    /// The header was read.
+    header: bool,
+    /// The last record's step, or the header's initial step.
+    last_step: Option<u64>,
+}
+
+impl LineReader {
+    /// A reader at the start of a trace.
+    pub fn new() -> LineReader {
+        LineReader::default()
+    }
+
+    /// The number of the line read last (1-based; 0 before the first).
+    pub fn line_number(&self) -> usize {
+        self.line
+    }
+
+    /// Read the next line (without its line end).
+    pub fn line(&mut self, text: &str) -> Result<Line, TraceError> {
+        self.line += 1;
+        let at = |line: usize, message: String| TraceError::Line { line, message };
+        if self.line == 1 && text == "---" {
+            self.front_matter = true;
+            return Ok(Line::Skipped);
+        }
+        if self.front_matter {
+            self.front_matter = text != "---";
+            return Ok(Line::Skipped);
+        }
+        if text.trim().is_empty() {
+            return Ok(Line::Skipped);
+        }
+        if !self.header {
+            let header: Header = serde_json::from_str(text).map_err(|e| at(self.line, format!("not a trace header: {e}")))?;
+            if header.format != "chalk-trace" {
+                return Err(at(self.line, format!("format is {:?}, expected \"chalk-trace\"", header.format)));
+            }
+            self.header = true;
+            self.last_step = Some(header.initial.step);
+            return Ok(Line::Header(Box::new(header)));
+        }
+        let v: serde_json::Value = serde_json::from_str(text).map_err(|e| at(self.line, format!("not JSON: {e}")))?;
+        let step = v.get("step").and_then(serde_json::Value::as_u64);
+        let step = step.ok_or_else(|| at(self.line, "not a step record: no integer \"step\"".to_string()))?;
+        match self.last_step {
+            Some(last) if step == last => return Err(at(self.line, format!("step {step} again: a step has one record"))),
+            Some(last) if step < last => return Err(at(self.line, format!("step {step} after step {last}: records go in step order"))),
+            _ => {}
+        }
+        self.last_step = Some(step);
+        Ok(Line::Record(v))
+    }
+}
+
+/// `[trace.format]` a trace's records read from its lines one at a time ([`read`]): each item a
+/// record, or the error that ends the trace (a line that is not a record, a step out of order,
+/// or an error of the lines themselves, which the caller gives as [`TraceError::Line`]).
+#[derive(Debug)]
+pub struct Records<I> {
+    lines: I,
+    reader: LineReader,
+    done: bool,
+}
+
+impl<I: Iterator<Item = Result<String, TraceError>>> Iterator for Records<I> {
+    type Item = Result<serde_json::Value, TraceError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        while !self.done {
+            let text = match self.lines.next() {
+                None => {
+                    self.done = true;
+                    return None;
+                }
+                Some(Err(e)) => Err(e),
+                Some(Ok(t)) => self.reader.line(&t),
+            };
+            match text {
+                Ok(Line::Record(v)) => return Some(Ok(v)),
+                Ok(_) => {}
+                Err(e) => {
+                    self.done = true;
+                    return Some(Err(e));
+                }
+            }
+        }
+        None
+    }
+}
+
+/// `[trace.format]` start reading a trace from its lines (each without its line end; an error
+/// of the source, such as a line too long or a read that failed, as a [`TraceError`]): the
+/// header, and the records as an iterator, so a trace of any length is read in the memory of one
+/// record. The command line reads files so; [`decode`] reads a string so.
+pub fn read<I: Iterator<Item = Result<String, TraceError>>>(mut lines: I) -> Result<(Header, Records<I>), TraceError> {
+    let mut reader = LineReader::new();
+    for text in lines.by_ref() {
+        match reader.line(&text?)? {
+            Line::Header(h) => return Ok((*h, Records { lines, reader, done: false })),
+            Line::Record(_) => unreachable!("the reader reads a header first"),
+            Line::Skipped => {}
+        }
+    }
+    Err(TraceError::Empty)
+}
+
+/// A text's lines as [`read`] takes them.
+pub fn lines_of(text: &str) -> impl Iterator<Item = Result<String, TraceError>> + '_ {
+    text.lines().map(|l| Ok(l.to_string()))
+}
+
+/// Decode a trace ([`read`] over the text's lines); the error names the line and what is wrong.
+/// An insta snapshot of a trace (a file of `golden/`: a `---` header, then the trace) reads as
+/// the trace it holds.
 pub fn decode(text: &str) -> Result<Decoded, TraceError> {
-    let skip =
-        if text.starts_with("---\n") { text.lines().enumerate().skip(1).find(|(_, l)| *l == "---").map_or(0, |(i, _)| i + 1) } else { 0 };
-    let mut lines = text.lines().enumerate().skip(skip).filter(|(_, l)| !l.trim().is_empty());
-    let (_, first) = lines.next().ok_or(TraceError::Empty)?;
-    let at = |line: usize, message: String| TraceError::Line { line, message };
-    let header: Header = serde_json::from_str(first).map_err(|e| at(1, format!("not a trace header: {e}")))?;
-    if header.format != "chalk-trace" {
-        return Err(at(1, format!("format is {:?}, expected \"chalk-trace\"", header.format)));
-    }
-    let mut records = Vec::new();
-    for (i, l) in lines {
-        let v: serde_json::Value = serde_json::from_str(l).map_err(|e| at(i + 1, format!("not JSON: {e}")))?;
-        records.push(v);
-    }
+    let (header, records) = read(lines_of(text))?;
+    let records = records.collect::<Result<Vec<_>, _>>()?;
     Ok(Decoded { header, records })
 }

@@ -16,7 +16,7 @@ use crate::model::Stick;
 use crate::model::ValidScene;
 use crate::model::{generate, past_the_back, z_back};
 use crate::num::vec::{Vec3, dot};
-use crate::trace::{Decoded, TraceError, decode};
+use crate::trace::{Decoded, Header, TraceError, decode};
 
 /// The page template, its script and its style (`assets/viewer/`).
 const TEMPLATE: &str = include_str!("../../assets/viewer/viewer.html");
@@ -195,18 +195,15 @@ impl Events {
     }
 }
 
-/// One trace as the page receives it.
+/// One trace's fields as the page receives them, before its table and events.
 #[derive(Debug, Clone, Serialize)]
-struct TraceData {
+struct TraceMeta {
     name: String,
     reading: String,
     scene_hash: String,
     timestep_s: f64,
     initial_step: u64,
     records: usize,
-    /// `RECORD_FLOATS` float32 per record, record 0 the initial state, base64.
-    table: String,
-    events: Vec<Events>,
 }
 
 /// `[view.scene]` the scene as the page draws it.
@@ -227,16 +224,6 @@ struct SceneData {
     active: String,
     /// The recession step along the axis, m: `2 r`.
     recede_m: f64,
-}
-
-/// The page's whole data.
-#[derive(Debug, Clone, Serialize)]
-struct PageData {
-    generator: String,
-    scene: Option<SceneData>,
-    traces: Vec<TraceData>,
-    divergence: Option<FirstDivergence>,
-    notes: Vec<String>,
 }
 
 /// The height order of a field, kept as the stick keeps it (`[contact.touching]`): active
@@ -374,33 +361,84 @@ fn states(h: &mut Heights, ev: &mut Events, r: &Value, last_touch: &mut Vec<u32>
     }
 }
 
-/// `[view.data]` one trace's table and events, the particles' states replayed with the scene
-/// (the one that made the trace: [`html`] checked it).
-fn trace_data(t: &Named, scene: Option<&ValidScene>) -> Result<TraceData, ViewError> {
-    let hd = &t.trace.header;
-    let mut table = Vec::with_capacity((t.trace.records.len() + 1) * RECORD_FLOATS);
-    table.extend(row(hd.initial.step as f64, hd.initial.center, None));
-    let mut heights = scene.map(Heights::new);
-    let mut events = Vec::new();
-    let mut last_touch = Vec::new();
-    let n_field = heights.as_ref().map_or(usize::MAX, |h| h.offsets.len());
-    let mut initial = Events { i: -1, r: hd.initial.receded.iter().map(|&x| u64::from(x)).collect(), ..Events::default() };
-    if let Some(h) = heights.as_mut() {
-        check_ids(t.name, hd.initial.step, &initial.r, n_field)?;
-        for &id in &initial.r {
-            h.recede(id as usize);
+/// `[view.data]` one trace as the page receives it, gathered a record at a time ([`TraceView::record`]),
+/// so a trace of any length is read in the memory of its table (19 float32 a record) and its
+/// events (serialised as they come), never its records: the particles' states are replayed with
+/// the scene (the one that made the trace: [`page_scene`] checks it).
+pub struct TraceView {
+    meta: TraceMeta,
+    /// `RECORD_FLOATS` little-endian float32 per record, record 0 the initial state.
+    table: Vec<u8>,
+    /// The events so far, as JSON objects separated by commas.
+    events: String,
+    heights: Option<Heights>,
+    last_touch: Vec<u32>,
+    n_field: usize,
+}
+
+impl std::fmt::Debug for TraceView {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TraceView").field("name", &self.meta.name).field("records", &self.meta.records).finish_non_exhaustive()
+    }
+}
+
+impl TraceView {
+    /// The view of the trace `name` with this header, before its records; with the scene, its
+    /// particles placed and the initial recessions replayed.
+    pub fn new(name: &str, header: &Header, scene: Option<&ValidScene>) -> Result<TraceView, ViewError> {
+        let meta = TraceMeta {
+            name: name.to_string(),
+            reading: header.reading.clone(),
+            scene_hash: header.scene_hash.clone(),
+            timestep_s: header.timestep_s,
+            initial_step: header.initial.step,
+            records: 1,
+        };
+        let mut v = TraceView {
+            meta,
+            table: Vec::new(),
+            events: String::new(),
+            heights: scene.map(Heights::new),
+            last_touch: Vec::new(),
+            n_field: usize::MAX,
+        };
+        v.push_row(&row(header.initial.step as f64, header.initial.center, None));
+        v.n_field = v.heights.as_ref().map_or(usize::MAX, |h| h.offsets.len());
+        let mut initial = Events { i: -1, r: header.initial.receded.iter().map(|&x| u64::from(x)).collect(), ..Events::default() };
+        if let Some(h) = v.heights.as_mut() {
+            check_ids(name, header.initial.step, &initial.r, v.n_field)?;
+            for &id in &initial.r {
+                h.recede(id as usize);
+            }
+            h.sort();
+            let touch = h.lowest(header.initial.contacts);
+            initial.t = Some(touch.clone());
+            v.last_touch = touch;
         }
-        h.sort();
-        let touch = h.lowest(hd.initial.contacts);
-        initial.t = Some(touch.clone());
-        last_touch = touch;
+        v.push_event(&initial);
+        Ok(v)
     }
-    if !initial.is_empty() {
-        events.push(initial);
+
+    fn push_row(&mut self, row: &[f64; RECORD_FLOATS]) {
+        self.table.extend(row.iter().flat_map(|&x| (x as f32).to_le_bytes()));
     }
-    for (i, r) in t.trace.records.iter().enumerate() {
+
+    fn push_event(&mut self, ev: &Events) {
+        if ev.is_empty() {
+            return;
+        }
+        if !self.events.is_empty() {
+            self.events.push(',');
+        }
+        self.events += &script_safe(&serde_json::to_string(ev).expect("events serialise"));
+    }
+
+    /// The next record (in the trace's order).
+    pub fn record(&mut self, r: &Value) -> Result<(), ViewError> {
+        let i = self.meta.records as i64 - 1;
+        self.meta.records += 1;
         let step = num(r, "step");
-        table.extend(row(step, v3(r, "center"), Some(r)));
+        self.push_row(&row(step, v3(r, "center"), Some(r)));
         let marks: Vec<f64> = r.get("marks").and_then(Value::as_array).map_or_else(Vec::new, |a| {
             a.iter()
                 .flat_map(|m| {
@@ -410,90 +448,152 @@ fn trace_data(t: &Named, scene: Option<&ValidScene>) -> Result<TraceData, ViewEr
                 })
                 .collect()
         });
-        let mut ev = Events { i: i as i64, r: ids(r, "receded"), b: ids(r, "broken"), m: marks, ..Events::default() };
-        if let Some(h) = heights.as_mut() {
+        let mut ev = Events { i, r: ids(r, "receded"), b: ids(r, "broken"), m: marks, ..Events::default() };
+        if let Some(h) = self.heights.as_mut() {
             let s = step as u64;
-            check_ids(t.name, s, &ev.r, n_field)?;
-            check_ids(t.name, s, &ev.b, n_field)?;
-            states(h, &mut ev, r, &mut last_touch);
+            check_ids(&self.meta.name, s, &ev.r, self.n_field)?;
+            check_ids(&self.meta.name, s, &ev.b, self.n_field)?;
+            states(h, &mut ev, r, &mut self.last_touch);
         }
-        if !ev.is_empty() {
-            events.push(ev);
-        }
+        self.push_event(&ev);
+        Ok(())
     }
-    Ok(TraceData {
-        name: t.name.to_string(),
-        reading: hd.reading.clone(),
-        scene_hash: hd.scene_hash.clone(),
-        timestep_s: hd.timestep_s,
-        initial_step: hd.initial.step,
-        records: t.trace.records.len() + 1,
-        table: b64_f32(table.into_iter()),
-        events,
-    })
+
+    /// The trace's JSON for the page, in pieces (its table's base64 in pieces of
+    /// [`CHUNK_BYTES`] bytes).
+    fn pieces(self) -> impl Iterator<Item = String> {
+        let meta = script_safe(&serde_json::to_string(&self.meta).expect("trace serialises"));
+        let head = format!("{},\"table\":\"", meta.strip_suffix('}').expect("an object"));
+        let table = self.table;
+        let chunks =
+            (0..table.len().div_ceil(CHUNK_BYTES)).map(move |k| base64(&table[k * CHUNK_BYTES..((k + 1) * CHUNK_BYTES).min(table.len())]));
+        std::iter::once(head).chain(chunks).chain(std::iter::once(format!("\",\"events\":[{}]}}", self.events)))
+    }
 }
 
-/// `[view.scene]` check that `scene` made the reference trace: its hash is the header's
+/// `[view.page]` raw bytes per piece of a table's base64 (a multiple of 3, so the pieces'
+/// base64 join into the whole's): 48 KiB, so writing a page never holds its table twice.
+pub const CHUNK_BYTES: usize = 3 << 14;
+
+/// `[view.page]` JSON made safe inside the page's `<script>`: `<`, `>` and `&` as `\u003c`,
+/// `\u003e`, `\u0026`, and U+2028 and U+2029 as `\u2028`, `\u2029`, so no string of a trace, a
+/// file name or a scene can end the script, open a comment or a nested script in it
+/// (`<!--<script>`, `</script>`), and the text stays the same JSON. These characters occur in
+/// JSON only inside strings, where the escapes mean them.
+pub fn script_safe(json: &str) -> String {
+    let mut out = String::with_capacity(json.len());
+    for c in json.chars() {
+        match c {
+            '<' => out += "\\u003c",
+            '>' => out += "\\u003e",
+            '&' => out += "\\u0026",
+            '\u{2028}' => out += "\\u2028",
+            '\u{2029}' => out += "\\u2029",
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// `[view.scene]` check that `scene` made the trace with this header: its hash is the header's
 /// `scene_hash`, or is once the header's reading is applied (a run with `--reading`).
-pub fn matching_scene(scene: &ValidScene, trace: &Decoded) -> Option<ValidScene> {
-    if scene.hash() == trace.header.scene_hash {
+pub fn matching_scene(scene: &ValidScene, header: &Header) -> Option<ValidScene> {
+    if scene.hash() == header.scene_hash {
         return Some(scene.clone());
     }
     use crate::model::Reading;
     [Reading::Literal, Reading::Physical, Reading::Wear]
         .into_iter()
-        .filter(|r| r.as_str() == trace.header.reading)
+        .filter(|r| r.as_str() == header.reading)
         .map(|r| scene.with_reading(r))
-        .find(|s| s.hash() == trace.header.scene_hash)
+        .find(|s| s.hash() == header.scene_hash)
+}
+
+/// `[view.scene]` `[view.divergence]` the scene a page of these traces (name and header) draws:
+/// `scene` as the reference trace ran it (an error when it did not make that trace), after
+/// checking that the other trace, if any, is of the same scene.
+pub fn page_scene(
+    reference: (&str, &Header),
+    other: Option<(&str, &Header)>,
+    scene: Option<&ValidScene>,
+) -> Result<Option<ValidScene>, ViewError> {
+    if let Some((name, o)) = other
+        && o.scene_hash != reference.1.scene_hash
+    {
+        return Err(ViewError::DifferentScenes {
+            reference: reference.0.to_string(),
+            reference_hash: reference.1.scene_hash.clone(),
+            other: name.to_string(),
+            other_hash: o.scene_hash.clone(),
+        });
+    }
+    scene
+        .map(|s| {
+            matching_scene(s, reference.1).ok_or_else(|| ViewError::SceneMismatch {
+                name: reference.0.to_string(),
+                scene: s.hash(),
+                trace: reference.1.scene_hash.clone(),
+            })
+        })
+        .transpose()
+}
+
+/// `[view.page]` the page of `traces` (the reference first, each with all its records), drawn
+/// on `scene` (from [`page_scene`]), in pieces to write one after another (a long trace's page
+/// is never one string): the template up to the data, the data's JSON ([`script_safe`]), the
+/// rest.
+pub fn page(
+    scene: Option<&ValidScene>,
+    traces: Vec<TraceView>,
+    divergence: Option<&FirstDivergence>,
+) -> impl Iterator<Item = String> + use<> {
+    let mut notes = Vec::new();
+    if scene.is_none() {
+        notes.push("no scene: the particles and the board are not drawn (give the scene the trace ran with --scene); the centre's path, the forces, the hand's target and the marks are".to_string());
+    }
+    let title = traces.iter().map(|t| t.meta.name.as_str()).collect::<Vec<_>>().join(" vs ");
+    let head = format!(
+        "{{\"generator\":{},\"scene\":{},\"traces\":[",
+        json(&format!("chalk view {}", env!("CARGO_PKG_VERSION"))),
+        json(&scene.map(scene_data))
+    );
+    let tail = format!("],\"divergence\":{},\"notes\":{}}}", json(&divergence.cloned()), json(&notes));
+    let (before, after) = TEMPLATE.split_once("{{DATA}}").expect("the template has a place for the data");
+    let fill = |t: &str| {
+        t.replace("{{GENERATOR}}", GENERATOR)
+            .replace("{{TITLE}}", &escape(&title))
+            .replace("{{STYLE}}", STYLE)
+            .replace("{{SCRIPT}}", &SCRIPT.replace("</", "<\\/"))
+    };
+    let (before, after) = (fill(before) + &head, tail + &fill(after));
+    let count = traces.len();
+    let bodies = traces.into_iter().enumerate().flat_map(move |(k, t)| {
+        let comma = (k > 0).then(|| ",".to_string());
+        comma.into_iter().chain(t.pieces())
+    });
+    debug_assert!(count >= 1, "a page shows at least one trace");
+    std::iter::once(before).chain(bodies).chain(std::iter::once(after))
+}
+
+/// A small part of the page's data as script-safe JSON.
+fn json<T: Serialize>(v: &T) -> String {
+    script_safe(&serde_json::to_string(v).expect("the page data serialises"))
 }
 
 /// `[view.page]` the page for `input`. The scene, when given, must be the reference trace's
 /// (`[view.scene]`).
 pub fn html(input: &ViewInput) -> Result<String, ViewError> {
-    if let Some(o) = &input.other
-        && o.trace.header.scene_hash != input.reference.trace.header.scene_hash
-    {
-        return Err(ViewError::DifferentScenes {
-            reference: input.reference.name.to_string(),
-            reference_hash: input.reference.trace.header.scene_hash.clone(),
-            other: o.name.to_string(),
-            other_hash: o.trace.header.scene_hash.clone(),
-        });
+    let (r, o) = (&input.reference, input.other.as_ref());
+    let scene = page_scene((r.name, &r.trace.header), o.map(|o| (o.name, &o.trace.header)), input.scene)?;
+    let mut traces = Vec::new();
+    for t in std::iter::once(r).chain(o) {
+        let mut v = TraceView::new(t.name, &t.trace.header, scene.as_ref())?;
+        for rec in &t.trace.records {
+            v.record(rec)?;
+        }
+        traces.push(v);
     }
-    let scene = match input.scene {
-        Some(s) => Some(matching_scene(s, input.reference.trace).ok_or_else(|| ViewError::SceneMismatch {
-            name: input.reference.name.to_string(),
-            scene: s.hash(),
-            trace: input.reference.trace.header.scene_hash.clone(),
-        })?),
-        None => None,
-    };
-    let mut traces = vec![trace_data(&input.reference, scene.as_ref())?];
-    if let Some(o) = &input.other {
-        traces.push(trace_data(o, scene.as_ref())?);
-    }
-    let mut notes = Vec::new();
-    if scene.is_none() {
-        notes.push("no scene: the particles and the board are not drawn (give the scene the trace ran with --scene); the centre's path, the forces, the hand's target and the marks are".to_string());
-    }
-    let data = PageData {
-        generator: format!("chalk view {}", env!("CARGO_PKG_VERSION")),
-        scene: scene.as_ref().map(scene_data),
-        traces,
-        divergence: input.divergence.cloned(),
-        notes,
-    };
-    let json = serde_json::to_string(&data).expect("the page data serialises").replace("</", "<\\/");
-    let title = match &input.other {
-        Some(o) => format!("{} vs {}", input.reference.name, o.name),
-        None => input.reference.name.to_string(),
-    };
-    Ok(TEMPLATE
-        .replace("{{GENERATOR}}", GENERATOR)
-        .replace("{{TITLE}}", &escape(&title))
-        .replace("{{STYLE}}", STYLE)
-        .replace("{{SCRIPT}}", &SCRIPT.replace("</", "<\\/"))
-        .replace("{{DATA}}", &json))
+    Ok(page(scene.as_ref(), traces, input.divergence).collect())
 }
 
 /// `[view.page]` the page from trace texts: decode them, then [`html`].

@@ -6,6 +6,7 @@
 //! [`QUANTITY_CLAUSES`] the clauses charged; `tests/it/compare.rs` checks the lists against the
 //! fields `StepRecord` and `Header` serialise, so a new trace field cannot go unjudged.
 
+use std::borrow::Borrow;
 use std::collections::BTreeMap;
 
 use serde::Serialize;
@@ -358,7 +359,8 @@ pub struct Comparison {
     pub notes: Vec<String>,
     /// The tolerances used.
     pub policy: Policy,
-    /// The quantities that diverged at each divergent step.
+    /// The quantities that diverged at each of the first [`KEEP`] divergent steps (so a
+    /// comparison of traces of any length holds a bounded amount).
     #[serde(skip)]
     pub at_step: BTreeMap<u64, Vec<String>>,
 }
@@ -408,32 +410,59 @@ fn text(v: Option<&Value>) -> String {
     }
 }
 
-/// What a comparison gathers as it walks the traces.
+/// What a comparison gathers as it walks the traces, in step order: bounded whatever their
+/// length (the first divergence, the count of divergent steps, the first of each of the first
+/// [`KEEP`] divergent steps, per-quantity statistics).
 struct Acc<'p> {
     policy: &'p Policy,
     stats: BTreeMap<String, Stats>,
-    step_divs: Vec<Divergence>,
+    first: Option<Divergence>,
+    divergent_steps: u64,
+    kept: Vec<Divergence>,
+    last_step: Option<u64>,
     at_step: BTreeMap<u64, Vec<String>>,
     notes: Vec<String>,
 }
 
 impl<'p> Acc<'p> {
     fn new(policy: &'p Policy) -> Acc<'p> {
-        Acc { policy, stats: BTreeMap::new(), step_divs: Vec::new(), at_step: BTreeMap::new(), notes: Vec::new() }
+        Acc {
+            policy,
+            stats: BTreeMap::new(),
+            first: None,
+            divergent_steps: 0,
+            kept: Vec::new(),
+            last_step: None,
+            at_step: BTreeMap::new(),
+            notes: Vec::new(),
+        }
     }
 
     fn stat(&mut self, q: &str) -> &mut Stats {
         self.stats.entry(q.to_string()).or_insert(Stats { compared: 0, diverged: 0, max_abs_err: 0.0, max_ulps: 0, max_at: String::new() })
     }
 
+    /// A divergence: the walk visits steps in increasing order, so the first of a step is the
+    /// first divergence seen at it.
     fn diverge(&mut self, d: Divergence) {
         let q = d.field.clone();
         self.stat(&q).diverged += 1;
-        let list = self.at_step.entry(d.step).or_default();
-        if !list.contains(&q) {
-            list.push(q);
+        if self.last_step != Some(d.step) {
+            self.last_step = Some(d.step);
+            self.divergent_steps += 1;
+            if self.kept.len() < KEEP {
+                self.kept.push(d.clone());
+            }
         }
-        self.step_divs.push(d);
+        if self.kept.last().is_some_and(|k| k.step == d.step) {
+            let list = self.at_step.entry(d.step).or_default();
+            if !list.contains(&q) {
+                list.push(q);
+            }
+        }
+        if self.first.is_none() {
+            self.first = Some(d);
+        }
     }
 
     /// A divergence with no numeric error (a count, an id, a missing or non-numeric value).
@@ -578,26 +607,43 @@ impl<'p> Acc<'p> {
     }
 
     /// Steps 1..: each of the reference's records against the other's record of the same step
-    /// ([`RECORD_FIELDS`]), then the first record only the other has. Returns the records
-    /// compared.
-    fn records(&mut self, reference: &Decoded, other: &Decoded) -> u64 {
-        let by_step = |d: &Decoded| -> BTreeMap<u64, usize> {
-            d.records.iter().enumerate().filter_map(|(i, r)| r.get("step").and_then(Value::as_u64).map(|s| (s, i))).collect()
-        };
-        let (rs, os) = (by_step(reference), by_step(other));
-        let mut steps_compared = 0;
-        for (&step, &ri) in &rs {
-            let Some(&oi) = os.get(&step) else {
-                self.exact(step, RECORDS, "record".into(), Some(&Value::String(format!("step {step}"))), None);
-                continue;
-            };
-            steps_compared += 1;
-            self.record(step, &reference.records[ri], &other.records[oi]);
+    /// ([`RECORD_FIELDS`]), a record only the reference has, and the first record only the other
+    /// has; both read in step order (a merge of the two streams, each record dropped once
+    /// judged). A record without an integer step (a hand-made [`Decoded`]) is passed over.
+    /// Returns the records compared.
+    fn records<A, B, RA, RB, E>(&mut self, reference: A, other: B) -> Result<u64, E>
+    where
+        A: Iterator<Item = Result<RA, E>>,
+        B: Iterator<Item = Result<RB, E>>,
+        RA: Borrow<Value>,
+        RB: Borrow<Value>,
+    {
+        let (mut ra, mut rb) = (reference, other);
+        let (mut a, mut b) = (next_record(&mut ra)?, next_record(&mut rb)?);
+        let (mut steps_compared, mut extra_seen) = (0, false);
+        loop {
+            match (a.take(), b.take()) {
+                (None, None) => return Ok(steps_compared),
+                (Some((sa, va)), Some((sb, vb))) if sa == sb => {
+                    steps_compared += 1;
+                    self.record(sa, va.borrow(), vb.borrow());
+                    (a, b) = (next_record(&mut ra)?, next_record(&mut rb)?);
+                }
+                (Some((sa, va)), other) if other.as_ref().is_none_or(|(sb, _)| sa < *sb) => {
+                    self.exact(sa, RECORDS, "record".into(), Some(&Value::String(format!("step {sa}"))), None);
+                    drop(va);
+                    (a, b) = (next_record(&mut ra)?, other);
+                }
+                (mine, Some((sb, _))) => {
+                    if !extra_seen {
+                        extra_seen = true;
+                        self.exact(sb, RECORDS, "record".into(), None, Some(&Value::String(format!("step {sb}"))));
+                    }
+                    (a, b) = (mine, next_record(&mut rb)?);
+                }
+                (Some(_), None) => unreachable!("a reference record with no other is the arm above"),
+            }
         }
-        if let Some((&extra, _)) = os.iter().find(|(s, _)| !rs.contains_key(s)) {
-            self.exact(extra, RECORDS, "record".into(), None, Some(&Value::String(format!("step {extra}"))));
-        }
-        steps_compared
     }
 
     fn record(&mut self, step: u64, a: &Value, b: &Value) {
@@ -614,50 +660,64 @@ impl<'p> Acc<'p> {
             }
         }
     }
-
-    /// The divergences in step order: the first, the number of divergent steps and the first
-    /// divergence of each (at most [`KEEP`]).
-    fn findings(&mut self) -> (Option<Divergence>, u64, Vec<Divergence>) {
-        let mut divs = std::mem::take(&mut self.step_divs);
-        divs.sort_by_key(|d| d.step);
-        let first = divs.first().cloned();
-        let mut kept = Vec::new();
-        let mut last_step = None;
-        let mut divergent_steps = 0;
-        for d in divs {
-            if last_step != Some(d.step) {
-                divergent_steps += 1;
-                last_step = Some(d.step);
-                if kept.len() < KEEP {
-                    kept.push(d);
-                }
-            }
-        }
-        (first, divergent_steps, kept)
-    }
 }
 
 /// `[compare.modes]` compare `other` against `reference`: the header, the initial state, then
 /// each record by step number. Counts, flags and ids must be equal; floats within `policy`.
 pub fn compare(reference: &Decoded, other: &Decoded, policy: &Policy, mode: Mode) -> Comparison {
+    let ok = |v| Ok::<&Value, core::convert::Infallible>(v);
+    match compare_streams(&reference.header, &other.header, reference.records.iter().map(ok), other.records.iter().map(ok), policy, mode) {
+        Ok(c) => c,
+        Err(never) => match never {},
+    }
+}
+
+/// `[compare.modes]` [`compare`] of two traces read as streams (`trace::read`), in the memory of
+/// a record of each, whatever their length: the records of each in step order (as
+/// `trace::read` gives them), the first error of either stream ending the comparison.
+pub fn compare_streams<A, B, RA, RB, E>(
+    reference: &Header,
+    other: &Header,
+    reference_records: A,
+    other_records: B,
+    policy: &Policy,
+    mode: Mode,
+) -> Result<Comparison, E>
+where
+    A: Iterator<Item = Result<RA, E>>,
+    B: Iterator<Item = Result<RB, E>>,
+    RA: Borrow<Value>,
+    RB: Borrow<Value>,
+{
     let mut acc = Acc::new(policy);
-    acc.header(&reference.header, &other.header);
-    let steps_compared = acc.records(reference, other);
-    let (first, divergent_steps, divergences) = acc.findings();
-    if mode == Mode::Trajectory && divergent_steps > 1 {
+    acc.header(reference, other);
+    let steps_compared = acc.records(reference_records, other_records)?;
+    if mode == Mode::Trajectory && acc.divergent_steps > 1 {
         acc.notes.push("trajectory mode: divergences after the first may be its consequences; --mode step judges each step alone".into());
     }
-    Comparison {
+    Ok(Comparison {
         mode,
         steps_compared,
-        first,
-        divergent_steps,
-        divergences,
+        first: acc.first,
+        divergent_steps: acc.divergent_steps,
+        divergences: acc.kept,
         stats: acc.stats,
         notes: acc.notes,
         policy: policy.clone(),
         at_step: acc.at_step,
+    })
+}
+
+/// The next record of a stream that has an integer step, with its step (records without one,
+/// which only a hand-made [`Decoded`] has, are passed over).
+fn next_record<R: Borrow<Value>, E>(it: &mut impl Iterator<Item = Result<R, E>>) -> Result<Option<(u64, R)>, E> {
+    for r in it.by_ref() {
+        let v = r?;
+        if let Some(s) = v.borrow().get("step").and_then(Value::as_u64) {
+            return Ok(Some((s, v)));
+        }
     }
+    Ok(None)
 }
 
 /// A record's `work`, when it is a list of pairs.

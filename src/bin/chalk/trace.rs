@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use chalk::verify::compare::{self, Mode, Policy};
 use chalk::verify::conformance;
 
-use crate::files::{EXIT_NON_FINITE, Failure, Outcome, ReadingArg, load_scene_in, read_trace};
+use crate::files::{EXIT_NON_FINITE, Failure, Outcome, ReadingArg, load_scene_in, read_trace, stream_trace, trace_failure};
 
 /// `--mode`.
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -113,16 +113,31 @@ pub fn load_batch(path: &std::path::Path, reading: Option<crate::files::ReadingA
     Ok(scenes.into_iter().map(|s| reading.map_or_else(|| s.clone(), |r| s.with_reading(r.reading()))).collect())
 }
 
-/// `chalk compare REF OTHER`.
+/// `chalk compare REF OTHER` (`[compare.modes]`, `[trace.format]`): both traces read as
+/// streams, a record of each at a time, so a trace of any length is compared in bounded
+/// memory; a line that is not a record, or a step repeated or out of order, is bad input naming
+/// the file and the line (exit 2).
 pub fn cmd_compare(a: &CompareArgs) -> Outcome {
     let policy = policy(&a.tol)?;
-    let reference = read_trace(&a.reference)?;
-    let other = read_trace(&a.other)?;
-    let c = compare::compare(&reference, &other, &policy, a.mode.mode());
+    let (rh, rr) = stream_trace(&a.reference)?;
+    let (oh, or) = stream_trace(&a.other)?;
+    let named = |path: &std::path::Path| {
+        let path = path.to_path_buf();
+        move |e: chalk::trace::TraceError| trace_failure(&path, &e)
+    };
+    let c = compare::compare_streams(
+        &rh,
+        &oh,
+        rr.map(|r| r.map_err(named(&a.reference))),
+        or.map(|r| r.map_err(named(&a.other))),
+        &policy,
+        a.mode.mode(),
+    )?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&c).expect("comparison is JSON"));
+        let text = serde_json::to_string_pretty(&c).expect("comparison is JSON");
+        crate::files::to_stdout(|w| writeln!(w, "{text}"))?;
     } else {
-        print!("{}", compare::render(&c));
+        crate::files::to_stdout(|w| w.write_all(compare::render(&c).as_bytes()))?;
     }
     if c.passed() { Ok(()) } else { Err(Failure::verdict(Vec::new())) }
 }

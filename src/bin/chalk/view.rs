@@ -6,12 +6,12 @@
 use std::path::{Path, PathBuf};
 
 use chalk::model::{Reading, ValidScene};
-use chalk::render::view::{self, FirstDivergence, Named, ViewInput};
-use chalk::trace::Decoded;
+use chalk::render::view::{self, FirstDivergence};
+use chalk::trace::Header;
 use chalk::verify::compare::{self, Divergence, Mode, Policy};
 use chalk::verify::conformance::{self, FailureView, Row};
 
-use crate::files::{Failure, Outcome, load_scene, read_trace, refuse_foreign, write_atomic};
+use crate::files::{Failure, Outcome, TempFile, load_scene, refuse_foreign, stream_trace, trace_failure, write_atomic};
 
 /// `chalk view`.
 #[derive(clap::Args)]
@@ -50,22 +50,22 @@ fn known_scenes() -> Vec<ValidScene> {
 }
 
 /// The scene for a trace: `--scene` (which must match), or a known scene with its hash.
-fn scene_for(a: &ViewArgs, trace: &Decoded) -> Result<Option<ValidScene>, Failure> {
+fn scene_for(a: &ViewArgs, header: &Header) -> Result<Option<ValidScene>, Failure> {
     match &a.scene {
         Some(p) => {
             let s = load_scene(Some(p))?;
-            let m = view::matching_scene(&s, trace).ok_or_else(|| {
+            let m = view::matching_scene(&s, header).ok_or_else(|| {
                 Failure::input(format!(
                     "--scene {}: its hash is {}, the trace's header says {}: not the scene that made {}",
                     p.display(),
                     s.hash(),
-                    trace.header.scene_hash,
+                    header.scene_hash,
                     a.trace.display()
                 ))
             })?;
             Ok(Some(m))
         }
-        None => Ok(known_scenes().into_iter().find(|s| s.hash() == trace.header.scene_hash)),
+        None => Ok(known_scenes().into_iter().find(|s| s.hash() == header.scene_hash)),
     }
 }
 
@@ -94,8 +94,10 @@ pub fn row_view(out: &Path, row: &Row, v: &FailureView) {
     }
 }
 
-/// `chalk view`.
-pub fn cmd_view(a: &ViewArgs) -> Outcome {
+/// `-o`'s directory and file name, checked (`[cli.outputs.safety]`): not an input, not
+/// anything but a regular file (a FIFO, a device, a directory, a link are refused, never read or
+/// replaced), and a file there only if `chalk view` wrote it (read no further than its marker).
+fn out_target(a: &ViewArgs) -> Result<(PathBuf, String), Failure> {
     for input in std::iter::once(&a.trace).chain(a.other.as_ref()).chain(a.scene.as_ref()) {
         if let (Ok(i), Ok(o)) = (input.canonicalize(), a.out.canonicalize())
             && i == o
@@ -103,21 +105,6 @@ pub fn cmd_view(a: &ViewArgs) -> Outcome {
             return Err(Failure::input(format!("-o {}: that is an input; pick another file", a.out.display())));
         }
     }
-    let reference = read_trace(&a.trace)?;
-    let other = a.other.as_ref().map(|p| read_trace(p)).transpose()?;
-    let scene = scene_for(a, &reference)?;
-    let divergence = other
-        .as_ref()
-        .and_then(|o| compare::compare(&reference, o, &Policy::default(), Mode::Trajectory).first)
-        .map(|d| divergence_text(&d));
-    let (rn, on) = (name(&a.trace), a.other.as_deref().map(name));
-    let input = ViewInput {
-        reference: Named { name: &rn, trace: &reference },
-        other: other.as_ref().zip(on.as_deref()).map(|(trace, name)| Named { name, trace }),
-        scene: scene.as_ref(),
-        divergence: divergence.as_ref(),
-    };
-    let page = view::html(&input).map_err(|e| Failure::input(e.to_string()))?;
     let dir = match a.out.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
@@ -128,7 +115,64 @@ pub fn cmd_view(a: &ViewArgs) -> Outcome {
         return Err(Failure::input(format!("-o {}: the directory {} does not exist", a.out.display(), dir.display())));
     }
     refuse_foreign(&dir, &file, |old| old.contains(view::GENERATOR), "a page written by chalk view")?;
-    write_atomic(&dir, &file, page.as_bytes())?;
+    Ok((dir, file))
+}
+
+/// `[view.data]` a trace's records read into its view, each record read once and dropped.
+fn view_records<E>(
+    view: &mut view::TraceView,
+    records: impl Iterator<Item = Result<serde_json::Value, E>>,
+    failed: impl Fn(E) -> Failure,
+) -> impl Iterator<Item = Result<serde_json::Value, Failure>> {
+    records.map(move |r| {
+        let v = r.map_err(&failed)?;
+        view.record(&v).map_err(|e| Failure::input(e.to_string()))?;
+        Ok(v)
+    })
+}
+
+/// `chalk view` (`[view.cli]`): each trace read as a stream, once, into its view (and, with
+/// two, into their comparison at the same time), so a trace of any length is read in the memory
+/// of its page's table; the page written in pieces to a temporary file and renamed into place.
+pub fn cmd_view(a: &ViewArgs) -> Outcome {
+    let (dir, file) = out_target(a)?;
+    let (rh, rr) = stream_trace(&a.trace)?;
+    let other = a.other.as_ref().map(|p| stream_trace(p)).transpose()?;
+    let scene = scene_for(a, &rh)?;
+    let (rn, on) = (name(&a.trace), a.other.as_deref().map(name));
+    let other_head = other.as_ref().zip(on.as_deref()).map(|((h, _), n)| (n, h));
+    let scene = view::page_scene((&rn, &rh), other_head, scene.as_ref()).map_err(|e| Failure::input(e.to_string()))?;
+    let bad = |e: view::ViewError| Failure::input(e.to_string());
+    let mut rv = view::TraceView::new(&rn, &rh, scene.as_ref()).map_err(bad)?;
+    let named = |p: &Path| {
+        let p = p.to_path_buf();
+        move |e: chalk::trace::TraceError| trace_failure(&p, &e)
+    };
+    let (mut views, divergence) = match (other, on.as_deref()) {
+        (Some((oh, or)), Some(on)) => {
+            let mut ov = view::TraceView::new(on, &oh, scene.as_ref()).map_err(bad)?;
+            let other_path = a.other.as_deref().expect("two traces");
+            let c = compare::compare_streams(
+                &rh,
+                &oh,
+                view_records(&mut rv, rr, named(&a.trace)),
+                view_records(&mut ov, or, named(other_path)),
+                &Policy::default(),
+                Mode::Trajectory,
+            )?;
+            (vec![ov], c.first.as_ref().map(divergence_text))
+        }
+        _ => {
+            view_records(&mut rv, rr, named(&a.trace)).try_for_each(|r| r.map(drop))?;
+            (Vec::new(), None)
+        }
+    };
+    views.insert(0, rv);
+    let mut tmp = TempFile::create(&dir)?;
+    for piece in view::page(scene.as_ref(), views, divergence.as_ref()) {
+        tmp.write_all(piece.as_bytes())?;
+    }
+    tmp.persist(&dir.join(&file))?;
     let what = match (&divergence, scene.is_some()) {
         (Some(d), _) => format!("first divergence at step {}", d.step),
         (None, true) => "with the scene's particles".to_string(),

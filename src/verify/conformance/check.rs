@@ -165,6 +165,12 @@ pub fn failure_row(case: &Case, reading: Reading, failure: &RunFailure) -> Row {
         RunFailure::Exit { code, stderr } => Row::plain(case, reading, Status::Error, format!("{}: {}", exit_text(*code), tail(stderr))),
         RunFailure::NoRun(e) => Row::plain(case, reading, Status::Error, e.clone()),
         RunFailure::Timeout { limit } => Row::plain(case, reading, Status::Timeout, format!("no result within {} s", limit.as_secs_f64())),
+        RunFailure::Flood { stream, limit, head } => Row::plain(
+            case,
+            reading,
+            Status::Error,
+            format!("printed more than {limit} bytes on {stream} (a flood; the run was ended); it began {:?}", head),
+        ),
     }
 }
 
@@ -428,9 +434,11 @@ mod tests {
         assert_eq!(judged.last().unwrap().row.reason, "chalk run's files are checked for this crate only");
     }
 
-    /// `[conformance.impl]` an implementation's trace is untrusted input: one whose `scene_hash`
-    /// is not ASCII (a character across byte 12) is judged without a panic, and passes (the hash
-    /// is only a note); one that prints each record twice is judged too (and, today, passes).
+    /// `[conformance.impl]` `[trace.format]` an implementation's trace is untrusted input: one
+    /// whose `scene_hash` is not ASCII (a character across byte 12) is judged without a panic,
+    /// and passes (the hash is only a note); one that prints each record twice (wrong, then
+    /// right) is an ERROR naming the repeated step's line, in trajectory and step mode (it used
+    /// to pass: the last record of a step won).
     #[test]
     fn odd_traces_from_an_implementation_are_judged() {
         fn twice(line: &str) -> String {
@@ -442,11 +450,21 @@ mod tests {
                 None => line.to_string(),
             }
         }
+        fn wrong_then_right(line: &str) -> String {
+            if line.starts_with("{\"step\":") { format!("{}\n{line}", corrections_corrupted(line)) } else { line.to_string() }
+        }
         let s = settings(Mode::Trajectory, 2);
-        // FIXME (issue 33): a trace whose every record comes twice should fail (its records are
-        // not the run's); the comparison keys records by step (the last of each stands) and passes it
-        for j in rows(&Edited(twice), &s, &["pushout"]) {
-            assert_eq!((j.row.status, j.row.reason.as_str()), (Status::Pass, "10 records within tolerance"), "{:?}", j.row);
+        for mode in [Mode::Trajectory, Mode::Step] {
+            for edit in [twice as fn(&str) -> String, wrong_then_right] {
+                for j in rows(&Edited(edit), &settings(mode, 2), &["pushout"]) {
+                    assert_eq!(j.row.status, Status::Error, "{:?}", j.row);
+                    assert!(
+                        j.row.reason.starts_with("the implementation's output is not a trace: line 3: step 1 again"),
+                        "{}",
+                        j.row.reason
+                    );
+                }
+            }
         }
         for j in rows(&Edited(odd_hash), &s, &["resting", "pushout"]) {
             assert_eq!(j.row.status, Status::Pass, "{:?}", j.row);

@@ -107,17 +107,25 @@ fn charged_for(status: Status, clauses: &[String]) -> Vec<String> {
 /// The clause an ERROR or TIMEOUT row is charged to.
 pub const IMPL_CLAUSE: &str = "conformance.impl";
 
-/// Judge `other` (a trace's text) against the golden `reference` text for a trace-like case.
+/// `[trace.format]` `[conformance.impl]` judge `other` (a trace's text) against the golden
+/// `reference` text for a trace-like case, both read as streams (`trace::read`: never more than
+/// a record of each decoded at once). An output that is not a trace (a line that is not a record,
+/// a step repeated or out of order, named by its line) is an ERROR: nothing could be compared.
 pub fn judge_trace(case: &Case, reading: Reading, reference: &str, other: &str, policy: &Policy, mode: Mode) -> Row {
-    let r = match trace::decode(reference) {
-        Ok(r) => r,
-        Err(e) => return Row::plain(case, reading, Status::Error, format!("the golden trace does not decode: {e}")),
-    };
-    let o = match trace::decode(other) {
-        Ok(o) => o,
-        Err(e) => return Row::plain(case, reading, Status::Error, format!("the implementation's output is not a trace: {e}")),
-    };
-    from_comparison(case, reading, &compare::compare(&r, &o, policy, mode))
+    enum Side {
+        Golden(trace::TraceError),
+        Theirs(trace::TraceError),
+    }
+    let judged = (|| {
+        let (rh, rr) = trace::read(trace::lines_of(reference)).map_err(Side::Golden)?;
+        let (oh, or) = trace::read(trace::lines_of(other)).map_err(Side::Theirs)?;
+        compare::compare_streams(&rh, &oh, rr.map(|r| r.map_err(Side::Golden)), or.map(|r| r.map_err(Side::Theirs)), policy, mode)
+    })();
+    match judged {
+        Ok(c) => from_comparison(case, reading, &c),
+        Err(Side::Golden(e)) => Row::plain(case, reading, Status::Error, format!("the golden trace does not decode: {e}")),
+        Err(Side::Theirs(e)) => Row::plain(case, reading, Status::Error, format!("the implementation's output is not a trace: {e}")),
+    }
 }
 
 /// A row from a comparison.
