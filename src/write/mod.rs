@@ -35,10 +35,30 @@ pub enum WriteError {
     /// A height out of range.
     #[error("the height must be a finite number in [{MIN_HEIGHT_M}, {MAX_HEIGHT_M}] m; got {0}")]
     Height(f64),
+    /// `[write.fit]` a drawing so flat that fitted to its height it would be wider than
+    /// [`MAX_WIDTH_M`] (a horizontal line has no height at all).
+    #[error(
+        "the drawing is {width:e} wide and {height:e} high (its own units): fitted to a height of {height_m} m it would be {width_m:e} m wide, more than {MAX_WIDTH_M} m; a drawing this flat cannot be fitted by its height (draw it taller, or give a smaller height)"
+    )]
+    TooWide {
+        /// Its width, in its own units.
+        width: f64,
+        /// Its height, in its own units.
+        height: f64,
+        /// The height asked for, m.
+        height_m: f64,
+        /// The width it would have, m (infinite for a drawing of no height).
+        width_m: f64,
+    },
     /// The writing scene is not valid (the strokes do not fit the scene's ranges).
     #[error(transparent)]
     Scene(#[from] SceneErrors),
 }
+
+/// `[write.fit]` the widest a fitted drawing may be, m: a blackboard's width. (Before, a drawing
+/// of no height was fitted by a thousandth of its width: a horizontal line at 0.05 m became a
+/// 50 m stroke.)
+pub const MAX_WIDTH_M: f64 = 5.0;
 
 /// `[write.text]` the default capital height of `chalk write`, m: chalkboard lettering.
 pub const DEFAULT_HEIGHT_M: f64 = 0.05;
@@ -111,11 +131,15 @@ pub fn fit(strokes: &[Vec<[f64; 2]>], height_m: f64, origin: [f64; 2]) -> Result
     };
     let v1 = pts().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max);
     let u1 = pts().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
-    let extent = (v1 - v0).max((u1 - u0) * 1e-3);
-    if !(extent.is_finite() && extent > 0.0) {
+    let (width, height) = (u1 - u0, v1 - v0);
+    if !(width.is_finite() && height.is_finite()) || (width <= 0.0 && height <= 0.0) {
         return Err(WriteError::Empty("the drawing (a single point)"));
     }
-    let s = height_m / extent;
+    let width_m = if height > 0.0 { width * (height_m / height) } else { f64::INFINITY };
+    if width_m > MAX_WIDTH_M {
+        return Err(WriteError::TooWide { width, height, height_m, width_m });
+    }
+    let s = height_m / height;
     Ok(strokes.iter().map(|st| st.iter().map(|p| [origin[0] + (p[0] - u0) * s, origin[1] + (p[1] - v0) * s]).collect()).collect())
 }
 

@@ -2,7 +2,7 @@
 //! mesh files, timing, printing. The geometry itself lives in the library (`chalk::geom`).
 
 use chalk::num::vec::Vec3;
-use std::io::BufRead;
+use std::io::{BufRead, Read};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -63,6 +63,10 @@ pub struct HullArgs {
     /// Also run the exact checker on the result (exit 1 if invalid).
     #[arg(long)]
     check: bool,
+    /// Replace an existing -o file (a regular file only: never a directory, a device, a FIFO or
+    /// a link).
+    #[arg(long)]
+    force: bool,
 }
 
 /// `chalk check-hull`.
@@ -108,35 +112,35 @@ pub struct HullCompareArgs {
     add: Vec<PathBuf>,
 }
 
+/// `[cli.hull]` the longest line of a point file, bytes: three binary64 in full, with signs and
+/// exponents, take under 100; 4096 is room for any spacing and a comment.
+pub const MAX_POINT_LINE_BYTES: usize = 4096;
+
+/// `[cli.hull]` the most bytes read of a point file: 4 GiB, about 50 million points of three
+/// shortest round-trip decimals (the most `chalk points` writes is 50 million), so a file
+/// with no end (`/dev/zero`, `yes`) is refused instead of read forever.
+pub const MAX_POINT_FILE_BYTES: u64 = 4 << 30;
+
 /// A point file, parsed.
 fn read_points(path: &Path) -> Result<Vec<Vec3>, Failure> {
-    let reader: Box<dyn BufRead> = if path == Path::new("-") {
-        Box::new(std::io::stdin().lock())
-    } else {
-        let f = std::fs::File::open(path).map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
-        Box::new(std::io::BufReader::with_capacity(1 << 16, f))
-    };
-    read_points_from(reader, path)
+    let reader = crate::files::open_input(path)?;
+    read_points_from(std::io::BufReader::new(reader.take(MAX_POINT_FILE_BYTES + 1)), path)
 }
 
-/// Stream the point file a line at a time ([`geom::PointParser`]): a 10^6-point file is never
-/// held whole, so peak memory is the points and the hull (`benches/qconvex.sh` measures it).
-fn read_points_from(mut reader: impl BufRead, path: &Path) -> Result<Vec<Vec3>, Failure> {
+/// Stream the point file a line at a time ([`geom::PointParser`]), each line at most
+/// [`MAX_POINT_LINE_BYTES`] and the file at most [`MAX_POINT_FILE_BYTES`]: a 10^6-point file is
+/// never held whole, so peak memory is the points and the hull (`benches/qconvex.sh` measures it).
+fn read_points_from(reader: impl BufRead, path: &Path) -> Result<Vec<Vec3>, Failure> {
     let mut parser = geom::PointParser::new();
-    let mut line = String::new();
     let bad = |e: geom::FormatError| Failure::input(format!("{}: {e}", shown(path)));
-    loop {
-        line.clear();
-        match reader.read_line(&mut line) {
-            Ok(0) => break,
-            Ok(_) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::InvalidData => {
-                return Err(Failure::input(format!("{}: not UTF-8 text", shown(path))));
-            }
-            Err(e) => return Err(Failure::input(format!("{}: cannot read: {e}", shown(path)))),
+    let mut bytes = 0u64;
+    for line in crate::files::BoundedLines::new(reader, MAX_POINT_LINE_BYTES) {
+        let l = line.map_err(|(n, m)| Failure::input(format!("{}: line {n}: {m}", shown(path))))?;
+        bytes += l.len() as u64 + 1;
+        if bytes > MAX_POINT_FILE_BYTES {
+            return Err(Failure::input(format!("{}: longer than {MAX_POINT_FILE_BYTES} bytes: not a point file chalk reads", shown(path))));
         }
-        let l = line.strip_suffix('\n').map(|l| l.strip_suffix('\r').unwrap_or(l)).unwrap_or(&line);
-        parser.line(l).map_err(bad)?;
+        parser.line(&l).map_err(bad)?;
     }
     parser.finish().map_err(bad)
 }
@@ -150,16 +154,25 @@ pub fn run_hull(points: &[Vec3], kernel: KernelArg, repair: RepairArg) -> Result
     }
 }
 
-/// Write the OBJ to `out` (through a temporary file) or stdout.
-fn write_out(out: Option<&Path>, text: &str) -> Outcome {
+/// `[cli.outputs.safety]` where `-o` may write: nowhere but a new file, or an existing regular
+/// file with `--force` (a directory, a device, a FIFO, a socket or a link is refused whatever
+/// the flags: replacing `/dev/null` with a file is not writing to it). The directory and name.
+fn out_place(o: &Path, force: bool) -> Result<(PathBuf, String), Failure> {
+    if crate::files::output_target(o, "-o")?.is_some() && !force {
+        return Err(Failure::input(format!("-o {}: exists; pass --force to replace it", o.display())));
+    }
+    let dir = match o.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = o.file_name().ok_or_else(|| Failure::input(format!("-o {}: not a file name", o.display())))?;
+    Ok((dir, name.to_string_lossy().into_owned()))
+}
+
+/// Write the OBJ to `out` (through a temporary file, `[cli.outputs.safety]`) or stdout.
+fn write_out(out: Option<&(PathBuf, String)>, text: &str) -> Outcome {
     match out {
-        Some(o) => {
-            let tmp = o.with_file_name(format!(".{}.partial", o.file_name().map_or("hull".into(), |n| n.to_string_lossy().into_owned())));
-            std::fs::write(&tmp, text.as_bytes()).and_then(|_| std::fs::rename(&tmp, o)).map_err(|e| {
-                let _ = std::fs::remove_file(&tmp);
-                Failure::input(format!("-o {}: cannot write: {e}", o.display()))
-            })
-        }
+        Some((dir, name)) => crate::files::write_atomic(dir, name, text.as_bytes()),
         None => to_stdout(|out| out.write_all(text.as_bytes())),
     }
 }
@@ -180,6 +193,7 @@ pub fn cmd_hull(a: &HullArgs) -> Outcome {
     {
         return Err(Failure::input(format!("-o {}: that is the input file; it would be overwritten", o.display())));
     }
+    let place = a.out.as_deref().map(|o| out_place(o, a.force)).transpose()?;
     let points = read_points(&a.input)?;
     let kname = if a.kernel == KernelArg::Exact { "exact" } else { "float" };
     let (t0, cpu0) = (Instant::now(), thread_cpu_ns());
@@ -228,7 +242,7 @@ pub fn cmd_hull(a: &HullArgs) -> Outcome {
         r.holes_filled,
         r.checks_failed
     );
-    write_out(a.out.as_deref(), &obj)?;
+    write_out(place.as_ref(), &obj)?;
     if a.check {
         let v = validate(&points, &hull.faces);
         report(&v, nv, hull.faces.len());
@@ -450,10 +464,7 @@ pub fn cmd_points(a: &PointsArgs) -> Outcome {
     if !(1..=MAX_GENERATED_POINTS).contains(&n) {
         return Err(Failure::input(format!("N = {n}: allowed range 1 to {MAX_GENERATED_POINTS}")));
     }
-    let Some(pts) = chalk::verify::corpus::generate(kind, n, a.seed) else {
-        let names: Vec<&str> = chalk::verify::corpus::KINDS.iter().map(|k| k.0).collect();
-        return Err(Failure::input(format!("unknown kind `{kind}`; allowed: {}", names.join(", "))));
-    };
+    let pts = chalk::verify::corpus::generate(kind, n, a.seed).map_err(Failure::input)?;
     to_stdout(|out| {
         writeln!(out, "3 chalk points {kind} {n} --seed {}", a.seed)?;
         writeln!(out, "{}", pts.len())?;

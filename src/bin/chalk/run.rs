@@ -1,7 +1,7 @@
 //! `chalk run` and `chalk validate`: a scene in, the trace, the board, the mesh and the summary
 //! out (`[run.loop]`, `[output.formats]`, `[cli.outputs.safety]`).
 
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -9,7 +9,7 @@ use chalk::StageId;
 use chalk::model::ValidScene;
 use chalk::{Simulation, export, trace};
 
-use crate::files::{EXIT_NON_FINITE, Failure, Outcome, ReadingArg, failure, load_scene_in, scene_name, write_atomic};
+use crate::files::{EXIT_NON_FINITE, Failure, Outcome, ReadingArg, failure, load_scene_in, scene_name};
 
 /// `chalk run`.
 #[derive(clap::Args)]
@@ -51,12 +51,42 @@ const MARKER: &str = ".chalk-output";
 /// A run longer than this shows a progress bar (on a terminal).
 const PROGRESS_AFTER: Duration = Duration::from_secs(1);
 
+/// The simulation of `scene`, its warnings printed: the model's (`[num.stability]`) and the
+/// run's cost above the limits of `[scene.warnings]` (`chalk::estimate`: a trace over 1 GiB, a
+/// run over a minute), before anything runs.
 fn simulation(scene: &ValidScene, context: &str) -> Result<Simulation, Failure> {
-    let sim = Simulation::new(scene).map_err(|e| failure(context, &e))?;
+    simulation_in(scene, context, None)
+}
+
+/// [`simulation`] of a scene read from `file` (its path, and for a batch the 0-based `[[start]]`):
+/// an error the run finds names its key's line and column in the file (`[scene.ranges]`).
+fn simulation_in(scene: &ValidScene, context: &str, file: Option<(&Path, Option<usize>)>) -> Result<Simulation, Failure> {
+    let sim = Simulation::new(scene).map_err(|e| run_failure(context, file, &e))?;
     for (k, w) in sim.warnings() {
         eprintln!("chalk: warning: {k}: {w}");
     }
+    for w in chalk::estimate(&sim).warnings() {
+        eprintln!("chalk: warning: {w}");
+    }
     Ok(sim)
+}
+
+/// `[scene.ranges]` a run's refusal of its scene, with the line and column of the key at fault
+/// when the scene file writes it (the mass check's `chalk.density_kg_m3`, a `[start]` key).
+fn run_failure(context: &str, file: Option<(&Path, Option<usize>)>, e: &chalk::RunError) -> Failure {
+    let key = match e {
+        chalk::RunError::Start(s) => s.key,
+        chalk::RunError::Unreachable(_) => "chalk.density_kg_m3",
+    };
+    let place = file.and_then(|(p, start)| {
+        let text = crate::files::read_text(p).ok()?;
+        chalk::Scene::key_position(&text, key, start)
+    });
+    match place {
+        Some((l, c)) if context.is_empty() => failure(&format!("line {l}, column {c}"), e),
+        Some((l, c)) => failure(&format!("{context}: line {l}, column {c}"), e),
+        None => failure(context, e),
+    }
 }
 
 /// `chalk validate SCENE`.
@@ -65,16 +95,16 @@ pub fn cmd_validate(a: &ValidateArgs) -> Outcome {
     if batch.len() > 1 {
         // [conformance.batch] each start is checked as the scene it stands for
         let name = a.scene.display().to_string();
-        simulation(&batch[0], &format!("{name}: [[start]] 1"))?;
+        simulation_in(&batch[0], &format!("{name}: [[start]] 1"), Some((&a.scene, Some(0))))?;
         for (k, scene) in batch.iter().enumerate().skip(1) {
-            Simulation::new(scene).map_err(|e| failure(&format!("{name}: [[start]] {}", k + 1), &e))?;
+            Simulation::new(scene).map_err(|e| run_failure(&format!("{name}: [[start]] {}", k + 1), Some((&a.scene, Some(k))), &e))?;
         }
         println!("{name}: valid batch of {} starts ([conformance.batch])", batch.len());
         return Ok(());
     }
     // an ordinary scene file is a batch of one: it was read and checked above
     let scene = batch.pop().expect("a scene file is a batch of at least one scene");
-    let sim = simulation(&scene, &a.scene.display().to_string())?;
+    let sim = simulation_in(&scene, &a.scene.display().to_string(), Some((&a.scene, None)))?;
     if a.hash {
         println!("scene_hash {}\n{}", scene.hash(), scene.hash_input());
     }
@@ -91,62 +121,220 @@ pub fn cmd_validate(a: &ValidateArgs) -> Outcome {
 }
 
 /// `[cli.outputs.safety]`: refuse a directory holding files chalk did not write, and refuse to
-/// write over the scene file itself.
-fn prepare_out_dir(dir: &Path, scene: Option<&Path>, force: bool) -> Outcome {
+/// write over the scene file itself. Whether the directory was ours before (it held the marker).
+fn prepare_out_dir(dir: &Path, scene: Option<&Path>, force: bool) -> Result<bool, Failure> {
     let err = |m: String| Failure::input(m);
-    if dir.exists() {
-        if !dir.is_dir() {
-            return Err(err(format!("--out {}: exists and is not a directory", dir.display())));
+    let ours = match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => return Err(err(format!("--out {}: exists and is not a directory", dir.display()))),
+        Ok(_) => {
+            let ours = std::fs::symlink_metadata(dir.join(MARKER)).is_ok_and(|m| m.is_file());
+            let mut entries = std::fs::read_dir(dir).map_err(|e| err(format!("--out {}: cannot list: {e}", dir.display())))?;
+            if entries.next().is_some() && !ours && !force {
+                return Err(err(format!(
+                    "--out {}: the directory is not empty and was not written by chalk; pick an empty or new directory, or pass --force",
+                    dir.display()
+                )));
+            }
+            ours
         }
-        let ours = dir.join(MARKER).exists();
-        let entries: Vec<_> =
-            std::fs::read_dir(dir).map_err(|e| err(format!("--out {}: cannot list: {e}", dir.display())))?.filter_map(|e| e.ok()).collect();
-        if !entries.is_empty() && !ours && !force {
-            return Err(err(format!(
-                "--out {}: the directory is not empty and was not written by chalk; pick an empty or new directory, or pass --force",
-                dir.display()
-            )));
+        Err(_) => {
+            std::fs::create_dir_all(dir).map_err(|e| err(format!("--out {}: cannot create: {e}", dir.display())))?;
+            false
         }
-    } else {
-        std::fs::create_dir_all(dir).map_err(|e| err(format!("--out {}: cannot create: {e}", dir.display())))?;
-    }
+    };
     if let Some(scene) = scene
         && let (Ok(s), Ok(d)) = (scene.canonicalize(), dir.canonicalize())
         && OUTPUTS.iter().any(|name| s == d.join(name))
     {
         return Err(err(format!("the scene file {} would be overwritten by an output; move it or pick another --out", scene.display())));
     }
-    std::fs::write(dir.join(MARKER), "This directory holds outputs of `chalk run`; chalk may replace its own files here.\n")
-        .map_err(|e| err(format!("--out {}: cannot write: {e}", dir.display())))
+    if !ours {
+        create_marker(dir)?;
+    }
+    Ok(ours)
 }
 
-/// The trace, streamed to a temporary file with an incremental hash, renamed into place once
-/// complete (`[trace.hash]`).
+/// `[cli.outputs.safety]` the marker, created exclusively (never through a link planted at its
+/// name); one another run made a moment ago is kept (the lock then decides).
+fn create_marker(dir: &Path) -> Outcome {
+    use std::io::Write as _;
+    let p = dir.join(MARKER);
+    match std::fs::OpenOptions::new().write(true).create_new(true).open(&p) {
+        Ok(mut f) => f.write_all(MARKER_TEXT.as_bytes()).map_err(|e| Failure::input(format!("--out {}: cannot write: {e}", dir.display()))),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => crate::files::output_target(&p, "--out").map(|_| ()),
+        Err(e) => Err(Failure::input(format!("--out {}: cannot write: {e}", dir.display()))),
+    }
+}
+
+/// What the marker file says.
+const MARKER_TEXT: &str = "This directory holds outputs of `chalk run`; chalk may replace its own files here.\n";
+
+/// `[cli.outputs.safety]` a run's output set, written into a staging directory of its own
+/// inside the output directory (`.chalk-staging-` and a random name, created exclusively) and
+/// moved into place only when complete ([`OutputSet::commit`]): a failed or interrupted run
+/// leaves the previous set whole and no partial file. The output directory is locked for the
+/// run (an exclusive `flock` on its marker): a second run into it is refused, never mixed in.
+pub struct OutputSet {
+    dir: PathBuf,
+    staging: PathBuf,
+    written: Vec<&'static str>,
+    /// Whether the directory carried the marker before this run: only then are old outputs
+    /// this run does not write removed.
+    was_ours: bool,
+    committed: bool,
+    #[cfg(unix)]
+    _lock: nix::fcntl::Flock<std::fs::File>,
+}
+
+impl OutputSet {
+    /// Prepare `dir` (`prepare_out_dir`), lock it and make the staging directory.
+    pub fn begin(dir: &Path, scene: Option<&Path>, force: bool) -> Result<OutputSet, Failure> {
+        let was_ours = prepare_out_dir(dir, scene, force)?;
+        #[cfg(unix)]
+        let lock = lock_dir(dir)?;
+        remove_stale_staging(dir);
+        let staging = loop {
+            let p = dir.join(format!(".chalk-staging-{}", crate::files::random_suffix()));
+            match std::fs::create_dir(&p) {
+                Ok(()) => break p,
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(Failure::input(format!("--out {}: cannot write: {e}", dir.display()))),
+            }
+        };
+        crate::files::list_for_interrupt(&staging);
+        Ok(OutputSet {
+            dir: dir.to_path_buf(),
+            staging,
+            written: Vec::new(),
+            was_ours,
+            committed: false,
+            #[cfg(unix)]
+            _lock: lock,
+        })
+    }
+
+    /// A new file of the set, to be written and then [`OutputSet::add`]ed.
+    fn temp(&self) -> Result<crate::files::TempFile, Failure> {
+        crate::files::TempFile::create(&self.staging)
+    }
+
+    /// A finished file of the set, moved into the staging directory under its name.
+    fn add(&mut self, name: &'static str, file: crate::files::TempFile) -> Outcome {
+        file.persist(&self.staging.join(name))?;
+        self.written.push(name);
+        Ok(())
+    }
+
+    /// Write a whole file of the set.
+    pub fn write(&mut self, name: &'static str, bytes: &[u8]) -> Outcome {
+        let mut t = self.temp()?;
+        t.write_all(bytes)?;
+        self.add(name, t)
+    }
+
+    /// The names written so far, in order.
+    pub fn written(&self) -> &[&'static str] {
+        &self.written
+    }
+
+    /// `[cli.outputs.safety]` move the set into place, `summary.json` last: the old summary is
+    /// removed first (a set without one is incomplete), every file renamed over its old one,
+    /// the outputs of an earlier run this one did not write removed (chalk's own names, in a
+    /// directory that carried the marker), then the summary. An interrupt waits for this.
+    pub fn commit(mut self, summary: &[u8]) -> Outcome {
+        self.write("summary.json", summary)?;
+        crate::files::set_committing(true);
+        let r = self.move_into_place();
+        crate::files::set_committing(false);
+        r
+    }
+
+    fn move_into_place(&mut self) -> Outcome {
+        let fail = |name: &str, e: std::io::Error| Failure::input(format!("cannot write {}: {e}", name));
+        let _ = std::fs::remove_file(self.dir.join("summary.json"));
+        for name in self.written.iter().filter(|n| **n != "summary.json") {
+            std::fs::rename(self.staging.join(name), self.dir.join(name)).map_err(|e| fail(name, e))?;
+        }
+        if self.was_ours {
+            for name in OUTPUTS.iter().filter(|n| !self.written.contains(n)) {
+                let p = self.dir.join(name);
+                if std::fs::symlink_metadata(&p).is_ok_and(|m| m.is_file() || m.file_type().is_symlink()) {
+                    std::fs::remove_file(&p).map_err(|e| fail(name, e))?;
+                }
+            }
+        }
+        std::fs::rename(self.staging.join("summary.json"), self.dir.join("summary.json")).map_err(|e| fail("summary.json", e))?;
+        self.committed = true;
+        let _ = std::fs::remove_dir(&self.staging);
+        crate::files::unlist(&self.staging);
+        Ok(())
+    }
+}
+
+impl Drop for OutputSet {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.staging);
+            crate::files::unlist(&self.staging);
+        }
+    }
+}
+
+/// `[cli.outputs.safety]` an exclusive lock on the output directory for the run: `flock` on its
+/// marker (opened without following a link), which the system releases when the process ends
+/// however it ends. A directory another run holds is refused, naming it.
+#[cfg(unix)]
+fn lock_dir(dir: &Path) -> Result<nix::fcntl::Flock<std::fs::File>, Failure> {
+    use std::os::unix::fs::OpenOptionsExt;
+    let marker = dir.join(MARKER);
+    let f = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags(nix::fcntl::OFlag::O_NOFOLLOW.bits())
+        .open(&marker)
+        .map_err(|e| Failure::input(format!("--out {}: cannot open {MARKER}: {e}", dir.display())))?;
+    nix::fcntl::Flock::lock(f, nix::fcntl::FlockArg::LockExclusiveNonblock).map_err(|(_, e)| {
+        Failure::input(format!(
+            "--out {}: another chalk run is writing into this directory (its {MARKER} is locked: {e}); wait for it or pick another --out",
+            dir.display()
+        ))
+    })
+}
+
+/// Remove the staging directories an earlier run left behind (one killed outright): only names
+/// of ours, and only under the directory's lock.
+fn remove_stale_staging(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with(".chalk-staging-") || name.starts_with(".chalk-tmp-") {
+            let p = e.path();
+            let _ = if e.file_type().is_ok_and(|t| t.is_dir()) { std::fs::remove_dir_all(&p) } else { std::fs::remove_file(&p) };
+        }
+    }
+}
+
+/// The trace, streamed to a temporary file of the set with an incremental hash, added to the
+/// set once complete (`[trace.hash]`).
 struct TraceFile {
-    tmp: PathBuf,
-    out: BufWriter<std::fs::File>,
+    file: crate::files::TempFile,
     hasher: trace::Hasher,
 }
 
 impl TraceFile {
-    fn create(dir: &Path) -> Result<TraceFile, Failure> {
-        let tmp = dir.join(".trace.jsonl.partial");
-        let f = std::fs::File::create(&tmp).map_err(|e| Failure::input(format!("cannot write {}: {e}", tmp.display())))?;
-        Ok(TraceFile { tmp, out: BufWriter::new(f), hasher: trace::Hasher::default() })
+    fn create(set: &OutputSet) -> Result<TraceFile, Failure> {
+        Ok(TraceFile { file: set.temp()?, hasher: trace::Hasher::default() })
     }
 
     fn line(&mut self, line: &str) -> Outcome {
         self.hasher.update(line);
         self.hasher.update("\n");
-        writeln!(self.out, "{line}").map_err(|e| Failure::input(format!("cannot write {}: {e}", self.tmp.display())))
+        self.file.write_all(line.as_bytes())?;
+        self.file.write_all(b"\n")
     }
 
-    /// Flush, sync and rename into place; the trace's SHA-256.
-    fn finish(self, dir: &Path) -> Result<String, Failure> {
-        let tmp = self.tmp;
-        let f = self.out.into_inner().map_err(|e| Failure::input(format!("cannot write {}: {e}", tmp.display())))?;
-        f.sync_all().map_err(|e| Failure::input(format!("cannot write {}: {e}", tmp.display())))?;
-        std::fs::rename(&tmp, dir.join("trace.jsonl")).map_err(|e| Failure::input(format!("cannot write trace.jsonl: {e}")))?;
+    /// Add it to the set; the trace's SHA-256.
+    fn finish(self, set: &mut OutputSet) -> Result<String, Failure> {
+        set.add("trace.jsonl", self.file)?;
         Ok(self.hasher.finish())
     }
 }
@@ -182,9 +370,9 @@ fn run_steps(sim: &mut Simulation, trace: &mut Option<TraceFile>, started: Insta
 }
 
 /// `board.png` and its entry in the summary.
-fn write_board(sim: &Simulation, dir: &Path) -> Result<serde_json::Value, Failure> {
+fn write_board(sim: &Simulation, set: &mut OutputSet) -> Result<serde_json::Value, Failure> {
     let raster = sim.board_raster();
-    write_atomic(dir, "board.png", &export::png(&raster))?;
+    set.write("board.png", &export::png(&raster))?;
     Ok(serde_json::json!({
         "width_px": raster.width, "height_px": raster.height, "m_per_px": raster.m_per_px,
         "origin_uv_m": raster.origin_uv,
@@ -193,10 +381,9 @@ fn write_board(sim: &Simulation, dir: &Path) -> Result<serde_json::Value, Failur
 }
 
 /// `chalk.ply`, `chalk.obj` and the mesh's entry in the summary (`[output.mesh]`).
-fn write_mesh(sim: &Simulation, dir: &Path, written: &mut Vec<&'static str>) -> Result<serde_json::Value, Failure> {
+fn write_mesh(sim: &Simulation, set: &mut OutputSet) -> Result<serde_json::Value, Failure> {
     let pts = sim.stick().world_positions();
-    write_atomic(dir, "chalk.ply", export::ply_points(&pts).as_bytes())?;
-    written.push("chalk.ply");
+    set.write("chalk.ply", export::ply_points(&pts).as_bytes())?;
     match sim.mesh() {
         Ok(m) => {
             let comments = vec![
@@ -204,8 +391,7 @@ fn write_mesh(sim: &Simulation, dir: &Path, written: &mut Vec<&'static str>) -> 
                 format!("{} kernel, {} vertices, {} faces", m.kernel, m.hull.vertices().len(), m.hull.faces.len()),
             ];
             let obj = chalk::geom::write_obj(&m.points, &m.hull.faces, chalk::geom::ObjVertices::Hull, &comments);
-            write_atomic(dir, "chalk.obj", obj.as_bytes())?;
-            written.push("chalk.obj");
+            set.write("chalk.obj", obj.as_bytes())?;
             Ok(serde_json::json!({"kernel": m.kernel, "vertices": m.hull.vertices().len(), "faces": m.hull.faces.len()}))
         }
         Err(e) => {
@@ -246,12 +432,11 @@ fn sha256_hex(bytes: &[u8]) -> String {
 
 /// `[render.output]` `render.png` and its entry in the summary: the stick on the board at the
 /// last step. A hull that fails is a warning, like `chalk.obj`'s.
-fn write_render(sim: &Simulation, dir: &Path, written: &mut Vec<&'static str>) -> Result<serde_json::Value, Failure> {
+fn write_render(sim: &Simulation, set: &mut OutputSet) -> Result<serde_json::Value, Failure> {
     match chalk::render::stick_on_board(sim) {
         Ok(raster) => {
             let png = export::png(&raster);
-            write_atomic(dir, "render.png", &png)?;
-            written.push("render.png");
+            set.write("render.png", &png)?;
             Ok(serde_json::json!({"width_px": raster.width, "height_px": raster.height, "sha256": sha256_hex(&png)}))
         }
         Err(e) => {
@@ -262,37 +447,27 @@ fn write_render(sim: &Simulation, dir: &Path, written: &mut Vec<&'static str>) -
 }
 
 /// Run `scene` into `dir`: the trace, the board, the mesh and the summary (and `extra` files,
-/// name and bytes, written first). `scene_path` is the user's scene file, never overwritten.
+/// name and bytes, written first), as one output set ([`OutputSet`]: staged, then moved into
+/// place whole, `summary.json` last). `scene_path` is the user's scene file, never overwritten.
 pub fn run_scene(scene: &ValidScene, scene_path: Option<&Path>, dir: &Path, opts: &Options, extra: &[(&'static str, &[u8])]) -> Outcome {
     let started = Instant::now();
-    let mut sim = simulation(scene, "")?;
-    prepare_out_dir(dir, scene_path, opts.force)?;
+    let mut sim = simulation_in(scene, "", scene_path.map(|p| (p, None)))?;
+    crate::files::end_on_interrupt();
+    let mut set = OutputSet::begin(dir, scene_path, opts.force)?;
     for (name, bytes) in extra {
-        write_atomic(dir, name, bytes)?;
+        set.write(name, bytes)?;
     }
     let plan = sim.plan().clone();
-    let mut trace_file = if plan.keeps(StageId::TraceEncode) { Some(TraceFile::create(dir)?) } else { None };
+    let mut trace_file = if plan.keeps(StageId::TraceEncode) { Some(TraceFile::create(&set)?) } else { None };
     if let Some(t) = trace_file.as_mut() {
         t.line(&trace::encode_header(&sim.header()))?;
     }
     run_steps(&mut sim, &mut trace_file, started)?;
     let lib_summary = sim.summary().clone();
-    let mut written: Vec<&str> = extra.iter().map(|e| e.0).collect();
-    let trace_sha = match trace_file {
-        Some(t) => {
-            written.push("trace.jsonl");
-            Some(t.finish(dir)?)
-        }
-        None => None,
-    };
-    let board_info = if plan.keeps(StageId::BoardRaster) {
-        written.push("board.png");
-        write_board(&sim, dir)?
-    } else {
-        serde_json::Value::Null
-    };
-    let mesh_info = if plan.keeps(StageId::Mesh) { write_mesh(&sim, dir, &mut written)? } else { serde_json::Value::Null };
-    let render_info = if scene.output.render || opts.render { Some(write_render(&sim, dir, &mut written)?) } else { None };
+    let trace_sha = trace_file.map(|t| t.finish(&mut set)).transpose()?;
+    let board_info = if plan.keeps(StageId::BoardRaster) { write_board(&sim, &mut set)? } else { serde_json::Value::Null };
+    let mesh_info = if plan.keeps(StageId::Mesh) { write_mesh(&sim, &mut set)? } else { serde_json::Value::Null };
+    let render_info = if scene.output.render || opts.render { Some(write_render(&sim, &mut set)?) } else { None };
     let wall_s = started.elapsed().as_secs_f64();
     let mut summary = serde_json::to_value(&lib_summary).expect("summary");
     summary["wall_s"] = serde_json::json!(wall_s);
@@ -312,11 +487,10 @@ pub fn run_scene(scene: &ValidScene, scene_path: Option<&Path>, dir: &Path, opts
             summary[k] = v.clone();
         }
     }
-    summary["outputs"] = serde_json::json!(written);
+    summary["outputs"] = serde_json::json!(set.written());
     let text = serde_json::to_string_pretty(&summary).expect("summary") + "\n";
-    write_atomic(dir, "summary.json", text.as_bytes())?;
-    let _ = writeln!(
-        std::io::stderr(),
+    set.commit(text.as_bytes())?;
+    eprintln!(
         "chalk: {} steps, {} marks, {} corrections, {:.1} particles crossing per step, {:.3} s -> {}",
         lib_summary.steps,
         lib_summary.marks,

@@ -138,7 +138,10 @@ pub fn cmd_write(a: &WriteArgs) -> Outcome {
     let strokes = match &a.svg {
         Some(svg) => {
             let raw = svg_strokes(svg)?;
-            write::fit(&raw, a.height_m, [0.0, 0.0]).map_err(|e| Failure::input(format!("--svg {}: {e}", svg.display())))?
+            write::fit(&raw, a.height_m, [0.0, 0.0]).map_err(|e| match e {
+                write::WriteError::TooWide { .. } => Failure::input(format!("--svg {}: --height-m {}: {e}", svg.display(), a.height_m)),
+                e => Failure::input(format!("--svg {}: {e}", svg.display())),
+            })?
         }
         None => {
             let text = a.text.as_deref().unwrap_or_default().replace("\\n", "\n");
