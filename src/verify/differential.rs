@@ -90,17 +90,39 @@ pub struct Shrunk {
 /// is judged; then shrink the first that fails or errors (its candidates too judged
 /// `settings.jobs` at a time).
 pub fn check_random(imp: &dyn Implementation, settings: &Settings, n: u64, seed: u64, on_row: &(dyn Fn(&Row) + Sync)) -> RandomRun {
-    let indices: Vec<u64> = (0..n).collect();
-    let outcomes = par_map(settings.jobs, &indices, |&i| {
-        let g = generate(seed, i);
-        let o = judge(imp, settings, &g);
-        on_row(&o.row);
-        (g, o)
-    });
-    let first = outcomes.iter().find(|(_, o)| matches!(o.row.status, Status::Fail | Status::Error));
-    let shrunk = first.map(|(g, o)| shrink(imp, settings, g, o));
-    RandomRun { rows: outcomes.into_iter().map(|(_, o)| o.row).collect(), shrunk }
+    let mut rows = Vec::new();
+    let mut first: Option<(Generated, Outcome)> = None;
+    let chunk = (settings.jobs.max(1) * RANDOM_CHUNK_PER_JOB) as u64;
+    let mut from = 0;
+    while from < n {
+        let indices: Vec<u64> = (from..n.min(from.saturating_add(chunk))).collect();
+        from = from.saturating_add(chunk);
+        let outcomes = par_map(settings.jobs, &indices, |&i| {
+            let g = generate(seed, i);
+            let o = judge(imp, settings, &g);
+            on_row(&o.row);
+            (g, o)
+        });
+        for (g, o) in outcomes {
+            rows.push(o.row.clone());
+            if first.is_none() && matches!(o.row.status, Status::Fail | Status::Error) {
+                first = Some((g, o));
+            }
+        }
+    }
+    let shrunk = first.as_ref().map(|(g, o)| shrink(imp, settings, g, o));
+    RandomRun { rows, shrunk }
 }
+
+/// `[conformance.random]` the most scenes one check runs: 100,000 (about 20 minutes against
+/// `chalk trace` on this 2-core machine, at 2.3 s for 200); their rows are kept for the report
+/// (a few hundred bytes each), the scenes and traces only of the first failure. The command
+/// line refuses a larger `--random N`.
+pub const MAX_SCENES: u64 = 100_000;
+
+/// `[conformance.random]` scenes generated and judged at a time, per job: the check holds this
+/// many scenes' traces at once, never `N`.
+const RANDOM_CHUNK_PER_JOB: usize = 16;
 
 /// The kind of failure a shrunk scene must keep: a divergence, or an implementation error.
 fn same_kind(a: Status, b: Status) -> bool {

@@ -18,6 +18,7 @@ use chalk::verify::conformance::{
 
 use crate::files::{self, EXIT_INPUT, EXIT_VERDICT, ExitStatus, Failure, Outcome, failure};
 use crate::process::{Process, WorkDir, run_own};
+use chalk::verify::differential::MAX_SCENES;
 
 /// `chalk conformance`.
 #[derive(clap::Args)]
@@ -89,6 +90,10 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
     if a.random.is_some() && (!a.scene.is_empty() || a.mode.mode() == Mode::Step) {
         return Err(Failure::input("--random generates its own scenes in trajectory mode: leave out --scene and --mode step"));
     }
+    if let Some(n) = a.random.filter(|&n| n > MAX_SCENES) {
+        return Err(Failure::input(format!("--random {n}: at most {MAX_SCENES} scenes a check ([conformance.random]); run several seeds")));
+    }
+    crate::process::become_subreaper();
     let cases = conformance::cases().map_err(|e| failure("embedded scenes", &e))?;
     let chosen = chosen_cases(&cases, &a.scene)?;
     files::create_dir(&a.out)?;
@@ -109,12 +114,14 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
         None => (run_rows(process.as_ref(), &settings, &chosen, &work, &a.out), Vec::new()),
     };
     crate::process::runs_done();
+    crate::process::end_escaped(&[]);
     let all: Vec<String> = conformance::SPEC_CLAUSES.iter().map(|s| s.to_string()).collect();
     let name =
         a.implementation.as_deref().map_or_else(|| format!("chalk {} (self, in-process)", env!("CARGO_PKG_VERSION")), str::to_string);
     let mut rep = conformance::report(&name, settings.mode, &settings.policy, rows, &all);
     rep.notes = notes;
     write_reports(&a.out, &rep)?;
+    stdout_failure()?;
     for n in &rep.notes {
         println!("{n}");
     }
@@ -163,9 +170,27 @@ fn run_rows(process: Option<&Process>, settings: &Settings, cases: &[&Case], wor
     judged.into_iter().map(|j| j.row).collect()
 }
 
+/// Set when a row's line could not be written to stdout (rows are printed from the threads that
+/// judge them, where a `println!` panic would end the whole check): the command then ends as
+/// a failed stdout does (`[cli.exit]`), after its reports are written.
+static STDOUT_FAILED: std::sync::Mutex<Option<std::io::Error>> = std::sync::Mutex::new(None);
+
 /// One row as a line of the command's output.
 fn print_row(row: &Row) {
-    println!("{:<7} {:<26} {:<8} {}", row.status.as_str(), row.scene, row.reading, row.reason);
+    use std::io::Write as _;
+    let line = format!("{:<7} {:<26} {:<8} {}", row.status.as_str(), row.scene, row.reading, row.reason);
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = writeln!(out, "{line}").and_then(|()| out.flush()) {
+        STDOUT_FAILED.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+    }
+}
+
+/// `[cli.exit]` the failure of a stdout a row could not be written to, if any.
+fn stdout_failure() -> Outcome {
+    match STDOUT_FAILED.lock().unwrap_or_else(|p| p.into_inner()).take() {
+        Some(e) => Err(files::stdout_failed(e.kind() == std::io::ErrorKind::BrokenPipe, e)),
+        None => Ok(()),
+    }
 }
 
 /// Refuse a report name holding a file that is not one of our reports.
@@ -210,7 +235,7 @@ impl OwnBuild for Build<'_> {
 
     fn hull_check(&self, points: &str) -> Result<(), Finding> {
         let (exe, path) = (Build::exe()?, self.file(points)?);
-        own_hull_check(&exe, &path, &self.work.join("stick.obj"))
+        own_hull_check(&exe, &path, &self.work.join(format!("stick-{}.obj", self.work.serial())))
     }
 
     fn run(&self, scene: &ValidScene) -> Result<OwnRun, Finding> {

@@ -8,12 +8,10 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Mutex, MutexGuard};
-use std::thread::JoinHandle;
-use std::time::Duration;
+use std::sync::{Mutex, MutexGuard, mpsc};
+use std::time::{Duration, Instant};
 
 use chalk::verify::conformance::{Implementation, RunFailure};
-use wait_timeout::ChildExt;
 
 use crate::files::Failure;
 
@@ -39,8 +37,10 @@ impl Implementation for Process<'_> {
     }
 }
 
-/// `$TMPDIR/chalk-conformance-PID`: the scene files handed to the implementation and the
-/// outputs of this build's own commands. Removed when dropped, however the command ends.
+/// `$TMPDIR/chalk-conformance-` and a random name, created exclusively and readable by this
+/// user only (`[cli.outputs.safety]`: no one can plant it or a link in it first): the scene
+/// files handed to the implementation and the outputs of this build's own commands. Removed
+/// when dropped, however the command ends.
 pub struct WorkDir {
     path: PathBuf,
     serial: AtomicUsize,
@@ -49,12 +49,22 @@ pub struct WorkDir {
 impl WorkDir {
     /// Create it (an interrupt removes it too: [`end_runs_on_interrupt`]).
     pub fn create() -> Result<WorkDir, Failure> {
-        let path = std::env::temp_dir().join(format!("chalk-conformance-{}", std::process::id()));
-        // created and listed under one lock, so an interrupt removes it whenever it comes
-        let mut l = live();
-        std::fs::create_dir_all(&path).map_err(|e| Failure::input(format!("cannot create {}: {e}", path.display())))?;
-        l.dirs.push(path.clone());
-        Ok(WorkDir { path, serial: AtomicUsize::new(0) })
+        let mut builder = std::fs::DirBuilder::new();
+        #[cfg(unix)]
+        std::os::unix::fs::DirBuilderExt::mode(&mut builder, 0o700);
+        loop {
+            let path = std::env::temp_dir().join(format!("chalk-conformance-{}", crate::files::random_suffix()));
+            // created and listed under one lock, so an interrupt removes it whenever it comes
+            let mut l = live();
+            match builder.create(&path) {
+                Ok(()) => {
+                    l.dirs.push(path.clone());
+                    return Ok(WorkDir { path, serial: AtomicUsize::new(0) });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(Failure::input(format!("cannot create {}: {e}", path.display()))),
+            }
+        }
     }
 
     /// A path inside it.
@@ -70,7 +80,8 @@ impl WorkDir {
     /// Write `text` to a new scene file and return its path.
     pub fn scene_file(&self, text: &str) -> Result<PathBuf, String> {
         let p = self.join(format!("scene-{}.toml", self.serial()));
-        std::fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+        let written = std::fs::OpenOptions::new().write(true).create_new(true).open(&p).and_then(|mut f| f.write_all(text.as_bytes()));
+        written.map_err(|e| format!("cannot write {}: {e}", p.display()))?;
         Ok(p)
     }
 }
@@ -121,6 +132,8 @@ pub fn end_runs_on_interrupt() {
         for &g in &l.groups {
             kill_group_id(g);
         }
+        end_escaped(&[]);
+        crate::files::remove_listed();
         for d in &l.dirs {
             let _ = std::fs::remove_dir_all(d);
         }
@@ -216,13 +229,51 @@ fn kill_group_id(id: u32) {
     let _ = id;
 }
 
-/// A pipe read to its end on a thread of its own (so a full stderr cannot block stdout).
-fn read_all(mut pipe: impl Read + Send + 'static) -> JoinHandle<Vec<u8>> {
+/// `[conformance.impl]` the most bytes of a run's stdout the harness keeps: 256 MiB, over a
+/// thousand times the longest trace of the suite (the long-run scene's, 187 kB; a batch of a
+/// million ids prints one record a start), so only a flood reaches it. A run that prints more
+/// is ended with its group and is an ERROR showing its first bytes.
+pub const MAX_STDOUT_BYTES: usize = 256 << 20;
+
+/// `[conformance.impl]` the most bytes of a run's stderr the harness keeps: 1 MiB (a row quotes
+/// its last three lines; a refusal is a line or two).
+pub const MAX_STDERR_BYTES: usize = 1 << 20;
+
+/// How often, at most, the harness looks again for a run's end, its pipes' ends and processes
+/// that escaped its group (ms): the first looks come sooner (from 1 ms, doubling).
+const POLL_MAX_MS: u64 = 20;
+
+/// What a reader thread kept of a pipe.
+struct Kept {
+    /// 0 stdout, 1 stderr.
+    which: usize,
+    bytes: Vec<u8>,
+    /// It printed more than its cap: the group was ended.
+    flooded: bool,
+}
+
+/// `[conformance.impl]` read a pipe on a thread of its own (so a full stderr cannot block
+/// stdout), keeping at most `cap` bytes: past them the run's group `group` is ended and the
+/// reading stops. What was kept goes to `done`.
+fn read_capped(mut pipe: impl Read + Send + 'static, which: usize, cap: usize, group: u32, done: mpsc::Sender<Kept>) {
     std::thread::spawn(move || {
-        let mut s = Vec::new();
-        let _ = pipe.read_to_end(&mut s);
-        s
-    })
+        let mut bytes = Vec::new();
+        let mut buf = vec![0u8; 1 << 16];
+        let mut flooded = false;
+        loop {
+            match pipe.read(&mut buf) {
+                Ok(0) | Err(_) => break,
+                Ok(n) if bytes.len() + n > cap => {
+                    bytes.extend_from_slice(&buf[..cap - bytes.len()]);
+                    flooded = true;
+                    kill_group_id(group);
+                    break;
+                }
+                Ok(n) => bytes.extend_from_slice(&buf[..n]),
+            }
+        }
+        let _ = done.send(Kept { which, bytes, flooded });
+    });
 }
 
 /// Run `cmd` with `scene` as its last argument, within `timeout`: its stdout after exit 0, or
@@ -235,30 +286,142 @@ pub fn run_cmd(cmd: &[String], scene: &Path, timeout: Duration) -> Result<String
         Err(None) => return Err(RunFailure::NoRun("interrupted".to_string())),
         Err(Some(e)) => return Err(RunFailure::NoRun(format!("cannot start {:?}: {e}", cmd[0]))),
     };
-    let status = wait_within(&mut child, cmd, timeout);
+    let status = wait_within(&mut child, cmd, Instant::now() + timeout, timeout);
     unlist(child.id());
+    let going = live().groups.clone();
+    end_escaped(&going);
     status
 }
 
-/// The rest of [`run_cmd`]: wait for `child` (killing its group when out of time) and collect
-/// its outputs.
-fn wait_within(child: &mut Child, cmd: &[String], timeout: Duration) -> Result<String, RunFailure> {
-    let t_out = read_all(child.stdout.take().expect("piped"));
-    let t_err = read_all(child.stderr.take().expect("piped"));
-    let status = match child.wait_timeout(timeout) {
-        Ok(Some(s)) => s,
-        Ok(None) => {
-            kill_group(child);
-            return Err(RunFailure::Timeout { limit: timeout });
-        }
-        Err(e) => {
-            kill_group(child);
-            return Err(RunFailure::NoRun(format!("waiting for {:?}: {e}", cmd[0])));
-        }
+/// `[conformance.impl]` the rest of [`run_cmd`]: the run ends when its process exits (its group
+/// is then ended, whatever it left running), when it floods a pipe, or at `deadline`, whatever
+/// its children do: a child holding a pipe open, or one that left the group for a session of
+/// its own (found as the harness's orphan, [`end_escaped`]), does not hold the row past it.
+fn wait_within(child: &mut Child, cmd: &[String], deadline: Instant, limit: Duration) -> Result<String, RunFailure> {
+    let (tx, rx) = mpsc::channel();
+    read_capped(child.stdout.take().expect("piped"), 0, MAX_STDOUT_BYTES, child.id(), tx.clone());
+    read_capped(child.stderr.take().expect("piped"), 1, MAX_STDERR_BYTES, child.id(), tx);
+    if !exited_by(child, deadline) {
+        kill_group(child);
+        return Err(RunFailure::Timeout { limit });
+    }
+    kill_group_id(child.id());
+    let status = match child.wait() {
+        Ok(s) => s,
+        Err(e) => return Err(RunFailure::NoRun(format!("waiting for {:?}: {e}", cmd[0]))),
     };
-    let stdout = String::from_utf8_lossy(&t_out.join().unwrap_or_default()).into_owned();
-    let stderr = String::from_utf8_lossy(&t_err.join().unwrap_or_default()).into_owned();
+    let mut kept: [Option<Kept>; 2] = [None, None];
+    let mut wait_ms = 1;
+    while kept.iter().any(Option::is_none) {
+        let now = Instant::now();
+        if now >= deadline {
+            return Err(RunFailure::Timeout { limit });
+        }
+        match rx.recv_timeout((deadline - now).min(Duration::from_millis(wait_ms))) {
+            Ok(k) => {
+                let which = k.which;
+                kept[which] = Some(k);
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                let going = live().groups.clone();
+                end_escaped(&going);
+            }
+            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+        wait_ms = (wait_ms * 2).min(POLL_MAX_MS);
+    }
+    let [out, err] = kept.map(|k| k.unwrap_or(Kept { which: 0, bytes: Vec::new(), flooded: false }));
+    for (k, name, cap) in [(&out, "stdout", MAX_STDOUT_BYTES), (&err, "stderr", MAX_STDERR_BYTES)] {
+        if k.flooded {
+            let head = String::from_utf8_lossy(&k.bytes[..k.bytes.len().min(FLOOD_HEAD_BYTES)]).into_owned();
+            return Err(RunFailure::Flood { stream: name.to_string(), limit: cap, head });
+        }
+    }
+    let stdout = String::from_utf8_lossy(&out.bytes).into_owned();
+    let stderr = String::from_utf8_lossy(&err.bytes).into_owned();
     if status.success() { Ok(stdout) } else { Err(RunFailure::Exit { code: status.code(), stderr }) }
+}
+
+/// The first bytes of a flood a row shows.
+const FLOOD_HEAD_BYTES: usize = 200;
+
+/// Whether `child` exited before `deadline`, looked at without reaping it (so its pid, its
+/// group's id, stays its own until [`kill_group_id`] has ended the group).
+fn exited_by(child: &mut Child, deadline: Instant) -> bool {
+    let mut wait_ms = 1;
+    loop {
+        if exited_unreaped(child) {
+            return true;
+        }
+        let now = Instant::now();
+        if now >= deadline {
+            return false;
+        }
+        std::thread::sleep((deadline - now).min(Duration::from_millis(wait_ms)));
+        wait_ms = (wait_ms * 2).min(POLL_MAX_MS);
+    }
+}
+
+/// Whether the child has exited, without reaping it (`waitid` with `WNOWAIT`).
+#[cfg(unix)]
+fn exited_unreaped(child: &Child) -> bool {
+    use nix::sys::wait::{Id, WaitPidFlag, WaitStatus, waitid};
+    let pid = nix::unistd::Pid::from_raw(i32::try_from(child.id()).unwrap_or(i32::MAX));
+    match waitid(Id::Pid(pid), WaitPidFlag::WEXITED | WaitPidFlag::WNOWAIT | WaitPidFlag::WNOHANG) {
+        Ok(WaitStatus::StillAlive) => false,
+        Ok(_) | Err(_) => true,
+    }
+}
+
+#[cfg(not(unix))]
+fn exited_unreaped(child: &mut Child) -> bool {
+    matches!(child.try_wait(), Ok(Some(_)) | Err(_))
+}
+
+/// `[conformance.impl]` make the harness its descendants' reaper (Linux:
+/// `prctl(PR_SET_CHILD_SUBREAPER)`): a process of a run that left its group for a session of
+/// its own, once its parent is gone, becomes the harness's child, where [`end_escaped`] finds it.
+pub fn become_subreaper() {
+    #[cfg(target_os = "linux")]
+    let _ = nix::sys::prctl::set_child_subreaper(true);
+}
+
+/// `[conformance.impl]` end and reap every child of the harness that is not the leader of a run
+/// going (`live`, the groups listed) nor in one of their groups: what a run left behind in a
+/// session of its own (a daemon), re-parented to the harness ([`become_subreaper`]). Read from
+/// `/proc` (Linux; elsewhere nothing is found).
+pub fn end_escaped(live: &[u32]) {
+    #[cfg(target_os = "linux")]
+    for (pid, pgrp) in children_of(std::process::id()) {
+        if live.contains(&pid) || live.contains(&pgrp) {
+            continue;
+        }
+        let p = nix::unistd::Pid::from_raw(pid as i32);
+        let _ = nix::sys::signal::kill(p, nix::sys::signal::Signal::SIGKILL);
+        let _ = nix::sys::wait::waitpid(p, None);
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = live;
+}
+
+/// The children of `parent` (pid and process group), from `/proc/PID/stat` (the fields after
+/// the command's closing parenthesis: state, ppid, pgrp).
+#[cfg(target_os = "linux")]
+fn children_of(parent: u32) -> Vec<(u32, u32)> {
+    let Ok(dir) = std::fs::read_dir("/proc") else { return Vec::new() };
+    let mut out = Vec::new();
+    for e in dir.flatten() {
+        let Some(pid) = e.file_name().to_str().and_then(|n| n.parse::<u32>().ok()) else { continue };
+        let Ok(stat) = std::fs::read_to_string(e.path().join("stat")) else { continue };
+        let Some((_, rest)) = stat.rsplit_once(')') else { continue };
+        let f: Vec<&str> = rest.split_whitespace().collect();
+        if let (Some(Ok(ppid)), Some(Ok(pgrp))) = (f.get(1).map(|x| x.parse::<u32>()), f.get(2).map(|x| x.parse::<u32>()))
+            && ppid == parent
+        {
+            out.push((pid, pgrp));
+        }
+    }
+    out
 }
 
 /// `--jobs` by default: the machine's cores.

@@ -27,6 +27,16 @@ pub enum RunFailure {
     /// be started or waited for, a scene file that could not be written, an interrupt, an
     /// in-process run's error. A row quotes it whole.
     NoRun(String),
+    /// It printed more than the harness keeps on one of its pipes (a flood): it was ended,
+    /// and its output is not judged.
+    Flood {
+        /// `stdout` or `stderr`.
+        stream: String,
+        /// The most bytes kept, which it passed.
+        limit: usize,
+        /// Its first bytes (a row shows them).
+        head: String,
+    },
     /// No result within `limit`, the time it was given.
     Timeout {
         /// The time limit that ran out.
