@@ -22,7 +22,7 @@ fn main() {
     for &(kind, _) in corpus::KINDS {
         for (n, seeds) in [(10usize, 1..4u64), (100, 1..4), (1000, 1..3), (20_000, 1..2), (100_000, 1..2)] {
             for seed in seeds {
-                if let Some(p) = corpus::generate(kind, n, seed) {
+                if let Ok(p) = corpus::generate(kind, n, seed) {
                     sets.push((format!("{kind}-{n}-s{seed}"), p));
                 }
             }

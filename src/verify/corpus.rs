@@ -137,8 +137,14 @@ pub fn duplicates(n: usize, seed: u64) -> Vec<Vec3> {
 /// the tip-rings representation with about `10 k^2` points (`k` sets sides `4k`, `2k + 1`
 /// rings and a tip grid of about `2 k^2` points), or the uniform one with `n = 10 k^2` points.
 pub fn chalk_stick(k: u32, uniform: bool) -> Vec<Vec3> {
+    let scene = Scene::from_toml_str(&stick_toml(k, uniform)).expect("corpus scene is valid");
+    stick_points(&scene).expect("a corpus stick runs")
+}
+
+/// The scene of [`chalk_stick`].
+fn stick_toml(k: u32, uniform: bool) -> String {
     let (r, l) = (0.005, 0.08);
-    let toml = if uniform {
+    if uniform {
         format!("[chalk]\nrepresentation = \"uniform\"\nparticles = {}\naxis = [0.3, 0.1, -1.0]\n", 10 * k * k)
     } else {
         format!(
@@ -148,9 +154,50 @@ pub fn chalk_stick(k: u32, uniform: bool) -> Vec<Vec3> {
             r / (0.8 * k as f64),
             (r / (0.8 * k as f64)) / 4.0
         )
-    };
-    let scene = Scene::from_toml_str(&toml).expect("corpus scene is valid");
-    stick_points(&scene).expect("a corpus stick runs")
+    }
+}
+
+/// `[hull.corpus]` why a point set cannot be generated.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum CorpusError {
+    /// Not one of [`KINDS`].
+    #[error("unknown kind `{0}`; allowed: {names}", names = KINDS.iter().map(|k| k.0).collect::<Vec<_>>().join(", "))]
+    UnknownKind(String),
+    /// More points than the kind can have.
+    #[error(
+        "{kind} of {n} points: allowed range 1 to {max} for this kind (a chalk stick has at most {} particles, [scene.contradictions])",
+        crate::model::MAX_PARTICLES
+    )]
+    TooMany {
+        /// The kind.
+        kind: String,
+        /// The points asked for.
+        n: usize,
+        /// The most it can have.
+        max: usize,
+    },
+}
+
+/// `[hull.corpus]` the most points [`generate`] makes of `kind`: the chalk sticks are scenes, so
+/// at most [`crate::model::MAX_PARTICLES`] particles (the tip-rings stick's `k` grows as
+/// `sqrt(n / 10)`, so its limit is the largest `n` whose `k` still fits); the other kinds have
+/// no limit of their own (`usize::MAX`).
+pub fn max_points(kind: &str) -> usize {
+    match kind {
+        "chalk-uniform" => crate::model::MAX_PARTICLES as usize,
+        "chalk-tip-rings" => {
+            let fits = |k: u32| Scene::from_toml_str(&stick_toml(k, false)).is_ok();
+            let (mut lo, mut hi) = (3u32, 100_000u32);
+            while lo + 1 < hi {
+                let mid = lo + (hi - lo) / 2;
+                if fits(mid) { lo = mid } else { hi = mid }
+            }
+            // round(sqrt(n / 10)) <= lo exactly while n < 10 (lo + 1/2)^2
+            let edge = 10.0 * (f64::from(lo) + 0.5).powi(2);
+            (edge.ceil() as usize).saturating_sub(1)
+        }
+        _ => usize::MAX,
+    }
 }
 
 /// The placed stick's particles (world frame), before any step.
@@ -194,10 +241,18 @@ pub const KINDS: &[(&str, &str)] = &[
     ("chalk-uniform", "a tilted chalk stick, random points on its lateral surface"),
 ];
 
-/// `n` points of `kind` (one of [`KINDS`]) from `seed`; None for an unknown kind.
-pub fn generate(kind: &str, n: usize, seed: u64) -> Option<Vec<Vec3>> {
+/// `n` points of `kind` (one of [`KINDS`]) from `seed`; an unknown kind, or more points than
+/// [`max_points`] allows, is an error.
+pub fn generate(kind: &str, n: usize, seed: u64) -> Result<Vec<Vec3>, CorpusError> {
+    if !KINDS.iter().any(|k| k.0 == kind) {
+        return Err(CorpusError::UnknownKind(kind.to_string()));
+    }
+    let max = max_points(kind);
+    if n > max {
+        return Err(CorpusError::TooMany { kind: kind.to_string(), n, max });
+    }
     let k = |n: usize| ((n as f64 / 10.0).sqrt().round() as u32).max(3);
-    Some(match kind {
+    Ok(match kind {
         "ball" => ball(n, seed),
         "sphere" => sphere(n, seed),
         "shell" => shell(n, 1e-13, seed),
@@ -208,7 +263,7 @@ pub fn generate(kind: &str, n: usize, seed: u64) -> Option<Vec<Vec3>> {
         "coplanar" => coplanar(n, seed),
         "duplicates" => duplicates(n / 3, seed),
         "chalk-tip-rings" => chalk_stick(k(n), false),
-        "chalk-uniform" => {
+        _ => {
             let s = Scene::from_toml_str(&format!(
                 "[chalk]\nrepresentation = \"uniform\"\nparticles = {n}\naxis = [0.3, 0.1, -1.0]\n[run]\nseed = {seed}\n"
             ));
@@ -217,6 +272,5 @@ pub fn generate(kind: &str, n: usize, seed: u64) -> Option<Vec<Vec3>> {
                 Err(_) => chalk_stick(k(n), true),
             }
         }
-        _ => return None,
     })
 }

@@ -93,7 +93,7 @@ fn the_chalk_sticks_and_the_kinds() {
     }
     assert_eq!(KINDS.len(), 11);
     for (kind, about) in KINDS {
-        let pts = generate(kind, 600, 3).unwrap_or_else(|| panic!("{kind} is listed but not generated"));
+        let pts = generate(kind, 600, 3).unwrap_or_else(|e| panic!("{kind} is listed but not generated: {e}"));
         assert!(!about.is_empty());
         assert!((150..=2000).contains(&pts.len()), "{kind}: {} points for 600", pts.len());
         assert_eq!(pts, generate(kind, 600, 3).unwrap(), "{kind} is deterministic");
@@ -110,7 +110,7 @@ fn the_chalk_sticks_and_the_kinds() {
     assert_eq!(generate("chalk-tip-rings", 600, 3).unwrap(), corpus::chalk_stick(8, false));
     assert_eq!(generate("chalk-uniform", 600, 3).unwrap().len(), 600);
     assert_ne!(generate("chalk-uniform", 600, 3).unwrap(), generate("chalk-uniform", 600, 4).unwrap(), "the seed is the scene's");
-    assert!(generate("no-such-kind", 600, 3).is_none());
+    assert!(generate("no-such-kind", 600, 3).is_err());
     let names: Vec<String> = corpus::corpus(0.02).into_iter().map(|s| s.name).collect();
     assert_eq!(names.len(), 11);
     for (kind, _) in KINDS {

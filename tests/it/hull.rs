@@ -276,7 +276,7 @@ impl Kernel for ExactPlain {
 fn speed_choices_give_the_plain_exact_hull() {
     for &(kind, _) in chalk::verify::corpus::KINDS {
         for (n, seed) in [(40usize, 1u64), (700, 2), (6000, 3)] {
-            let Some(p) = chalk::verify::corpus::generate(kind, n, seed) else { continue };
+            let Ok(p) = chalk::verify::corpus::generate(kind, n, seed) else { continue };
             let fast = convex_hull::<Exact>(&p);
             let plain = convex_hull::<ExactPlain>(&p);
             match (&fast, &plain) {

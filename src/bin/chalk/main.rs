@@ -10,6 +10,17 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `[cli.exit]` every line this command line prints on stderr goes through this macro, which
+/// shadows the standard `eprintln!` in each of its modules (they are declared below it): a
+/// stderr that cannot be written (`2>/dev/full`, a closed pipe) loses the line and nothing
+/// else, where the standard macro panics (exit 101).
+macro_rules! eprintln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod conformance;
 mod differential;
 mod figures;
@@ -138,16 +149,27 @@ fn main() -> ExitCode {
     quiet_on_stdout_failure();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
-        Err(e) => {
-            let code = if e.use_stderr() { files::EXIT_INPUT } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
-        }
+        Err(e) => return clap_exit(&e),
     };
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| dispatch(cli.command))) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(f)) => f.report(),
         Err(payload) => stdout_failure_exit(payload).unwrap_or_else(|p| std::panic::resume_unwind(p)),
+    }
+}
+
+/// `[cli.exit]` what clap's own output ends in: usage errors exit 2; `--help` and `--version`
+/// print on stdout and exit 0, unless stdout cannot take them (a full disk: 2; a closed pipe:
+/// 141, quietly), as every other command's stdout.
+fn clap_exit(e: &clap::Error) -> ExitCode {
+    if e.use_stderr() {
+        let _ = e.print();
+        return ExitCode::from(files::EXIT_INPUT);
+    }
+    let text = e.render().to_string();
+    match files::to_stdout(|w| w.write_all(text.as_bytes())) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => f.report(),
     }
 }
 
