@@ -62,4 +62,4 @@ pub mod write;
 
 pub use model::{Reading, Scene, SceneErrors, ValidScene};
 pub use num::vec::Vec3;
-pub use sim::{Plan, RunError, Simulation, Stage, StageId, StickMesh, Summary, WritingSummary, field_hash, plan};
+pub use sim::{Estimate, Plan, RunError, Simulation, Stage, StageId, StickMesh, Summary, WritingSummary, estimate, field_hash, plan};

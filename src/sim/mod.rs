@@ -1,6 +1,7 @@
 //! Runs a scene: plan, particles, steps, board, trace (`[run.loop]`). The caller drives the
 //! steps (so the CLI can show progress); the library keeps no clock.
 
+mod estimate;
 mod mesh;
 mod plan;
 
@@ -15,6 +16,7 @@ use crate::model::{Reading, Start, ValidScene};
 use crate::model::{StartError, Stick};
 use crate::num::vec::Vec3;
 use crate::trace::{Header, Initial, TRACE_VERSION, Units};
+pub use estimate::{Estimate, estimate};
 pub use mesh::StickMesh;
 pub use plan::{Plan, Stage, StageId, plan};
 

@@ -168,6 +168,9 @@ pub(super) fn describe(v: &DeValue<'_>) -> String {
     match v {
         DeValue::Float(f) => f.as_str().to_string(),
         DeValue::Integer(i) => i.to_string(),
+        DeValue::String(s) if s.chars().count() > MAX_SHOWN_VALUE_CHARS => {
+            format!("\"{}...\" (a string of {} characters)", s.chars().take(MAX_SHOWN_VALUE_CHARS).collect::<String>(), s.chars().count())
+        }
         DeValue::String(s) => format!("\"{s}\""),
         DeValue::Boolean(b) => b.to_string(),
         other => format!("a {}", other.type_str()),
@@ -335,8 +338,9 @@ pub enum DirectionError {
     /// A component is not finite or exceeds [`MAX_DIRECTION_COMPONENT`] in magnitude.
     #[error("component {0} is out of range")]
     Component(f64),
-    /// The norm is below [`MIN_DIRECTION_NORM`] (or NaN).
-    #[error("a zero vector has no direction")]
+    /// The norm is below [`MIN_DIRECTION_NORM`] (or NaN): zero, or too short to give a
+    /// direction.
+    #[error("a zero vector, or one shorter than {MIN_DIRECTION_NORM:e}, has no direction")]
     Zero,
 }
 
@@ -376,7 +380,15 @@ impl FieldValue for Direction {
     }
     fn from_toml(v: &DeValue<'_>, _: (), allowed: &str) -> Result<Direction, Offense> {
         let raw = triple(v, MAX_DIRECTION_COMPONENT, allowed)?;
-        Direction::new(raw).map_err(|_| Offense::whole(format!("must be {allowed}; got {} (a zero vector has no direction)", describe(v))))
+        Direction::new(raw).map_err(|_| {
+            let n = norm(&Vec3::new(raw[0], raw[1], raw[2]));
+            let why = if n == 0.0 {
+                "a zero vector has no direction".to_string()
+            } else {
+                format!("its norm {n:e} is below {MIN_DIRECTION_NORM:e}: too short to give a direction")
+            };
+            Offense::whole(format!("must be {allowed}; got {} ({why})", describe(v)))
+        })
     }
     fn check(&self, _: (), _: &str) -> Result<(), Offense> {
         Ok(())
@@ -854,11 +866,49 @@ pub struct SceneError {
     pub message: String,
 }
 
+/// `[scene.format]` the longest key an error line shows whole, in characters (the longest key
+/// of the scene is under 40).
+pub const MAX_SHOWN_KEY_CHARS: usize = 80;
+
+/// `[scene.format]` the longest message an error line shows whole, in characters (the longest
+/// of chalk's own is under 400: an unknown key's list of the keys allowed).
+pub const MAX_SHOWN_MESSAGE_CHARS: usize = 1000;
+
+/// `[scene.format]` the longest string value an error quotes whole, in characters.
+const MAX_SHOWN_VALUE_CHARS: usize = 40;
+
+/// `[scene.format]` text from a scene as an error line shows it: control characters (ESC, CR,
+/// newlines, tabs, DEL, C1) and the bidirectional overrides escaped as `\u{..}` (`\n`, `\r`,
+/// `\t`), so a value can neither move the terminal's cursor, clear its screen nor start a line
+/// of its own; past `max` characters cut, with the length in all.
+pub fn shown(text: &str, max: usize) -> String {
+    let mut out = String::new();
+    let total = text.chars().count();
+    for c in text.chars().take(max) {
+        match c {
+            '\n' => out += "\\n",
+            '\r' => out += "\\r",
+            '\t' => out += "\\t",
+            c if c.is_control() || ('\u{202a}'..='\u{202e}').contains(&c) || ('\u{2066}'..='\u{2069}').contains(&c) => {
+                out += &format!("\\u{{{:x}}}", u32::from(c));
+            }
+            c => out.push(c),
+        }
+    }
+    if total > max {
+        out += &format!("... ({total} characters in all)");
+    }
+    out
+}
+
+/// `[scene.format]` every error line is rendered here, key and message through [`shown`]: no
+/// path can echo a control character or a 10 MB value.
 impl std::fmt::Display for SceneError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (key, message) = (shown(&self.key, MAX_SHOWN_KEY_CHARS), shown(&self.message, MAX_SHOWN_MESSAGE_CHARS));
         match (self.line, self.column) {
-            (Some(l), Some(c)) => write!(f, "{} (line {l}, column {c}): {}", self.key, self.message),
-            _ => write!(f, "{}: {}", self.key, self.message),
+            (Some(l), Some(c)) => write!(f, "{key} (line {l}, column {c}): {message}"),
+            _ => write!(f, "{key}: {message}"),
         }
     }
 }

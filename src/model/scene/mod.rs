@@ -10,6 +10,7 @@ mod emit;
 mod fields;
 pub(crate) mod parse;
 mod schema;
+mod toml10;
 
 use serde::Serialize;
 use sha2::{Digest, Sha256};

@@ -76,6 +76,26 @@ impl Scene {
     pub fn batch_from_toml_str(src: &str) -> Result<Vec<ValidScene>, SceneErrors> {
         parse_batch(src)
     }
+
+    /// `[scene.ranges]` where `key` (`section.name`) is written in the scene text `src`: its
+    /// 1-based line and column (in characters), so an error found after parsing (the run's mass
+    /// check, a `[start]` that does not fit the field) can name its place; the `start`-th
+    /// `[[start]]` table (0-based) of a batch for a `start.` key. None when the key is not in the
+    /// text (it took its default) or the text is not TOML.
+    pub fn key_position(src: &str, key: &str, start: Option<usize>) -> Option<(usize, usize)> {
+        let doc = DeTable::parse(src).ok()?;
+        let (sname, name) = key.split_once('.')?;
+        let table = match (doc.get_ref().get(sname).map(Spanned::get_ref), start) {
+            (Some(DeValue::Table(t)), _) => t,
+            (Some(DeValue::Array(a)), Some(k)) => match a.get(k).map(Spanned::get_ref) {
+                Some(DeValue::Table(t)) => t,
+                _ => return None,
+            },
+            _ => return None,
+        };
+        let span = table.get(name)?.span();
+        Some(fields::line_col(src, span.start))
+    }
 }
 
 /// Parse and validate a scene (`Scene::from_toml_str`).
@@ -91,6 +111,10 @@ pub(crate) fn parse_batch(src: &str) -> Result<Vec<ValidScene>, SceneErrors> {
 
 fn parse_doc(src: &str, batch: bool) -> Result<Vec<ValidScene>, SceneErrors> {
     let mut p = Parser { src, errors: Vec::new() };
+    if let Some((at, what)) = super::toml10::first_toml11(src) {
+        p.err(&key_at(src, at), Some(at..at + 1), format!("not TOML 1.0: {what} is TOML 1.1 syntax, which a scene may not use"));
+        return Err(p.failed());
+    }
     let doc = match DeTable::parse(src) {
         Ok(d) => d,
         Err(e) => {
