@@ -32,6 +32,7 @@ mod cycles;
 mod fuzz_regressions;
 mod fuzz_replay;
 mod golden;
+mod hostile;
 mod hull;
 mod hull_cli;
 mod hull_props;
