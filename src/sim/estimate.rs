@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::Simulation;
+use crate::model::ValidScene;
 
 /// `[scene.warnings]` a run's cost, estimated from its steps and its particles.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -37,11 +37,12 @@ pub const WARN_TRACE_BYTES: u64 = 1 << 30;
 /// `[scene.warnings]` a run above this many seconds is warned about: 60 s.
 pub const WARN_SECONDS: f64 = 60.0;
 
-/// `[scene.warnings]` the estimate of `sim`'s run, before its first step.
-pub fn estimate(sim: &Simulation) -> Estimate {
-    let steps = sim.total_steps();
-    let trace = sim.scene().output.trace;
-    let surface = sim.summary().surface_particles as f64;
+/// `[scene.warnings]` the estimate of a run of `scene` of `steps` steps with `surface_particles`
+/// particles taking part in contact (`Simulation::total_steps` and the summary's
+/// `surface_particles`, before its first step).
+pub fn estimate(scene: &ValidScene, steps: u64, surface_particles: usize) -> Estimate {
+    let trace = scene.output.trace;
+    let surface = surface_particles as f64;
     Estimate {
         steps,
         trace_bytes: if trace { steps.saturating_mul(RECORD_BYTES) } else { 0 },

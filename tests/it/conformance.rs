@@ -228,20 +228,28 @@ fn a_timeout_ends_the_implementations_children_too() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `[conformance.report]` the work directory (`$TMPDIR/chalk-conformance-PID`) is removed
-/// however the command ends: here the rows ran but `report.json` cannot be written (its
-/// temporary file's name is taken by a directory), so the command stops with exit 2.
+/// `[conformance.report]` `[cli.outputs.safety]` the work directory (`$TMPDIR/chalk-conformance-`
+/// and a random name) is removed however the command ends: here the rows ran but `report.json`
+/// cannot be written (the implementation put a file of its own there while it ran, and a report
+/// is checked again just before it is written), so the command stops with exit 2. (A directory
+/// at the old fixed temporary name no longer stops it: temporary names are random.)
 #[test]
 fn the_work_directory_is_removed_when_a_report_cannot_be_written() {
+    use std::os::unix::fs::PermissionsExt;
     let dir = tmp("workdir");
     let out = dir.join("out");
     std::fs::create_dir_all(out.join(".report.json.partial")).unwrap();
+    let imp = dir.join("imp.sh");
+    let body =
+        format!("#!/bin/sh\necho mine > {}\nexec \"{}\" trace \"$@\"\n", out.join("report.json").display(), env!("CARGO_BIN_EXE_chalk"));
+    std::fs::write(&imp, body).unwrap();
+    std::fs::set_permissions(&imp, std::fs::Permissions::from_mode(0o755)).unwrap();
     let tmpdir = dir.join("tmp");
-    let o = conformance_in(&tmpdir, &out, &["--scene", "resting"]);
+    let o = conformance_in(&tmpdir, &out, &["--scene", "resting", "--impl", &imp.display().to_string()]);
     let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     assert_eq!(o.status.code(), Some(2), "{stdout}{stderr}");
     assert!(stdout.starts_with("PASS    resting"), "the rows ran: {stdout}");
-    assert!(stderr.contains("cannot write") && stderr.contains(".report.json.partial"), "{stderr}");
+    assert!(stderr.contains("report.json: exists and is not a chalk conformance report"), "{stderr}");
     assert_eq!(entries(&tmpdir), Vec::<String>::new(), "the work directory is left behind");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -148,7 +148,8 @@ fn odd_output_targets_are_refused() {
     write(&d, "pts.txt", "0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
     assert!(Command::new("mkfifo").arg(d.join("fifo")).status().unwrap().success());
     std::fs::create_dir(d.join("adir")).unwrap();
-    std::os::unix::fs::symlink(d.join("pts.txt"), d.join("link")).unwrap();
+    write(&d, "other.txt", "theirs\n");
+    std::os::unix::fs::symlink(d.join("other.txt"), d.join("link")).unwrap();
     for target in ["fifo", "adir", "link"] {
         let o = chalk(&["hull", "pts.txt", "-o", target, "--force"], &d);
         assert_eq!(o.status.code(), Some(2), "{target}: {}", err(&o));
@@ -241,11 +242,12 @@ fn a_flood_is_an_error_row_not_an_abort() {
     let d = tmp("flood");
     for (name, body) in [("out.sh", "yes flood-on-stdout"), ("err.sh", "yes flood-on-stderr >&2")] {
         let imp = script(&d, name, body);
-        let o = chalk(&["conformance", "--impl", &imp, "--out", name, "--scene", "resting", "--timeout", "60"], &d);
+        let out_dir = format!("r-{name}");
+        let o = chalk(&["conformance", "--impl", &imp, "--out", &out_dir, "--scene", "resting", "--timeout", "60"], &d);
         assert_eq!(o.status.code(), Some(1), "{name}: {}", err(&o));
         let out = String::from_utf8_lossy(&o.stdout).into_owned();
         assert!(out.lines().any(|l| l.starts_with("ERROR") && l.contains("a flood") && l.contains("flood-on")), "{out}");
-        assert!(d.join(name).join("report.json").exists());
+        assert!(d.join(&out_dir).join("report.json").exists());
     }
 }
 
@@ -356,7 +358,9 @@ fn a_huge_run_is_estimated_and_warned_about() {
     let o = chalk(&["validate", "huge.toml"], &d);
     assert!(o.status.success(), "{}", err(&o));
     assert!(err(&o).contains("GB") && err(&o).contains("50000000 steps"), "{}", err(&o));
-    let e = chalk::estimate(&chalk::Simulation::new(&common::scene(SHORT)).unwrap());
+    let short = common::scene(SHORT);
+    let sim = chalk::Simulation::new(&short).unwrap();
+    let e = chalk::estimate(&short, sim.total_steps(), sim.summary().surface_particles);
     assert!(e.warnings().is_empty() && e.steps == 5);
 }
 

@@ -287,12 +287,12 @@ fn hull_commands_rarer_paths() {
     std::fs::write(d.join("latin1.txt"), b"0 0 0\n1 0 0\n0 1 0\n0 0 1 \xe9\n").unwrap();
     let (code, _, err) = chalk(&["hull", "latin1.txt"], &d, None);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("latin1.txt: not UTF-8 text"), "{err}");
+    assert!(err.contains("latin1.txt: line 4: not UTF-8 text"), "{err}");
     // a directory opens, and then cannot be read
     std::fs::create_dir_all(d.join("adir")).unwrap();
     let (code, _, err) = chalk(&["hull", "adir"], &d, None);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("adir: cannot read: "), "{err}");
+    assert!(err.contains("adir: line 1: cannot read: "), "{err}");
     // a corpus set the float kernel fails on
     let failing = chalk::verify::corpus::corpus(0.05)
         .into_iter()

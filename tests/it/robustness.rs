@@ -55,8 +55,12 @@ fn trace_with_initial_step(step: &str, records: &[&str]) -> chalk::trace::Decode
     let sim = chalk::Simulation::new(&Scene::paper()).unwrap();
     let header =
         chalk::trace::encode_header(&sim.header()).replacen("\"initial\":{\"step\":0", &format!("\"initial\":{{\"step\":{step}"), 1);
-    let text = std::iter::once(header).chain(records.iter().map(|r| r.to_string())).collect::<Vec<_>>().join("\n");
-    chalk::trace::decode(&text).unwrap()
+    // built by hand: `trace::decode` itself refuses a record whose step does not follow the
+    // initial one ([trace.format]), and these are the teacher's own guards
+    chalk::trace::Decoded {
+        header: serde_json::from_str(&header).unwrap(),
+        records: records.iter().map(|r| serde_json::from_str(r).unwrap()).collect(),
+    }
 }
 
 /// `[compare.modes]`: a reference trace with a hostile initial step (u64::MAX, so the next
@@ -68,6 +72,9 @@ fn a_hostile_initial_step_is_an_error() {
     assert!(e.to_string().starts_with("record 1: step 0 does not follow step 18446744073709551615"), "{e}");
     let e = chalk::verify::teacher::teacher_forced(&Scene::paper(), &r).expect_err("refused");
     assert!(e.to_string().contains("record 1"), "{e}");
+    let text = format!("{}\n{{\"step\":0}}\n", chalk::trace::encode_header(&r.header));
+    let e = chalk::trace::decode(&text).expect_err("[trace.format] a step before the initial one");
+    assert_eq!(e.to_string(), "line 2: step 0 after step 18446744073709551615: records go in step order");
 }
 
 /// `[compare.modes]`: a reference whose state before a step is not one the scene can run from

@@ -65,7 +65,7 @@ fn simulation_in(scene: &ValidScene, context: &str, file: Option<(&Path, Option<
     for (k, w) in sim.warnings() {
         eprintln!("chalk: warning: {k}: {w}");
     }
-    for w in chalk::estimate(&sim).warnings() {
+    for w in chalk::estimate(scene, sim.total_steps(), sim.summary().surface_particles).warnings() {
         eprintln!("chalk: warning: {w}");
     }
     Ok(sim)

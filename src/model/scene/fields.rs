@@ -382,7 +382,7 @@ impl FieldValue for Direction {
         let raw = triple(v, MAX_DIRECTION_COMPONENT, allowed)?;
         Direction::new(raw).map_err(|_| {
             let n = norm(&Vec3::new(raw[0], raw[1], raw[2]));
-            let why = if n == 0.0 {
+            let why = if raw.iter().all(|&x| x == 0.0) {
                 "a zero vector has no direction".to_string()
             } else {
                 format!("its norm {n:e} is below {MIN_DIRECTION_NORM:e}: too short to give a direction")
