@@ -232,8 +232,10 @@ pub fn open_input(path: &Path) -> Result<Box<dyn BufRead>, Failure> {
 }
 
 /// A trace file's lines, each at most [`trace::MAX_LINE_BYTES`], as `trace::read` takes them.
-pub type TraceLines =
-    std::iter::Map<BoundedLines<Box<dyn BufRead>>, fn(Result<String, (usize, String)>) -> Result<String, trace::TraceError>>;
+pub type TraceLines = std::iter::Map<BoundedLines<Box<dyn BufRead>>, ToTraceError>;
+
+/// A line of [`BoundedLines`] as `trace::read` takes it.
+pub type ToTraceError = fn(Result<String, (usize, String)>) -> Result<String, trace::TraceError>;
 
 /// `[trace.format]` a trace file read as a stream (`trace::read`): its header and its records one
 /// at a time, so a trace of any length is read in the memory of one record.
@@ -241,7 +243,7 @@ pub fn stream_trace(path: &Path) -> Result<(trace::Header, trace::Records<TraceL
     fn as_trace_error(r: Result<String, (usize, String)>) -> Result<String, trace::TraceError> {
         r.map_err(|(line, message)| trace::TraceError::Line { line, message })
     }
-    let convert: fn(Result<String, (usize, String)>) -> Result<String, trace::TraceError> = as_trace_error;
+    let convert: ToTraceError = as_trace_error;
     let lines: TraceLines = BoundedLines::new(open_input(path)?, trace::MAX_LINE_BYTES).map(convert);
     trace::read(lines).map_err(|e| trace_failure(path, &e))
 }
