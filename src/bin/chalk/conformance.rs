@@ -114,7 +114,7 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
         None => (run_rows(process.as_ref(), &settings, &chosen, &work, &a.out), Vec::new()),
     };
     crate::process::runs_done();
-    crate::process::end_escaped(&[]);
+    crate::process::end_escaped();
     let all: Vec<String> = conformance::SPEC_CLAUSES.iter().map(|s| s.to_string()).collect();
     let name =
         a.implementation.as_deref().map_or_else(|| format!("chalk {} (self, in-process)", env!("CARGO_PKG_VERSION")), str::to_string);

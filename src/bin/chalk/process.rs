@@ -132,7 +132,7 @@ pub fn end_runs_on_interrupt() {
         for &g in &l.groups {
             kill_group_id(g);
         }
-        end_escaped(&[]);
+        end_escaped_but(&[]);
         crate::files::remove_listed();
         for d in &l.dirs {
             let _ = std::fs::remove_dir_all(d);
@@ -288,8 +288,7 @@ pub fn run_cmd(cmd: &[String], scene: &Path, timeout: Duration) -> Result<String
     };
     let status = wait_within(&mut child, cmd, Instant::now() + timeout, timeout);
     unlist(child.id());
-    let going = live().groups.clone();
-    end_escaped(&going);
+    end_escaped();
     status
 }
 
@@ -322,10 +321,7 @@ fn wait_within(child: &mut Child, cmd: &[String], deadline: Instant, limit: Dura
                 let which = k.which;
                 kept[which] = Some(k);
             }
-            Err(mpsc::RecvTimeoutError::Timeout) => {
-                let going = live().groups.clone();
-                end_escaped(&going);
-            }
+            Err(mpsc::RecvTimeoutError::Timeout) => end_escaped(),
             Err(mpsc::RecvTimeoutError::Disconnected) => break,
         }
         wait_ms = (wait_ms * 2).min(POLL_MAX_MS);
@@ -389,11 +385,19 @@ pub fn become_subreaper() {
 /// `[conformance.impl]` end and reap every child of the harness that is not the leader of a run
 /// going (`live`, the groups listed) nor in one of their groups: what a run left behind in a
 /// session of its own (a daemon), re-parented to the harness ([`become_subreaper`]). Read from
-/// `/proc` (Linux; elsewhere nothing is found).
-pub fn end_escaped(live: &[u32]) {
+/// `/proc` (Linux; elsewhere nothing is found). The list of runs stays locked throughout, as
+/// [`start_listed`] holds it from a run's start to its listing: a run another thread starts
+/// meanwhile is never taken for an escaped process (killed, and reaped from under its waiter).
+pub fn end_escaped() {
+    let l = live();
+    end_escaped_but(&l.groups);
+}
+
+/// [`end_escaped`] with the list of runs `going` (its caller holds the lock on it).
+fn end_escaped_but(going: &[u32]) {
     #[cfg(target_os = "linux")]
     for (pid, pgrp) in children_of(std::process::id()) {
-        if live.contains(&pid) || live.contains(&pgrp) {
+        if going.contains(&pid) || going.contains(&pgrp) {
             continue;
         }
         let p = nix::unistd::Pid::from_raw(pid as i32);
@@ -401,7 +405,7 @@ pub fn end_escaped(live: &[u32]) {
         let _ = nix::sys::wait::waitpid(p, None);
     }
     #[cfg(not(target_os = "linux"))]
-    let _ = live;
+    let _ = going;
 }
 
 /// The children of `parent` (pid and process group), from `/proc/PID/stat` (the fields after
@@ -450,6 +454,32 @@ mod tests {
             matches!(&missing, Err(RunFailure::NoRun(m)) if m.starts_with("cannot start \"/no/such/implementation\": ")),
             "{missing:?}"
         );
+    }
+
+    /// `[conformance.impl]` runs on several threads at once (`--jobs`) never end each other: the
+    /// search for escaped processes after one run ends does not take another thread's run,
+    /// started a moment before, for one (it used to kill it and reap it from under its waiter:
+    /// "waiting for ...: No child processes").
+    #[cfg(unix)]
+    #[test]
+    fn runs_on_several_threads_do_not_end_each_other() {
+        let _g = global_state_for_test();
+        let cmd = vec!["sh".to_string(), "-c".to_string(), "exit 0".to_string(), "sh".to_string()];
+        let threads: Vec<_> = (0..4)
+            .map(|_| {
+                let cmd = cmd.clone();
+                std::thread::spawn(move || {
+                    (0..40)
+                        .map(|_| run_cmd(&cmd, Path::new("scene.toml"), Duration::from_secs(30)))
+                        .filter(Result::is_err)
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for t in threads {
+            let failed = t.join().unwrap();
+            assert!(failed.is_empty(), "{failed:?}");
+        }
     }
 
     /// `[conformance.impl]` once every run has ended, an interrupt is ignored, so the reports are
