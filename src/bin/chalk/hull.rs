@@ -169,10 +169,14 @@ fn out_place(o: &Path, force: bool) -> Result<(PathBuf, String), Failure> {
     Ok((dir, name.to_string_lossy().into_owned()))
 }
 
-/// Write the OBJ to `out` (through a temporary file, `[cli.outputs.safety]`) or stdout.
-fn write_out(out: Option<&(PathBuf, String)>, text: &str) -> Outcome {
+/// Write the OBJ to `-o` (as given, and as its directory and file name) through a temporary
+/// file (`[cli.outputs.safety]`; a failure names `-o`), or to stdout.
+fn write_out(out: Option<(&Path, &(PathBuf, String))>, text: &str) -> Outcome {
     match out {
-        Some((dir, name)) => crate::files::write_atomic(dir, name, text.as_bytes()),
+        Some((o, (dir, name))) => crate::files::write_atomic(dir, name, text.as_bytes()).map_err(|mut f| {
+            f.lines = f.lines.into_iter().map(|l| format!("-o {}: {l}", o.display())).collect();
+            f
+        }),
         None => to_stdout(|out| out.write_all(text.as_bytes())),
     }
 }
@@ -242,7 +246,7 @@ pub fn cmd_hull(a: &HullArgs) -> Outcome {
         r.holes_filled,
         r.checks_failed
     );
-    write_out(place.as_ref(), &obj)?;
+    write_out(a.out.as_deref().zip(place.as_ref()), &obj)?;
     if a.check {
         let v = validate(&points, &hull.faces);
         report(&v, nv, hull.faces.len());
