@@ -83,6 +83,38 @@ fn planted_links_are_never_written_through() {
     assert_eq!(std::fs::read_to_string(d.join("victim")).unwrap(), "precious\n");
 }
 
+/// `[cli.outputs.safety]` (defect 1) the other writers: `view -o`, `hull -o` and the conformance
+/// reports never write through a link planted at the temporary names they once used
+/// (`.NAME.partial` beside the output), and `hull-compare` never writes through a link planted
+/// at one of its own output names (a dangling one too: it used to create the file it names).
+#[test]
+fn planted_links_are_never_written_through_by_any_writer() {
+    let d = tmp("links-all");
+    write(&d, "victim", "precious\n");
+    write(&d, "t.jsonl", &chalk::verify::conformance::trace_text(&common::scene(SHORT)).unwrap());
+    write(&d, "pts.txt", "0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
+    std::fs::create_dir(d.join("rep")).unwrap();
+    let plant = |name: &str| std::os::unix::fs::symlink(d.join("victim"), d.join(name)).unwrap();
+    for name in [".v.html.partial", ".out.obj.partial", "rep/.report.json.partial", "rep/.report.md.partial", "rep/.report.html.partial"] {
+        plant(name);
+    }
+    for args in [
+        &["view", "t.jsonl", "-o", "v.html"][..],
+        &["hull", "pts.txt", "-o", "out.obj"][..],
+        &["conformance", "--out", "rep", "--scene", "resting"][..],
+    ] {
+        let o = chalk(args, &d);
+        assert!(o.status.success(), "{args:?}: {}", err(&o));
+        assert_eq!(std::fs::read_to_string(d.join("victim")).unwrap(), "precious\n", "{args:?}");
+    }
+    std::fs::create_dir(d.join("sets")).unwrap();
+    std::os::unix::fs::symlink(d.join("made-through-a-link"), d.join("sets/compare.json")).unwrap();
+    let o = chalk(&["hull-compare", "sets", "--scale", "0.05"], &d);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(err(&o).contains("symbolic link"), "{}", err(&o));
+    assert!(!d.join("made-through-a-link").exists());
+}
+
 /// `[cli.outputs.safety]` (defect 1) two runs into one directory do not mix: while one holds
 /// the directory's lock the other is refused with a message, and the set the first leaves is
 /// whole (its summary's `trace_sha256` is its trace's).

@@ -342,16 +342,17 @@ fn compare_sets(a: &HullCompareArgs) -> Result<Vec<chalk::verify::corpus::PointS
 fn write_sets(d: &Path, sets: &[chalk::verify::corpus::PointSet]) -> Outcome {
     std::fs::create_dir_all(d).map_err(|e| Failure::input(format!("{}: cannot create: {e}", d.display())))?;
     let names = std::iter::once("compare.json".to_string()).chain(sets.iter().map(|s| format!("{}.txt", s.name)));
-    if let Some(p) = names.map(|n| d.join(n)).find(|p| p.exists() && !is_ours(p)) {
-        return Err(Failure::input(format!("{}: exists and was not written by chalk hull-compare; pick another DIR", p.display())));
+    for p in names.map(|n| d.join(n)) {
+        if crate::files::output_target(&p, "DIR")?.is_some() && !is_ours(&p) {
+            return Err(Failure::input(format!("{}: exists and was not written by chalk hull-compare; pick another DIR", p.display())));
+        }
     }
     for s in sets {
-        let p = d.join(format!("{}.txt", s.name));
         let mut text = format!("3 chalk hull-compare {}: {}\n{}\n", s.name, s.about, s.points.len());
         for q in &s.points {
             text.push_str(&format!("{:?} {:?} {:?}\n", q[0], q[1], q[2]));
         }
-        std::fs::write(&p, text).map_err(|e| Failure::input(format!("{}: cannot write: {e}", p.display())))?;
+        crate::files::write_atomic(d, &format!("{}.txt", s.name), text.as_bytes())?;
     }
     Ok(())
 }
@@ -433,8 +434,7 @@ pub fn cmd_hull_compare(a: &HullCompareArgs) -> Outcome {
         let text = serde_json::to_string_pretty(&serde_json::json!({"generator": "chalk hull-compare", "scale": a.scale, "rows": rows}))
             .expect("json")
             + "\n";
-        std::fs::write(d.join("compare.json"), text)
-            .map_err(|e| Failure::input(format!("{}: cannot write: {e}", d.join("compare.json").display())))?;
+        crate::files::write_atomic(d, "compare.json", text.as_bytes())?;
     }
     let exact_invalid =
         rows.iter().filter(|r| r["variant"] == "exact" && r["result"].as_str().is_some_and(|t| t.starts_with("INVALID"))).count();
@@ -446,10 +446,14 @@ pub fn cmd_hull_compare(a: &HullCompareArgs) -> Outcome {
 const COMPARE_JSON_MARK: &str = "\"generator\": \"chalk hull-compare\"";
 
 /// Whether `p` was written by `chalk hull-compare`: a set file by its first line, the report by
-/// its `generator`.
+/// its `generator` (its first key), both in its first [`crate::files::MARKER_PREFIX_BYTES`]
+/// (a huge file there is never read whole).
 fn is_ours(p: &Path) -> bool {
     let json = p.extension().is_some_and(|e| e == "json");
-    std::fs::read_to_string(p).is_ok_and(|t| if json { t.contains(COMPARE_JSON_MARK) } else { t.starts_with("3 chalk hull-compare") })
+    let mut head = Vec::new();
+    let read = std::fs::File::open(p).and_then(|f| f.take(crate::files::MARKER_PREFIX_BYTES).read_to_end(&mut head));
+    let t = String::from_utf8_lossy(&head);
+    read.is_ok() && if json { t.contains(COMPARE_JSON_MARK) } else { t.starts_with("3 chalk hull-compare") }
 }
 
 /// Most points `chalk points` writes.
