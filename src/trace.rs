@@ -47,6 +47,16 @@ pub struct Initial {
     /// step (`start.work_ids`, `start.work_j`); absent when there is none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub work: Vec<(u32, f64)>,
+    /// `[hand.turn]` a turning stick's orientation before the first step, `[e1, e2, axis]`
+    /// (`start.e1`, `start.e2`, `start.axis`); absent when the `[start]` gives none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<[[f64; 3]; 3]>,
+    /// `[hand.turn]` its angular velocity, rad/s (`start.omega_rad_s`); absent when not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega: Option<[f64; 3]>,
+    /// `[wear.patch]` the tip's reference offset, m (`start.tip_offset_m`); absent when not given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip_offset: Option<[f64; 3]>,
 }
 
 /// The first line of a trace.

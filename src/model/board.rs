@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use crate::model::texture::Texture;
 use crate::num::vec::{Vec3, dot, orthonormal_basis};
 
 /// `[board.frame]` the board's frame: a point on it, its in-plane basis `(u, v)` and its unit
@@ -184,20 +185,85 @@ pub const OPAQUE_THICKNESS_M: f64 = 1.0e-6;
 /// `[board.coverage]` a cell counts as covered when at least this fraction of it shows chalk.
 pub const COVERED_OPACITY: f64 = 0.5;
 
+/// Side of a tile of the board's grids, cells: the grids are square tiles of cells, hashed by
+/// tile (a cell's tile found once per strip row, not once per cell), each a dense array.
+const TILE: i64 = 32;
+
+/// A sparse grid of cells `(i, j)` holding an `f64` each (present or absent), as hashed dense
+/// tiles. Nothing depends on the hash order: every reader visits the cells sorted.
+#[derive(Debug, Clone, Default)]
+struct Grid {
+    tiles: crate::num::hash::FxMap<(i64, i64), Box<Tile>>,
+    present: usize,
+}
+
+#[derive(Debug, Clone)]
+struct Tile {
+    value: [f64; (TILE * TILE) as usize],
+    present: [bool; (TILE * TILE) as usize],
+}
+
+impl Grid {
+    fn locate(i: i64, j: i64) -> ((i64, i64), usize) {
+        ((i.div_euclid(TILE), j.div_euclid(TILE)), (j.rem_euclid(TILE) * TILE + i.rem_euclid(TILE)) as usize)
+    }
+
+    /// The cell's value, made present (0 at first).
+    fn cell(&mut self, i: i64, j: i64) -> &mut f64 {
+        let (key, at) = Grid::locate(i, j);
+        let tile = self
+            .tiles
+            .entry(key)
+            .or_insert_with(|| Box::new(Tile { value: [0.0; (TILE * TILE) as usize], present: [false; (TILE * TILE) as usize] }));
+        if !tile.present[at] {
+            tile.present[at] = true;
+            self.present += 1;
+        }
+        &mut tile.value[at]
+    }
+
+    fn get(&self, i: i64, j: i64) -> Option<f64> {
+        let (key, at) = Grid::locate(i, j);
+        self.tiles.get(&key).and_then(|t| t.present[at].then_some(t.value[at]))
+    }
+
+    /// The present cells with their values, sorted by `(i, j)`.
+    fn sorted(&self) -> Vec<((i64, i64), f64)> {
+        let mut out = Vec::with_capacity(self.present);
+        for (&(ti, tj), t) in &self.tiles {
+            for (at, &p) in t.present.iter().enumerate() {
+                if p {
+                    let (di, dj) = (at as i64 % TILE, at as i64 / TILE);
+                    out.push(((ti * TILE + di, tj * TILE + dj), t.value[at]));
+                }
+            }
+        }
+        out.sort_unstable_by_key(|c| c.0);
+        out
+    }
+}
+
 /// The chalk on the board: volume per cell of a grid of [`DEPOSIT_CELL_M`] (`[wear.deposit]`,
-/// `[board.deposit]`), and the cells the touching particles swept (`[board.coverage]`). The cells
-/// are hashed (a sorted map cost 77 % of a long run), privately, and nothing depends on their
-/// hash order: each cell's volume is summed in the order the strips came, coverage counts
+/// `[board.deposit]`), and the cells the touching particles swept (`[board.coverage]`). The
+/// grids are hashed tiles (a sorted map cost 77 % of a long run), privately, and nothing depends
+/// on their hash order: each cell's volume is summed in the order the strips came, coverage counts
 /// cells, and every reader ([`Deposits::cells`], the image) visits the cells sorted.
 #[derive(Debug, Clone, Default)]
 pub struct Deposits {
     /// Chalk volume per cell `(i, j)` (cell i spans `[i, i + 1) * DEPOSIT_CELL_M` in u), m^3.
-    volume: std::collections::HashMap<(i64, i64), f64>,
-    /// Cells any touching particle's strip covered.
-    swept: std::collections::HashSet<(i64, i64)>,
+    volume: Grid,
+    /// Cells any touching particle's strip covered (present; the value unused).
+    swept: Grid,
     /// Total volume laid down, m^3.
     total_m3: f64,
+    /// `[board.texture]` the board's surface (the wear reading's), and its heights by cell so far.
+    texture: Option<(Texture, Grid)>,
 }
+
+/// `[board.contact]` the width of the ramp from a cell the face does not reach to one it does, in
+/// RMS heights: a cell whose height is `z` above the contact level takes chalk in proportion to
+/// `clamp(1/2 + z / TEXTURE_RAMP, 0, 1)` (a sharp threshold would alias the field's cells).
+pub const TEXTURE_RAMP: f64 = 0.25;
 
 /// `[board.deposit]` a cell's coverage below this is the rounding of a ramp that ends at the
 /// cell's edge (the cell lies outside the strip): it takes no chalk.
@@ -291,12 +357,28 @@ fn row_extent(corners: &[[f64; 2]], y0: f64, y1: f64) -> (f64, f64) {
 }
 
 impl Deposits {
+    /// `[board.texture]` an empty board with a texture: the wear reading's chalk lands where the
+    /// pressed face reaches (`[board.contact]`).
+    pub fn with_texture(texture: Texture) -> Deposits {
+        Deposits { texture: Some((texture, Grid::default())), ..Deposits::default() }
+    }
+
+    /// `[board.texture]` the height of cell `(i, j)`'s centre, in RMS heights (computed once).
+    fn cell_height(texture: &Texture, heights: &mut Grid, i: i64, j: i64) -> f64 {
+        if let Some(z) = heights.get(i, j) {
+            return z;
+        }
+        let z = texture.height_at((i as f64 + 0.5) * DEPOSIT_CELL_M, (j as f64 + 0.5) * DEPOSIT_CELL_M);
+        *heights.cell(i, j) = z;
+        z
+    }
+
     /// A board holding the given volumes per cell (m^3; a cell given twice holds the sum), none
     /// swept: an image of chosen cells, or a board read back.
     pub fn with_cells(cells: impl IntoIterator<Item = ((i64, i64), f64)>) -> Deposits {
         let mut d = Deposits::default();
-        for (cell, v) in cells {
-            *d.volume.entry(cell).or_insert(0.0) += v;
+        for ((i, j), v) in cells {
+            *d.volume.cell(i, j) += v;
             d.total_m3 += v;
         }
         d
@@ -309,14 +391,12 @@ impl Deposits {
 
     /// The cells holding chalk with their volume, m^3, sorted by cell `(i, j)`.
     pub fn cells(&self) -> Vec<((i64, i64), f64)> {
-        let mut cells: Vec<((i64, i64), f64)> = self.volume.iter().map(|(&k, &v)| (k, v)).collect();
-        cells.sort_unstable_by_key(|c| c.0);
-        cells
+        self.volume.sorted()
     }
 
     /// The chalk volume in cell `(i, j)`, m^3 (0 for a cell without chalk).
     pub fn volume_at(&self, i: i64, j: i64) -> f64 {
-        self.volume.get(&(i, j)).copied().unwrap_or(0.0)
+        self.volume.get(i, j).unwrap_or(0.0)
     }
 
     /// `[board.deposit]` the opacity of cell `(i, j)`: [`Deposits::opacity`] of its volume.
@@ -326,14 +406,12 @@ impl Deposits {
 
     /// `[board.coverage]` the cells the touching particles swept, sorted.
     pub fn swept_cells(&self) -> Vec<(i64, i64)> {
-        let mut cells: Vec<(i64, i64)> = self.swept.iter().copied().collect();
-        cells.sort_unstable();
-        cells
+        self.swept.sorted().into_iter().map(|c| c.0).collect()
     }
 
     /// `[board.coverage]` whether cell `(i, j)` was swept.
     pub fn is_swept(&self, i: i64, j: i64) -> bool {
-        self.swept.contains(&(i, j))
+        self.swept.get(i, j).is_some()
     }
 
     /// `[wear.deposit]` lay `volume_m3` evenly (by coverage) over the strip.
@@ -341,8 +419,40 @@ impl Deposits {
         let cells = strip_cells(d.from, d.to, d.width_m);
         if d.volume_m3 > 0.0 {
             let total: f64 = cells.iter().map(|c| c.1).sum();
-            for (cell, cover) in &cells {
-                *self.volume.entry(*cell).or_insert(0.0) += d.volume_m3 * cover / total;
+            for &((i, j), cover) in &cells {
+                *self.volume.cell(i, j) += d.volume_m3 * cover / total;
+            }
+            self.total_m3 += d.volume_m3;
+        }
+    }
+
+    /// `[wear.deposit]` `[board.coverage]` lay `volume_m3` over the strip and record it as swept
+    /// (the wear reading's strips: each is both).
+    pub fn lay(&mut self, d: &crate::model::wear::Deposit) {
+        let mut cells = strip_cells(d.from, d.to, d.width_m);
+        for &((i, j), _) in &cells {
+            self.swept.cell(i, j);
+        }
+        if let Some((texture, heights)) = self.texture.as_mut()
+            && d.level.is_finite()
+        {
+            // [board.contact] only where the face reaches: the coverage times the ramp of the
+            // cell's height above the level, unless the face reaches no cell of the strip
+            let reached: Vec<((i64, i64), f64)> = cells
+                .iter()
+                .map(|&((i, j), cover)| {
+                    let z = Deposits::cell_height(texture, heights, i, j);
+                    ((i, j), cover * (0.5 + (z - d.level) / TEXTURE_RAMP).clamp(0.0, 1.0))
+                })
+                .collect();
+            if reached.iter().any(|c| c.1 > 0.0) {
+                cells = reached.into_iter().filter(|c| c.1 > 0.0).collect();
+            }
+        }
+        if d.volume_m3 > 0.0 {
+            let total: f64 = cells.iter().map(|c| c.1).sum();
+            for &((i, j), cover) in &cells {
+                *self.volume.cell(i, j) += d.volume_m3 * cover / total;
             }
             self.total_m3 += d.volume_m3;
         }
@@ -350,7 +460,9 @@ impl Deposits {
 
     /// `[board.coverage]` record the strip a touching particle swept.
     pub fn sweep(&mut self, d: &crate::model::wear::Deposit) {
-        self.swept.extend(strip_cells(d.from, d.to, d.width_m).into_iter().map(|c| c.0));
+        for ((i, j), _) in strip_cells(d.from, d.to, d.width_m) {
+            self.swept.cell(i, j);
+        }
     }
 
     /// `[board.deposit]` a cell's opacity: `1 - exp(-t / OPAQUE_THICKNESS_M)`, t its volume over
@@ -360,13 +472,19 @@ impl Deposits {
     }
 
     /// `[board.coverage]` the area that shows chalk (cells at least [`COVERED_OPACITY`] opaque)
-    /// over the area the tip swept; `None` when nothing was swept.
+    /// over the area the tip swept; in the wear reading (a board with a texture) the mean opacity
+    /// of the swept cells (summed in cell order), so a faint band counts for what it shows;
+    /// `None` when nothing was swept.
     pub fn coverage(&self) -> Option<f64> {
-        if self.swept.is_empty() {
+        if self.swept.present == 0 {
             return None;
         }
-        let covered = self.volume.values().filter(|v| Deposits::opacity(**v) >= COVERED_OPACITY).count();
-        Some(covered as f64 / self.swept.len() as f64)
+        if self.texture.is_some() {
+            let shown: f64 = self.swept.sorted().iter().map(|c| self.cell_opacity(c.0.0, c.0.1)).sum();
+            return Some(shown / self.swept.present as f64);
+        }
+        let covered = self.volume.sorted().iter().filter(|c| Deposits::opacity(c.1) >= COVERED_OPACITY).count();
+        Some(covered as f64 / self.swept.present as f64)
     }
 
     /// `[board.deposit]` the image of the chalk: light chalk over the dark board, each pixel's
@@ -374,18 +492,19 @@ impl Deposits {
     /// smallest that keeps the longest side within [`MAX_RASTER_SIDE`]), plus a margin of
     /// [`RASTER_MARGIN_PX`]; with nothing deposited, the blank square of [`Marks::raster`].
     pub fn raster(&self, center_uv: [f64; 2]) -> Raster {
-        let (Some(i0), Some(i1)) = (self.volume.keys().map(|k| k.0).min(), self.volume.keys().map(|k| k.0).max()) else {
+        let cells = self.cells();
+        let (Some(i0), Some(i1)) = (cells.iter().map(|c| c.0.0).min(), cells.iter().map(|c| c.0.0).max()) else {
             return Marks::default().raster(DEPOSIT_CELL_M * 2.0, center_uv);
         };
-        let j0 = self.volume.keys().map(|k| k.1).min().expect("non-empty");
-        let j1 = self.volume.keys().map(|k| k.1).max().expect("non-empty");
+        let j0 = cells.iter().map(|c| c.0.1).min().expect("non-empty");
+        let j1 = cells.iter().map(|c| c.0.1).max().expect("non-empty");
         let margin = RASTER_MARGIN_PX as i64;
         let span = (i1 - i0 + 1).max(j1 - j0 + 1) as usize;
         let k = span.div_ceil(MAX_RASTER_SIDE - 2 * margin as usize).max(1) as i64;
         let width = ((i1 - i0 + 1) as usize).div_ceil(k as usize) + 2 * margin as usize;
         let height = ((j1 - j0 + 1) as usize).div_ceil(k as usize) + 2 * margin as usize;
         let mut sum = vec![0.0f64; width * height];
-        for ((i, j), v) in self.cells() {
+        for ((i, j), v) in cells {
             let x = ((i - i0) / k + margin) as usize;
             let y = ((j - j0) / k + margin) as usize;
             sum[(height - 1 - y) * width + x] += v;

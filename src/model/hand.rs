@@ -150,6 +150,40 @@ impl HandPlan {
     }
 }
 
+impl HandPlan {
+    /// `[hand.implicit]` the wear reading's grip, integrated implicitly (backward Euler in the
+    /// grip): the stick's velocity after a step of `dt` when the other forces `other` (gravity,
+    /// normal force and friction, N) act on it and the hand grips it. In the board's components
+    /// (`BoardFrame::components`), for each axis the grip holds (u and v; also n while the hand
+    /// holds the tip's height, `Hold`): `v'_k = (m v_k + dt (F_k + k (x*_k - x_k) + c r*_k)) / (m +
+    /// c dt + k dt dt)` (`x*`, `r*` the target and its rate, `x` the tip now; each sum left to
+    /// right, `c dt` and `(k dt) dt` first), the velocity at which the spring and damper evaluated
+    /// at the end of the step balance; along n while pressing, `v'_n = v_n + (F_n - press) dt / m`.
+    /// Then `v' = ((bu v'_u + bv v'_v) + n v'_n)`. Stable for every grip frequency and timestep.
+    #[allow(clippy::too_many_arguments)]
+    pub fn implicit_velocity(
+        &self,
+        target: &Target,
+        tip: &Vec3,
+        velocity: &Vec3,
+        other: &Vec3,
+        mass: f64,
+        dt: f64,
+        board: &BoardFrame,
+    ) -> Vec3 {
+        let v = board.components(velocity);
+        let f = board.components(other);
+        let (k, c) = (self.stiffness_n_m, self.damping_n_s_m);
+        let den = mass + c * dt + k * dt * dt;
+        let held = |a: usize| (mass * v[a] + dt * (f[a] + k * (target.position[a] - tip[a]) + c * target.velocity[a])) / den;
+        let vn = match target.mode {
+            HandMode::Press => v[2] + (f[2] - self.press_n) * dt / mass,
+            HandMode::Hold => held(2),
+        };
+        board.u * held(0) + board.v * held(1) + board.n * vn
+    }
+}
+
 /// The schedule being laid out: segments so far, the time and the target at their end.
 struct Builder {
     segments: Vec<Segment>,

@@ -25,11 +25,13 @@ mod scene;
 mod stability;
 mod step;
 mod stick;
+mod texture;
+mod turn;
 mod wear;
 
 pub use board::{
     BoardFrame, COVERED_OPACITY, DEPOSIT_CELL_M, Deposits, EMPTY_RASTER_SIDE, MAX_RASTER_SIDE, MAX_STRIP_M, MIN_COVER, Mark, Marks,
-    OPAQUE_THICKNESS_M, RASTER_MARGIN_PX, Raster,
+    OPAQUE_THICKNESS_M, RASTER_MARGIN_PX, Raster, TEXTURE_RAMP,
 };
 pub use hand::{HandInput, HandMode, HandPlan, Segment, Target};
 pub use limits::{
@@ -38,14 +40,16 @@ pub use limits::{
 };
 pub use particles::{MAX_REJECTION_TRIES, ParticleField, ParticleKind, generate, hull_surface, inset, past_the_back, z_back};
 pub use scene::{
-    Absent, Board, Chalk, DEFAULT_GRIP_HZ, DEFAULT_WEAR_ENERGY_J_M3, Direction, DirectionError, FieldInfo, FloatRange, Hand, IntRange,
-    Kind, MaxAbs, MeshKernel, Motion, Output, Reading, Representation, Run, SECTIONS, Scene, SceneError, SceneErrors, Start, ValidScene,
-    fields, tip_rings_upper_bound,
+    Absent, Board, Chalk, DEFAULT_GRIP_HZ, DEFAULT_LAYER_STIFFNESS_PA_M, DEFAULT_ROUGHNESS_LENGTH_M, DEFAULT_ROUGHNESS_M,
+    DEFAULT_TORSION_N_M_RAD, DEFAULT_WEAR_ENERGY_J_M3, Direction, DirectionError, FieldInfo, FloatRange, Hand, IntRange, Kind, MaxAbs,
+    MeshKernel, Motion, Output, Reading, Representation, Run, SECTIONS, Scene, SceneError, SceneErrors, Start, ValidScene, fields,
+    tip_rings_upper_bound,
 };
 pub use stability::{
-    GRIP_STABILITY_LIMIT, LITERAL_REACH_FACTOR, MAX_REACH_M, ReachError, drive_acceleration, drive_bound_n, grip_limit_s, reachable,
-    stability_warning, start_speed, travel_limit_s,
+    GRIP_STABILITY_LIMIT, LITERAL_REACH_FACTOR, MAX_REACH_M, ReachError, drive_acceleration, drive_bound_n, grip_limit_s,
+    grip_stability_limit, reachable, stability_warning, start_speed, travel_limit_s,
 };
 pub use step::{Evaluation, Forces, Integration, StepExtra, StepRecord, applied_force};
-pub use stick::{CONTACT_SLACK_PER_PARTICLE_RADIUS, StartError, Stick, TRAIL_S, chalk_mass};
+pub use stick::{CONTACT_SLACK_PER_PARTICLE_RADIUS, PATCH_DEPTH_PER_DIAMETER, StartError, Stick, TRAIL_S, chalk_mass, texture_of};
+pub use texture::{LEVEL_BRACKET, LEVEL_STEPS, TEXTURE_SEED_MIX, Texture, overlap, upper_tail};
 pub use wear::{Deposit, WearModel};

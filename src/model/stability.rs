@@ -92,9 +92,15 @@ pub fn travel_limit_s(scene: &Scene, mass: f64) -> f64 {
 }
 
 /// `[num.stability]` `[hand.coupling]` the timestep at which the grip's `w dt` reaches
-/// [`GRIP_STABILITY_LIMIT`] (infinite without a hand).
+/// [`grip_stability_limit`] of its damping ratio (infinite without a hand, and in the wear
+/// reading, whose grip is implicit, `[hand.implicit]`).
 pub fn grip_limit_s(scene: &Scene) -> f64 {
-    scene.hand.as_ref().map_or(f64::INFINITY, |h| GRIP_STABILITY_LIMIT / (std::f64::consts::TAU * h.frequency_hz))
+    match &scene.hand {
+        Some(h) if scene.run.reading != crate::model::scene::Reading::Wear => {
+            grip_stability_limit(h.damping_ratio) / (std::f64::consts::TAU * h.frequency_hz)
+        }
+        _ => f64::INFINITY,
+    }
 }
 
 /// `[num.stability]` one step's travel against a particle diameter.
@@ -116,17 +122,23 @@ fn travel_warning(scene: &Scene, mass: f64) -> Option<(&'static str, String)> {
     ))
 }
 
-/// `[num.stability]` `[hand.coupling]` semi-implicit Euler keeps the grip's spring stable only
-/// for `w dt < 2`, `w = 2 pi frequency_hz`.
+/// `[num.stability]` `[hand.coupling]` semi-implicit Euler keeps the grip's damped spring stable
+/// only for `w dt` below [`grip_stability_limit`], `w = 2 pi frequency_hz`; the wear reading's
+/// implicit grip (`[hand.implicit]`) is stable at any.
 fn grip_warning(scene: &Scene) -> Option<(&'static str, String)> {
     let h = scene.hand.as_ref()?;
+    if scene.run.reading == crate::model::scene::Reading::Wear {
+        return None;
+    }
     let wdt = std::f64::consts::TAU * h.frequency_hz * scene.run.timestep_s;
-    (wdt >= GRIP_STABILITY_LIMIT).then(|| {
+    let limit = grip_stability_limit(h.damping_ratio);
+    (wdt >= limit).then(|| {
         (
             "hand.frequency_hz",
             format!(
-                "the grip's w dt = {wdt:.3} (w = 2 pi {} Hz, dt = {} s) is at least {GRIP_STABILITY_LIMIT}: the hand's spring is unstable at this timestep ([num.stability]); run.timestep_s < {:.3e} s keeps within it",
+                "the grip's w dt = {wdt:.3} (w = 2 pi {} Hz, dt = {} s) is at least {limit:.3} (2 / (sqrt(1 + zeta^2) + zeta), zeta = hand.damping_ratio = {}): the hand's spring is unstable at this timestep ([num.stability]); run.timestep_s < {:.3e} s keeps within it, or run.reading = \"wear\", whose grip is implicit",
                 h.frequency_hz,
+                h.damping_ratio,
                 scene.run.timestep_s,
                 grip_limit_s(scene)
             ),
@@ -137,3 +149,12 @@ fn grip_warning(scene: &Scene) -> Option<(&'static str, String)> {
 /// `[num.stability]` the stability bound of an undamped spring under semi-implicit Euler:
 /// `w dt < 2`.
 pub const GRIP_STABILITY_LIMIT: f64 = 2.0;
+
+/// `[num.stability]` the stability bound of a spring damped at ratio `zeta` under semi-implicit
+/// Euler, `w dt < 2 / (sqrt(1 + zeta^2) + zeta)` (the step's matrix `[[1 - a^2, a (1 - 2 zeta a)],
+/// [-a, 1 - 2 zeta a]]` in `(w x, v)`, `a = w dt`, has both eigenvalues inside the unit circle
+/// exactly when `a^2 + 4 zeta a < 4`): 2 undamped, 0.828 critically damped. Measured before it
+/// was used: a critically damped grip at `w dt` 0.85 ran off to 1e10 m with no warning.
+pub fn grip_stability_limit(zeta: f64) -> f64 {
+    2.0 / ((1.0 + zeta * zeta).sqrt() + zeta)
+}

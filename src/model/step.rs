@@ -8,9 +8,10 @@ use serde::Serialize;
 use crate::model::hand::{HandMode, Target};
 use crate::model::scene::Reading;
 use crate::model::stick::Driver;
-use crate::model::stick::Stick;
+use crate::model::stick::{Pending, Stick};
+use crate::model::turn::{next_omega, rotation_vector, turned_frame};
 use crate::model::wear::Deposit;
-use crate::num::vec::{Vec3, dot, norm, unit_or_zero};
+use crate::num::vec::{Vec3, cross, dot, norm, unit_or_zero};
 
 /// Phase 1's result: the forces for this step.
 #[derive(Debug, Clone, Copy)]
@@ -99,6 +100,23 @@ pub struct StepRecord {
     /// this step, its work since its last recession after the step, in id order.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub work: Option<Vec<(u32, f64)>>,
+    /// `[hand.turn]` wear reading with a hand: the stick's orientation after the step, the body's
+    /// x axis in the world.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub e1: Option<[f64; 3]>,
+    /// `[hand.turn]` the body's y axis in the world after the step.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub e2: Option<[f64; 3]>,
+    /// `[hand.turn]` the stick's axis in the world after the step.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axis: Option<[f64; 3]>,
+    /// `[hand.turn]` the angular velocity after the step, rad/s (world).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub omega: Option<[f64; 3]>,
+    /// `[wear.patch]` the tip's reference point after the step, as an offset from the centre, m
+    /// (world).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tip_offset: Option<[f64; 3]>,
     /// What the step did that the trace does not record (board deposits, slip, work).
     #[serde(skip)]
     pub extra: StepExtra,
@@ -129,6 +147,8 @@ pub struct StepExtra {
 /// Phase 4's result.
 #[derive(Debug, Clone)]
 pub struct Integration {
+    /// The hand's force actually applied, N: phase 1's, or the implicit grip's (`[hand.implicit]`).
+    pub f_applied: Vec3,
     /// The friction actually applied, N.
     pub f_friction: Vec3,
     /// The net force, N.
@@ -196,7 +216,9 @@ impl Stick {
         let f_perp = load - n * load_n;
         out.f_perp = f_perp;
         let n_mag = norm(&out.f_normal);
-        let v_t = self.velocity - n * dot(&self.velocity, &n);
+        // [hand.turn] a turning stick slides at its contact point: v + omega x (tip - r n)
+        let v_c = if self.c.turns { self.velocity + cross(&self.omega, &(self.tip_offset - n * self.c.r)) } else { self.velocity };
+        let v_t = v_c - n * dot(&v_c, &n);
         out.at_rest = match self.reading {
             // literal: vel == 0, every component exactly zero (erratum E8, `[step.rest]`).
             Reading::Literal => self.velocity.x == 0.0 && self.velocity.y == 0.0 && self.velocity.z == 0.0,
@@ -260,7 +282,7 @@ impl Stick {
         if self.prev_collisions == 0 || !pressed || self.touching(self.base()) > 0 {
             return;
         }
-        let Some(&low) = self.lowest_id() else { return };
+        let Some(low) = self.lowest_id() else { return };
         // touching nothing: the lowest particle is above level + slack, so the gap is positive
         let gap = self.distance(self.base(), low as usize) - self.c.level;
         debug_assert!(gap > 0.0, "touching nothing leaves a gap");
@@ -284,7 +306,7 @@ impl Stick {
         };
         loop {
             ev.passes += 1;
-            let candidates = self.lowest_by_id(self.touching(base));
+            let candidates = self.touching_ids(base);
             let mut restart = false;
             for &id in &candidates {
                 let s = self.distance(base, id as usize);
@@ -333,7 +355,7 @@ impl Stick {
     /// `[wear.bond]`, `[wear.deposit]`): the friction actually applied, the net force,
     /// semi-implicit Euler, the translation, and what the touching particles did on the board.
     pub fn phase4_integrate(&mut self, forces: &Forces, ev: &Evaluation) -> Integration {
-        let touching = self.lowest_by_id(self.touching(self.base()));
+        let touching = self.touching_ids(self.base());
         let f_friction = match self.reading {
             // [wear.friction] Coulomb friction is kept while bonds break, and acts only while a
             // particle touches (so all of its work goes to the touching particles, [wear.bond])
@@ -343,10 +365,24 @@ impl Stick {
             // `[step.resist]`).
             Reading::Literal | Reading::Physical => unit_or_zero(&forces.f_friction) * ev.resist,
         };
-        let f_net = forces.f_gravity + forces.f_applied + forces.f_normal + f_friction;
         let before = self.center;
-        let accel = f_net / self.mass;
-        self.velocity += accel * self.c.dt;
+        let (f_applied, f_net) = match (self.reading, &self.c.driver, &forces.hand) {
+            // [hand.implicit] the wear reading's grip, integrated implicitly: the force it applied
+            // is what the velocity change says, less the other forces
+            (Reading::Wear, Driver::Hand(plan), Some(target)) => {
+                let other = forces.f_gravity + forces.f_normal + f_friction;
+                let v_new = plan.implicit_velocity(target, &self.tip(), &self.velocity, &other, self.mass, self.c.dt, &self.c.board);
+                let f_applied = (v_new - self.velocity) * (self.mass / self.c.dt) - other;
+                self.velocity = v_new;
+                (f_applied, other + f_applied)
+            }
+            _ => {
+                let f_net = forces.f_gravity + forces.f_applied + forces.f_normal + f_friction;
+                let accel = f_net / self.mass;
+                self.velocity += accel * self.c.dt;
+                (forces.f_applied, f_net)
+            }
+        };
         if self.reading.physical() && forces.static_hold && ev.broken.is_empty() {
             // [step.stick] static friction held and no bond broke: the contact sticks.
             self.velocity = self.c.board.n * dot(&self.velocity, &self.c.board.n);
@@ -365,8 +401,26 @@ impl Stick {
             let tip = self.tip_at(&before);
             norm(&Vec3::new(h.position[0] - tip[0], h.position[1] - tip[1], 0.0))
         });
-        let work = self.strips(&touching, &before, &mut extra);
-        Integration { f_friction, f_net, extra, work }
+        let work = if self.reading == Reading::Wear {
+            let patch = self.patch_before(&before);
+            let starts: Vec<[f64; 2]> = patch.iter().map(|&(id, _)| self.c.board.uv(&(before + self.offset_of(id as usize)))).collect();
+            self.follow_pressure(&patch);
+            if self.c.turns {
+                // [hand.turn] the contact point moved with the turn too: its slip, and the work
+                let cop = self.tip_offset - self.c.board.n * self.c.r;
+                let phi = self.turn(&patch, &(forces.f_normal + f_friction));
+                let dx_c = dx + (crate::model::turn::turned(&cop, &phi) - cop);
+                extra.friction_work_j = (-dot(&f_friction, &dx_c)).max(0.0);
+                if !touching.is_empty() {
+                    extra.slip_m = norm(&(dx_c - self.c.board.n * dot(&dx_c, &self.c.board.n)));
+                }
+            }
+            let work = self.wear_patch(&patch, &starts, &forces.f_normal, &mut extra);
+            Some(work)
+        } else {
+            self.strips(&touching, &before, &mut extra)
+        };
+        Integration { f_applied, f_friction, f_net, extra, work }
     }
 
     /// The board strips the touching particles swept this step (from the centre `before` to
@@ -399,6 +453,129 @@ impl Stick {
         wear_on.then_some(work)
     }
 
+    /// `[hand.turn]` the wear reading's turn in phase 4, after the translation: the contact's
+    /// force `f` (normal force and friction) acts at the patch's centre of pressure, its contact
+    /// points `o_i - r n` weighted as the patch's (`(sum of w_i (o_i - r n)) / (sum of w_i)`, in
+    /// id order; no torque without a patch), so its torque is `r_cop x f`; the grip pulls toward
+    /// the held orientation; the angular velocity is stepped implicitly and the frame turned by
+    /// `omega dt`.
+    fn turn(&mut self, patch: &[(u32, f64)], f: &Vec3) -> Vec3 {
+        let mut torque = Vec3::zeros();
+        if !patch.is_empty() {
+            let n = self.c.board.n * self.c.r;
+            let (mut sum, mut total) = (Vec3::zeros(), 0.0);
+            for &(id, w) in patch {
+                sum += (self.offset_of(id as usize) - n) * w;
+                total += w;
+            }
+            torque = cross(&(sum / total), f);
+        }
+        let held = [self.c.e1, self.c.e2, self.c.axis];
+        let theta = rotation_vector(&self.frame, &held);
+        let (k, c) = self.c.torsion;
+        self.omega = next_omega(&self.frame, &self.c.inertia, &self.omega, &torque, &theta, k, c, self.c.dt);
+        let phi = self.omega * self.c.dt;
+        let frame = turned_frame(&self.frame, &phi);
+        self.turn_to(frame, &phi);
+        phi
+    }
+
+    /// `[wear.patch]` the patch as it was at the start of phase 4, with the centre at `before`
+    /// (phase 4 has moved the stick since).
+    fn patch_before(&mut self, before: &Vec3) -> Vec<(u32, f64)> {
+        let now = self.center;
+        self.center = *before;
+        let patch = self.patch();
+        self.center = now;
+        patch
+    }
+
+    /// `[wear.patch]` `[wear.bond]` `[wear.deposit]` the wear reading's phase 4 on the board: the
+    /// step's friction work `W` is shared over the patch in proportion to the weights (particle
+    /// i's share `(W w_i) / S`, `S` the weights' sum in id order); each particle's work grows by its
+    /// share, and a particle whose work reaches `w V` is flagged and its work drops by `w V`; each
+    /// lays its share's chalk (`share / w`) along the strip its contact point sweeps. Returns each
+    /// patch particle with its work after the step.
+    fn wear_patch(&mut self, patch: &[(u32, f64)], starts: &[[f64; 2]], f_normal: &Vec3, extra: &mut StepExtra) -> Vec<(u32, f64)> {
+        let wear = self.c.wear;
+        let total: f64 = patch.iter().map(|p| p.1).sum();
+        let shares: Vec<(u32, f64)> = patch.iter().map(|&(id, w)| (id, extra.friction_work_j * w / total)).collect();
+        extra.worn_m3 = extra.friction_work_j / wear.wear_energy_j_m3;
+        extra.touching = patch.len();
+        let mut work = Vec::with_capacity(shares.len());
+        let mut flagged = Vec::new();
+        for &(id, share) in &shares {
+            let i = id as usize;
+            self.work[i] += share;
+            if self.work[i] >= wear.bond_energy_j {
+                self.work[i] -= wear.bond_energy_j;
+                self.flagged.push(id);
+                flagged.push(id);
+            }
+            work.push((id, self.work[i]));
+        }
+        if self.c.strips {
+            // [board.contact] the patch's mean pressure, the normal force over the weighted area of
+            // its particles' columns (`S b b`), and how deep into the texture it reaches
+            let level = self.c.texture.contact_level(norm(f_normal) / (total * (wear.width_m * wear.width_m)));
+            let laid: Vec<(u32, f64)> = shares.iter().map(|&(id, share)| (id, share / wear.wear_energy_j_m3)).collect();
+            self.lay_pending(&laid, starts, level, &flagged, extra);
+        }
+        work
+    }
+
+    /// `[wear.deposit]` `[board.coverage]` the patch particles' strips (`laid`: id and chalk this
+    /// step, in id order; `level` the step's contact level): each particle's strip goes on from where it began while it
+    /// is in the patch; it is laid on the board (a [`Deposit`]) once it is [`STRIP_M`] long, when
+    /// its particle leaves the patch or recedes (`flagged`), and at the run's end.
+    fn lay_pending(&mut self, laid: &[(u32, f64)], starts: &[[f64; 2]], level: f64, flagged: &[u32], extra: &mut StepExtra) {
+        let width = self.c.wear.width_m;
+        let old = std::mem::take(&mut self.pending);
+        let mut next = Vec::with_capacity(laid.len());
+        let (mut a, mut b) = (old.into_iter().peekable(), laid.iter().zip(starts).peekable());
+        loop {
+            let take_old = match (a.peek(), b.peek()) {
+                (None, None) => break,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (Some(p), Some(l)) => p.id < l.0.0,
+            };
+            if take_old {
+                // left the patch: its strip is laid where it ended
+                let p = a.next().expect("peeked");
+                if p.steps > 0 {
+                    extra.deposits.push(strip_of(&p, width));
+                }
+                continue;
+            }
+            let (&(id, volume), &start) = b.next().expect("peeked");
+            let to = self.c.board.uv(&self.world(id as usize));
+            let mut p = match a.peek() {
+                Some(p) if p.id == id => a.next().expect("peeked"),
+                _ => Pending { id, from: start, to, volume_m3: 0.0, level_sum: 0.0, steps: 0 },
+            };
+            p.to = to;
+            p.volume_m3 += volume;
+            p.level_sum += level;
+            p.steps += 1;
+            if flagged.binary_search(&id).is_ok() || (p.to[0] - p.from[0]).hypot(p.to[1] - p.from[1]) >= STRIP_M {
+                extra.deposits.push(strip_of(&p, width));
+                if flagged.binary_search(&id).is_err() {
+                    next.push(Pending { from: p.to, volume_m3: 0.0, level_sum: 0.0, steps: 0, ..p });
+                }
+            } else {
+                next.push(p);
+            }
+        }
+        self.pending = next;
+    }
+
+    /// `[wear.deposit]` lay every strip still being laid (the run's end).
+    pub(super) fn flush_pending(&mut self) -> Vec<Deposit> {
+        let width = self.c.wear.width_m;
+        std::mem::take(&mut self.pending).iter().filter(|p| p.steps > 0).map(|p| strip_of(p, width)).collect()
+    }
+
     /// `[wear.deposit]` `[board.coverage]` the strips the touching particles swept, and in the
     /// wear reading the chalk each lays (`share / w`).
     fn lay_strips(&mut self, touching: &[u32], before: &Vec3, share: f64, extra: &mut StepExtra) {
@@ -412,9 +589,15 @@ impl Stick {
             let to = self.c.board.uv(&self.world(i));
             let from = if recent && !self.trail.0.iter().any(|e| e.0 == id) { self.trail_from(own) } else { own };
             ends.push((id, to));
-            extra.swept.push(Deposit { from, to, volume_m3: 0.0, width_m: wear.width_m });
+            extra.swept.push(Deposit { from, to, volume_m3: 0.0, width_m: wear.width_m, level: f64::NEG_INFINITY });
             if self.reading == Reading::Wear {
-                extra.deposits.push(Deposit { from, to, volume_m3: share / wear.wear_energy_j_m3, width_m: wear.width_m });
+                extra.deposits.push(Deposit {
+                    from,
+                    to,
+                    volume_m3: share / wear.wear_energy_j_m3,
+                    width_m: wear.width_m,
+                    level: f64::NEG_INFINITY,
+                });
             }
         }
         // a contact that carried no work (the step it lands) laid nothing: the trail goes on
@@ -435,13 +618,16 @@ impl Stick {
         let forces = self.phase1_forces();
         let collisions = self.prev_collisions;
         let (mut receded, mut marks) = self.phase2_recede();
-        if self.reading == Reading::Wear && !receded.is_empty() {
+        if self.reading == Reading::Wear {
             self.settle(&forces);
         }
         let ev = self.phase3_evaluate(&forces);
         self.flagged = ev.broken.clone();
         self.prev_collisions = ev.collisions_after;
-        let integration = self.phase4_integrate(&forces, &ev);
+        let mut integration = self.phase4_integrate(&forces, &ev);
+        if last {
+            integration.extra.deposits.extend(self.flush_pending());
+        }
         let broken = self.flagged.clone();
         self.steps_taken += 1;
         if last {
@@ -454,7 +640,7 @@ impl Stick {
             t: self.steps_taken as f64 * self.c.dt,
             center: self.center.into(),
             velocity: self.velocity.into(),
-            f_applied: forces.f_applied.into(),
+            f_applied: integration.f_applied.into(),
             f_gravity: forces.f_gravity.into(),
             f_normal: forces.f_normal.into(),
             f_friction: integration.f_friction.into(),
@@ -470,9 +656,26 @@ impl Stick {
             contacts: ev.collisions_after,
             hand: forces.hand.map(|h| self.c.board.world(&h.position).into()),
             work: integration.work,
+            e1: self.c.turns.then(|| self.frame[0].into()),
+            e2: self.c.turns.then(|| self.frame[1].into()),
+            axis: self.c.turns.then(|| self.frame[2].into()),
+            omega: self.c.turns.then(|| self.omega.into()),
+            tip_offset: self.c.turns.then(|| self.tip_offset.into()),
             extra: integration.extra,
         }
     }
+}
+
+/// `[wear.deposit]` the length of a patch particle's strip before it is laid, m: 0.4 mm, the tip
+/// grid's spacing at the defaults (a step's own strip is shorter: 0.1 mm at 0.2 m/s and 0.5 ms).
+/// A speed choice: the same chalk is laid, in fewer, longer strips; a strip shorter than a deposit
+/// cell or two would cost a cell visit per cell of its width every step.
+pub const STRIP_M: f64 = 4.0e-4;
+
+/// `[wear.deposit]` a pending strip as laid chalk: its volume over its path, at its mean contact
+/// level (`level_sum / steps`).
+fn strip_of(p: &Pending, width_m: f64) -> Deposit {
+    Deposit { from: p.from, to: p.to, volume_m3: p.volume_m3, width_m, level: p.level_sum / f64::from(p.steps.max(1)) }
 }
 
 /// `[wear.trail]` the end nearest to `own` (the first on ties) among `ends`, if within
@@ -593,7 +796,7 @@ mod tests {
         st.settle(&load(along));
         assert_eq!(st.center, lifted, "a load along the board does not press the stick");
         st.settle(&load(n * -0.5));
-        let low = *st.lowest_id().expect("particles") as usize;
+        let low = st.lowest_id().expect("particles") as usize;
         let gap = st.distance(st.base(), low) - st.c.level;
         assert!(gap.abs() < 1e-15 && st.center != lifted, "settled onto its lowest particle: {gap:e}");
     }
@@ -604,7 +807,7 @@ mod tests {
         let s = Scene::paper().with_reading(Reading::Literal);
         let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
         st.center += Vec3::new(0.0, 0.0, dz);
-        let low = *st.lowest_id().expect("particles") as usize;
+        let low = st.lowest_id().expect("particles") as usize;
         let s_low = st.distance(st.base(), low);
         assert_eq!(st.c.level, 0.0);
         (st, s_low, only(Vec3::zeros(), Vec3::new(f, 0.0, 0.0)))

@@ -7,8 +7,10 @@ use crate::model::board::BoardFrame;
 use crate::model::hand::{HandInput, HandPlan};
 use crate::model::particles::{self, ParticleField, hull_surface};
 use crate::model::scene::{Reading, Representation, Scene, Start};
+use crate::model::texture::{TEXTURE_SEED_MIX, Texture};
+use crate::model::turn::{Frame, cylinder_inertia, turned};
 use crate::model::wear::WearModel;
-use crate::num::vec::{Vec3, combine, dot, is_finite, orthonormal_basis};
+use crate::num::vec::{Vec3, combine, dot, is_finite, norm, orthonormal_basis};
 
 /// `[contact.slack]` A particle within this many particle radii of the contact level counts as
 /// *on* the surface. It exists only to absorb the rounding of the push-out translation (a few
@@ -21,6 +23,15 @@ pub const CONTACT_SLACK_PER_PARTICLE_RADIUS: f64 = 1.0e-6;
 /// Above one moved particle in this many, the height order is rebuilt by a full sort (each
 /// insertion moves O(n) ids; a sort costs O(n log n) once).
 const RESORT_FULL_FRACTION: usize = 32;
+
+/// `[wear.patch]` the depth of the contact patch below the board's contact level, in particle
+/// diameters (2r): the model's resolution across the board's normal. A particle recedes by one
+/// diameter along the axis, so one that just receded from a facet parallel to the board lies
+/// about one diameter (times the axis's slope to the board) above it: the patch's weights fall to
+/// zero over the same depth, so a facet levels itself as it wears. Smaller concentrates the load on
+/// fewer particles (1/2: a just-receded particle carries nothing until the others catch up);
+/// larger spreads it beyond the facet's edge.
+pub const PATCH_DEPTH_PER_DIAMETER: f64 = 1.0;
 
 /// `[wear.trail]` how long the contact may be lost, s, and the trail still continue: the stick
 /// falls the 2r of a recession in 2.6 ms under the default 1 N press on 9 g, and in 3.7 ms under
@@ -83,10 +94,53 @@ pub struct Stick {
     /// `[wear.trail]` the touching particles' strip ends of the last step that touched, and that
     /// step (board coordinates; for the deposits only, never the dynamics).
     pub(super) trail: (Vec<(u32, [f64; 2])>, u64),
-    // derived per particle from `body`
+    /// `[wear.deposit]` the wear reading's strips being laid, one per patch particle, in id order
+    /// (for the board only, never the dynamics).
+    pub(super) pending: Vec<Pending>,
+    /// `[hand.turn]` the orientation now (the held one unless the stick turns).
+    pub(super) frame: Frame,
+    /// `[hand.turn]` the angular velocity, rad/s (world; 0 unless the stick turns).
+    pub(super) omega: Vec3,
+    /// The orientation the cached offsets, heights and height order were derived in.
+    ref_frame: Frame,
+    /// `[hand.turn]` a bound on how far any particle's height now may be from its cached one, m:
+    /// 0 while the frame is the cached one.
+    drift: f64,
+    /// A bound on every particle's distance from the centre, m (the drift's lever).
+    rho: f64,
+    // derived per particle from `body`, in `ref_frame`
     offset: Vec<Vec3>,
     height: Vec<f64>,
     by_height: Vec<u32>,
+}
+
+/// `[hand.turn]` when the drift bound passes this many particle diameters the cached offsets,
+/// heights and height order are derived again in the frame now: a speed choice (between, each
+/// query reads the particles the bound admits and computes their heights in the frame now), never a
+/// change of any result.
+pub const REDERIVE_DIAMETERS: f64 = 1.0;
+
+/// `[hand.turn]` the rounding allowance of the drift bound, as a fraction of the lever: far above
+/// the rounding of a height (a few ulps of the lever), so no particle the bound should admit is
+/// missed.
+pub const DRIFT_ROUNDING: f64 = 1e-9;
+
+/// `[wear.deposit]` the strip a patch particle is laying: from where it began to where its contact
+/// point is now, the chalk laid on it so far and its pressures (summed over its steps).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Pending {
+    /// The particle.
+    pub(super) id: u32,
+    /// Board coordinates where the strip began, m.
+    pub(super) from: [f64; 2],
+    /// Board coordinates of its contact point now, m.
+    pub(super) to: [f64; 2],
+    /// Chalk laid on it, m^3.
+    pub(super) volume_m3: f64,
+    /// `[board.contact]` its contact level summed over the steps it has been laid, RMS heights.
+    pub(super) level_sum: f64,
+    /// Steps laid.
+    pub(super) steps: u32,
 }
 
 /// The scene's constants, as the phases use them.
@@ -125,6 +179,16 @@ pub(super) struct Constants {
     pub(super) trail_steps: u64,
     /// `[wear.trail]` farthest a trail is continued, m: the stick's radius.
     pub(super) trail_m: f64,
+    /// `[wear.patch]` the depth of the contact patch, m: [`PATCH_DEPTH_PER_DIAMETER`] times 2r.
+    pub(super) patch_depth: f64,
+    /// `[board.texture]` the board's surface.
+    pub(super) texture: Texture,
+    /// `[hand.turn]` whether the stick turns: the wear reading, driven by a hand.
+    pub(super) turns: bool,
+    /// `[hand.turn]` the moments of inertia about the centre along `[e1, e2, a]`, kg m^2.
+    pub(super) inertia: [f64; 3],
+    /// `[hand.turn]` the grip's stiffness in rotation, N m/rad, and its damping, N m s/rad.
+    pub(super) torsion: (f64, f64),
 }
 
 /// What moves the stick (`[motion.applied]` or `[hand.coupling]`).
@@ -134,6 +198,25 @@ pub(super) enum Driver {
     Keyframes(Vec<[f64; 4]>),
     /// A hand following strokes.
     Hand(Box<HandPlan>),
+}
+
+/// `[hand.turn]` a bound on the distance of any particle from the centre, m, now or after any
+/// recession: the largest of the particles' distances and of the held end's `z_back`'s, plus a
+/// rounding allowance.
+fn lever(body: &[Vec3], z_back: f64) -> f64 {
+    let far = body.iter().map(norm).fold(0.0, f64::max);
+    let back = body.iter().map(|b| (b.x * b.x + b.y * b.y + z_back * z_back).sqrt()).fold(0.0, f64::max);
+    far.max(back) * (1.0 + DRIFT_ROUNDING)
+}
+
+/// `[board.texture]` the board's texture of a scene: seeded with `run.seed ^ TEXTURE_SEED_MIX`.
+pub fn texture_of(scene: &Scene) -> Texture {
+    Texture {
+        seed: scene.run.seed ^ TEXTURE_SEED_MIX,
+        length_m: scene.board.roughness_length_m,
+        roughness_m: scene.board.roughness_m,
+        stiffness_pa_m: scene.chalk.layer_stiffness_pa_m,
+    }
 }
 
 /// `[mass.chalk]` the chalk's mass in each reading, kg.
@@ -170,6 +253,11 @@ impl Constants {
             strips: scene.lays_chalk(),
             trail_steps: (TRAIL_S / scene.run.timestep_s).ceil() as u64,
             trail_m: scene.chalk.radius_m,
+            patch_depth: PATCH_DEPTH_PER_DIAMETER * (2.0 * r),
+            texture: texture_of(scene),
+            turns: reading == Reading::Wear && scene.hand.is_some(),
+            inertia: [0.0; 3],
+            torsion: (0.0, 0.0),
             board: BoardFrame::new(Vec3::from(scene.board.point_m), scene.board.normal.vec3()),
             e1,
             e2,
@@ -204,10 +292,23 @@ impl Stick {
             work: if scene.run.reading == Reading::Wear { vec![0.0; field.len()] } else { Vec::new() },
             tip_offset: Vec3::zeros(),
             trail: (Vec::new(), 0),
+            pending: Vec::new(),
+            frame: [Vec3::zeros(); 3],
+            omega: Vec3::zeros(),
+            ref_frame: [Vec3::zeros(); 3],
+            drift: 0.0,
+            rho: 0.0,
             offset: Vec::new(),
             height: Vec::new(),
             by_height: Vec::new(),
         };
+        s.frame = [s.c.e1, s.c.e2, s.c.axis];
+        s.rho = lever(&s.body, s.c.z_back);
+        let c = &scene.chalk;
+        s.c.inertia = cylinder_inertia(s.mass, c.radius_m, c.length_m);
+        if let Some(h) = &scene.hand {
+            s.c.torsion = (h.torsion_n_m_rad, 2.0 * h.torsion_damping_ratio * (h.torsion_n_m_rad * s.c.inertia[0]).sqrt());
+        }
         s.derive_all();
         s.prev_collisions = s.touching(s.base());
         s.tip_offset = s.lowest_centroid();
@@ -237,8 +338,8 @@ impl Stick {
     /// and the height of the lowest active particle above the contact level.
     pub fn tip(&self) -> Vec3 {
         let [u, v] = self.c.board.uv(&(self.center + self.tip_offset));
-        let h = match self.by_height.first() {
-            Some(&i) => self.distance(self.base(), i as usize) - self.c.level,
+        let h = match self.lowest_id() {
+            Some(i) => self.distance(self.base(), i as usize) - self.c.level,
             None => self.base(),
         };
         Vec3::new(u, v, h)
@@ -257,12 +358,49 @@ impl Stick {
         &self.c.wear
     }
 
-    /// Offsets and heights of every particle from the body frame, then the height order.
+    /// Offsets and heights of every particle in the frame now, then the height order; the drift
+    /// is 0 again.
     fn derive_all(&mut self) {
-        let c = &self.c;
-        self.offset = self.body.iter().map(|b| combine(&c.e1, &c.e2, &c.axis, b)).collect();
-        self.height = self.offset.iter().map(|q| dot(q, &c.board.n)).collect();
+        self.ref_frame = self.frame;
+        self.drift = 0.0;
+        let f = self.frame;
+        self.offset = self.body.iter().map(|b| combine(&f[0], &f[1], &f[2], b)).collect();
+        let n = self.c.board.n;
+        self.height = self.offset.iter().map(|q| dot(q, &n)).collect();
         self.sort_by_height();
+    }
+
+    /// `[hand.turn]` particle i's offset from the centre in the frame now.
+    fn offset_now(&self, i: usize) -> Vec3 {
+        if self.drift == 0.0 {
+            return self.offset[i];
+        }
+        let f = &self.frame;
+        combine(&f[0], &f[1], &f[2], &self.body[i])
+    }
+
+    /// `[hand.turn]` particle i's height above the centre (along n) in the frame now.
+    fn height_now(&self, i: usize) -> f64 {
+        if self.drift == 0.0 { self.height[i] } else { dot(&self.offset_now(i), &self.c.board.n) }
+    }
+
+    /// `[hand.turn]` turn the stick to `frame` (its orientation after a step): the drift bound
+    /// grows as `rho |m - m_ref| + rho DRIFT_ROUNDING` (`m` the board's normal in the frame's
+    /// components), and past [`REDERIVE_DIAMETERS`] particle diameters the caches are derived
+    /// again; the tip's reference offset turns with the stick.
+    pub(super) fn turn_to(&mut self, frame: Frame, phi: &Vec3) {
+        self.tip_offset = turned(&self.tip_offset, phi);
+        self.frame = frame;
+        if frame == self.ref_frame {
+            self.drift = 0.0;
+            return;
+        }
+        let n = self.c.board.n;
+        let m = |f: &Frame| Vec3::new(dot(&f[0], &n), dot(&f[1], &n), dot(&f[2], &n));
+        self.drift = self.rho * norm(&(m(&frame) - m(&self.ref_frame))) + self.rho * DRIFT_ROUNDING;
+        if self.drift > REDERIVE_DIAMETERS * 2.0 * self.c.r {
+            self.derive_all();
+        }
     }
 
     /// `[step.recede.consumed]` whether a body z is past the held end ([`particles::past_the_back`]).
@@ -280,7 +418,8 @@ impl Stick {
     /// height order is refreshed by the caller once all recessions of a step are done.
     pub(super) fn recede_one(&mut self, i: usize) {
         self.body[i].z -= 2.0 * self.c.r;
-        self.offset[i] = combine(&self.c.e1, &self.c.e2, &self.c.axis, &self.body[i]);
+        let f = &self.ref_frame;
+        self.offset[i] = combine(&f[0], &f[1], &f[2], &self.body[i]);
         self.height[i] = dot(&self.offset[i], &self.c.board.n);
         if self.worn_away(i) {
             self.active[i] = false;
@@ -325,17 +464,17 @@ impl Stick {
 
     /// World positions of all particles, m.
     pub fn world_positions(&self) -> Vec<Vec3> {
-        self.offset.iter().map(|q| self.center + q).collect()
+        (0..self.body.len()).map(|i| self.center + self.offset_now(i)).collect()
     }
 
     /// World position of particle `i`, m.
     pub(super) fn world(&self, i: usize) -> Vec3 {
-        self.center + self.offset[i]
+        self.center + self.offset_now(i)
     }
 
     /// Particle `i`'s offset from the centre, m (world).
     pub(super) fn offset_of(&self, i: usize) -> Vec3 {
-        self.offset[i]
+        self.offset_now(i)
     }
 
     /// The tip's `[u, v]` reference point with the centre at `center`, and its current height.
@@ -352,6 +491,16 @@ impl Stick {
     /// Whether each particle takes part in contact (a surface particle not worn away).
     pub fn active(&self) -> &[bool] {
         &self.active
+    }
+
+    /// `[hand.turn]` the stick's axis now (the held one unless it turns).
+    pub fn axis_now(&self) -> Vec3 {
+        self.frame[2]
+    }
+
+    /// `[hand.turn]` the angular velocity now, rad/s.
+    pub fn omega_now(&self) -> Vec3 {
+        self.omega
     }
 
     /// `[mass.chalk]` the mass, kg.
@@ -392,7 +541,7 @@ impl Stick {
 
     /// `[contact.distance]` particle `i`'s signed distance from the board at `base`.
     pub(super) fn distance(&self, base: f64, i: usize) -> f64 {
-        base + self.height[i]
+        base + self.height_now(i)
     }
 
     /// Refresh the height order after the particles `moved` changed height (or were worn away):
@@ -426,25 +575,85 @@ impl Stick {
     /// Float addition is monotone, so the touching particles are a prefix of `by_height`.
     pub(super) fn touching(&self, base: f64) -> usize {
         let lim = self.c.level + self.c.slack;
-        self.by_height.partition_point(|&i| base + self.height[i as usize] <= lim)
+        if self.drift == 0.0 {
+            return self.by_height.partition_point(|&i| base + self.height[i as usize] <= lim);
+        }
+        self.near(base, lim, false).len()
     }
 
-    /// The lowest active particle (by height, then id), if any.
-    pub(super) fn lowest_id(&self) -> Option<&u32> {
-        self.by_height.first()
-    }
-
-    /// The ids of the `count` lowest active particles, in id order.
-    pub(super) fn lowest_by_id(&self, count: usize) -> Vec<u32> {
-        let mut ids = self.by_height[..count].to_vec();
+    /// `[hand.turn]` the active particles whose signed distance now is at most `lim` (below it,
+    /// when `strict`), in id order: a prefix of the height order while the frame is the cached
+    /// one; else the prefix the drift bound admits, each tested with its height now.
+    pub(super) fn near(&self, base: f64, lim: f64, strict: bool) -> Vec<u32> {
+        let within = |s: f64| if strict { s < lim } else { s <= lim };
+        let count = self.by_height.partition_point(|&i| base + self.height[i as usize] <= lim + self.drift);
+        let mut ids: Vec<u32> = if self.drift == 0.0 {
+            self.by_height[..count].iter().copied().filter(|&i| within(base + self.height[i as usize])).collect()
+        } else {
+            self.by_height[..count].iter().copied().filter(|&i| within(self.distance(base, i as usize))).collect()
+        };
         ids.sort_unstable();
         ids
+    }
+
+    /// The lowest active particle (by height now, then id), if any.
+    pub(super) fn lowest_id(&self) -> Option<u32> {
+        let &first = self.by_height.first()?;
+        if self.drift == 0.0 {
+            return Some(first);
+        }
+        let lim = self.height[first as usize] + 2.0 * self.drift;
+        let count = self.by_height.partition_point(|&i| self.height[i as usize] <= lim);
+        self.by_height[..count]
+            .iter()
+            .copied()
+            .min_by(|&a, &b| self.height_now(a as usize).total_cmp(&self.height_now(b as usize)).then(a.cmp(&b)))
+    }
+
+    /// The ids of the active particles touching at `base`, in id order.
+    pub(super) fn touching_ids(&self, base: f64) -> Vec<u32> {
+        if self.drift == 0.0 {
+            let mut ids = self.by_height[..self.touching(base)].to_vec();
+            ids.sort_unstable();
+            return ids;
+        }
+        self.near(base, self.c.level + self.c.slack, false)
+    }
+
+    /// `[wear.patch]` the contact patch when a particle touches the board (none otherwise): the
+    /// active particles whose signed distance `s` is below `level + h` (`h` the patch depth), each
+    /// with its weight `min(1, (level + h - s) / h)` (`level + h` evaluated once), in id order.
+    pub(super) fn patch(&self) -> Vec<(u32, f64)> {
+        let base = self.base();
+        if self.touching(base) == 0 {
+            return Vec::new();
+        }
+        let (h, lim) = (self.c.patch_depth, self.c.level + self.c.patch_depth);
+        self.near(base, lim, true).into_iter().map(|i| (i, ((lim - self.distance(base, i as usize)) / h).min(1.0))).collect()
+    }
+
+    /// `[hand.coupling]` `[wear.patch]` the tip's reference point follows the patch's centre of
+    /// pressure: its offset from the centre becomes `(sum of w_i o_i) / (sum of w_i)` over the
+    /// patch (sums in id order; `o_i` particle i's offset), and is kept while nothing touches.
+    pub(super) fn follow_pressure(&mut self, patch: &[(u32, f64)]) {
+        if patch.is_empty() {
+            return;
+        }
+        let (mut sum, mut total) = (Vec3::zeros(), 0.0);
+        for &(id, w) in patch {
+            sum += self.offset_now(id as usize) * w;
+            total += w;
+        }
+        self.tip_offset = sum / total;
     }
 
     /// `[contact.through]` how many active particles are through the board at `base`.
     pub(super) fn through(&self, base: f64) -> usize {
         let lim = self.c.level - self.c.slack;
-        self.by_height.partition_point(|&i| base + self.height[i as usize] < lim)
+        if self.drift == 0.0 {
+            return self.by_height.partition_point(|&i| base + self.height[i as usize] < lim);
+        }
+        self.near(base, lim, true).len()
     }
 
     /// `[scene.start]` put the stick in a recorded state: the recessions replayed in order
@@ -483,6 +692,18 @@ impl Stick {
         }
         self.sort_by_height();
         self.set_work(st)?;
+        // [hand.turn] a turning stick's orientation, spin and tip reference (the scene checked
+        // that they belong to one)
+        if let (Some(e1), Some(e2), Some(a)) = (st.e1, st.e2, st.axis) {
+            self.frame = [Vec3::from(e1), Vec3::from(e2), Vec3::from(a)];
+            self.derive_all();
+        }
+        if let Some(w) = st.omega_rad_s {
+            self.omega = Vec3::from(w);
+        }
+        if let Some(t) = st.tip_offset_m {
+            self.tip_offset = Vec3::from(t);
+        }
         self.center = Vec3::from(st.center_m);
         self.velocity = Vec3::from(st.velocity_m_s);
         self.prev_collisions = st.contacts as usize;

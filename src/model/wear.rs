@@ -65,4 +65,7 @@ pub struct Deposit {
     pub volume_m3: f64,
     /// Width of the strip, m.
     pub width_m: f64,
+    /// `[board.contact]` how deep into the board's texture the stick reached while it laid this
+    /// strip, in RMS heights (`-inf`: every cell, the paper's readings' marks and swept strips).
+    pub level: f64,
 }

@@ -33,6 +33,9 @@ impl Hasher for Fx {
     fn write_u64(&mut self, i: u64) {
         self.add(i);
     }
+    fn write_i64(&mut self, i: i64) {
+        self.add(i as u64);
+    }
     fn write_usize(&mut self, i: usize) {
         self.add(i as u64);
     }

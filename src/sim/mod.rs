@@ -154,6 +154,9 @@ impl Simulation {
             flagged: stick.flagged.clone(),
             receded: scene.start.as_ref().map(|s| s.receded.clone()).unwrap_or_default(),
             work: scene.start.as_ref().map(|s| s.work_ids.iter().copied().zip(s.work_j.iter().copied()).collect()).unwrap_or_default(),
+            frame: scene.start.as_ref().and_then(|s| Some([s.e1?, s.e2?, s.axis?])),
+            omega: scene.start.as_ref().and_then(|s| s.omega_rad_s),
+            tip_offset: scene.start.as_ref().and_then(|s| s.tip_offset_m),
         };
         let stop = match &scene.start {
             Some(Start { step, steps: Some(k), .. }) => step + k,
@@ -185,7 +188,11 @@ impl Simulation {
             field,
             stick,
             marks: Marks::default(),
-            deposits: Deposits::default(),
+            deposits: if scene.run.reading == Reading::Wear {
+                Deposits::with_texture(crate::model::texture_of(scene))
+            } else {
+                Deposits::default()
+            },
             writing: Writing::default(),
             initial,
             summary,
@@ -331,7 +338,11 @@ impl Simulation {
             self.deposits.sweep(d);
         }
         for d in &e.deposits {
-            self.deposits.add(d);
+            if self.scene.run.reading == Reading::Wear {
+                self.deposits.lay(d);
+            } else {
+                self.deposits.add(d);
+            }
         }
         if self.scene.run.reading != Reading::Wear {
             // [board.coverage] the paper's readings lay one particle's volume at each mark
@@ -339,7 +350,7 @@ impl Simulation {
             for m in &rec.marks {
                 let uv = self.stick.board().uv(&Vec3::from(*m));
                 let r = self.scene.chalk.particle_radius_m;
-                self.deposits.add(&Deposit { from: uv, to: uv, volume_m3: wear.volume_m3, width_m: 2.0 * r });
+                self.deposits.add(&Deposit { from: uv, to: uv, volume_m3: wear.volume_m3, width_m: 2.0 * r, level: f64::NEG_INFINITY });
             }
         }
     }

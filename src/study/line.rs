@@ -12,6 +12,10 @@ use crate::model::{DEPOSIT_CELL_M, Deposits};
 /// so every cell the line crosses is sampled.
 pub const SAMPLE_M: f64 = DEPOSIT_CELL_M / 2.0;
 
+/// The length of path over which a station's centre is averaged, m: a millimetre, about the
+/// board's grain size five times, so a speck does not move the centre.
+pub const CENTRE_WINDOW_M: f64 = 1.0e-3;
+
 /// What a line is measured by (`[study.line]`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LineStats {
@@ -99,20 +103,27 @@ pub fn measure(d: &Deposits, path: &[[f64; 2]], from_m: f64, to_m: f64, half_spa
         let peak = row.iter().copied().fold(0.0, f64::max);
         if peak < 0.05 {
             gaps += 1;
-        } else {
-            let (mut w, mut m) = (0.0, 0.0);
-            for (o, a) in offsets.iter().zip(&row) {
-                if *a >= 0.5 * peak {
-                    w += a;
-                    m += a * o;
-                }
-            }
-            centres.push(m / w);
         }
         for (s, a) in mean.iter_mut().zip(&row) {
             *s += a / st.len() as f64;
         }
         rows.push(row);
+    }
+    // each station's centre: the opacity-weighted mean offset of the window of stations
+    // around it (CENTRE_WINDOW_M of path), so the board's grain does not move it
+    let half = (CENTRE_WINDOW_M / SAMPLE_M / 2.0).round() as usize;
+    for k in 0..rows.len() {
+        let (lo, hi) = (k.saturating_sub(half), (k + half + 1).min(rows.len()));
+        let (mut w, mut m) = (0.0, 0.0);
+        for row in &rows[lo..hi] {
+            for (o, a) in offsets.iter().zip(row) {
+                w += a;
+                m += a * o;
+            }
+        }
+        if w > 0.0 && rows[k].iter().copied().fold(0.0, f64::max) >= 0.05 {
+            centres.push(m / w);
+        }
     }
     if centres.is_empty() {
         return None;

@@ -314,20 +314,29 @@ pub fn render_json(scene_name: &str, rows: &[WearRow], verdicts: &[WearVerdict])
 #[cfg(test)]
 mod timestep_tests {
     /// `[study.wear]` `[num.stability]` a stroke's timestep is [`super::TIMESTEP_MARGIN`] times
-    /// the tighter of the travel and grip limits: the travel's for the writing hand at 1 Hz, the
-    /// grip's (`2 / (2 pi f)` s) at 10 kHz.
+    /// the tighter of the travel and grip limits: in the physical reading the travel's for the
+    /// writing hand at 1 Hz, the critically damped grip's (`2 (sqrt 2 - 1) / (2 pi f)` s) at
+    /// 10 kHz; in the wear reading, whose grip is implicit (`[hand.implicit]`), the travel's at both.
     #[test]
     fn the_study_timestep_is_the_margin_times_the_tighter_limit() {
-        use crate::model::{grip_limit_s, travel_limit_s};
+        use crate::model::{Reading, grip_limit_s, travel_limit_s};
         let base = crate::model::Scene::from_toml_str(crate::write::BASE_SCENE).expect("the base scene");
-        for hz in [1.0, 1e4] {
-            let s = super::stroke_scene(&base, 0.01, |s| s.hand.as_mut().expect("hand").frequency_hz = hz).expect("a stroke");
-            let particles = crate::model::generate(&s.chalk, s.run.reading, s.run.seed).len();
-            let mass = crate::model::chalk_mass(&s, particles);
-            let (travel, grip) = (travel_limit_s(&s, mass), grip_limit_s(&s));
-            assert_eq!(grip, 2.0 / (std::f64::consts::TAU * hz));
-            assert_eq!(s.run.timestep_s, super::TIMESTEP_MARGIN * travel.min(grip), "{hz} Hz");
-            assert_eq!(hz == 1e4, grip < travel, "{hz} Hz: grip {grip:e} s, travel {travel:e} s");
+        for reading in [Reading::Physical, Reading::Wear] {
+            let base = base.with_reading(reading);
+            for hz in [1.0, 1e4] {
+                let s = super::stroke_scene(&base, 0.01, |s| s.hand.as_mut().expect("hand").frequency_hz = hz).expect("a stroke");
+                let particles = crate::model::generate(&s.chalk, s.run.reading, s.run.seed).len();
+                let mass = crate::model::chalk_mass(&s, particles);
+                let (travel, grip) = (travel_limit_s(&s, mass), grip_limit_s(&s));
+                if reading == Reading::Wear {
+                    assert_eq!(grip, f64::INFINITY);
+                } else {
+                    let want = 2.0 * (2.0f64.sqrt() - 1.0) / (std::f64::consts::TAU * hz);
+                    assert!((grip - want).abs() <= 1e-15 * want, "{grip} against {want}");
+                }
+                assert_eq!(s.run.timestep_s, super::TIMESTEP_MARGIN * travel.min(grip), "{hz} Hz");
+                assert_eq!(hz == 1e4 && reading == Reading::Physical, grip < travel, "{hz} Hz: grip {grip:e} s, travel {travel:e} s");
+            }
         }
     }
 }

@@ -51,6 +51,11 @@ pub const FLOAT_QUANTITIES: &[(&str, &str, Tolerance)] = &[
     ("marks", "m", Tolerance { atol: 1e-12, rtol: 1e-9 }),
     ("hand", "m", Tolerance { atol: 1e-12, rtol: 1e-9 }),
     ("work", "J", Tolerance { atol: 1e-15, rtol: 1e-9 }),
+    ("e1", "", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("e2", "", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("axis", "", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("omega", "rad/s", Tolerance { atol: 1e-12, rtol: 1e-9 }),
+    ("tip_offset", "m", Tolerance { atol: 1e-12, rtol: 1e-9 }),
     ("mass_kg", "kg", Tolerance { atol: 0.0, rtol: 1e-12 }),
     ("timestep_s", "s", Tolerance { atol: 0.0, rtol: 0.0 }),
 ];
@@ -108,6 +113,11 @@ pub const RECORD_FIELDS: &[(&str, Rule)] = &[
     ("marks", Rule::Marks),
     ("hand", Rule::Vector),
     ("work", Rule::Work),
+    ("e1", Rule::Vector),
+    ("e2", Rule::Vector),
+    ("axis", Rule::Vector),
+    ("omega", Rule::Vector),
+    ("tip_offset", Rule::Vector),
 ];
 
 /// `[compare.tolerance]` the header's plain fields (field, the quantity a divergence in it is
@@ -142,6 +152,9 @@ pub const INITIAL_FIELDS: &[(&str, &str, Rule)] = &[
     ("contacts", INITIAL, Rule::Exact),
     ("step", INITIAL, Rule::Exact),
     ("work", INITIAL, Rule::Exact),
+    ("frame", INITIAL, Rule::Exact),
+    ("omega", INITIAL, Rule::Exact),
+    ("tip_offset", INITIAL, Rule::Exact),
 ];
 
 /// Fields of the header (`initial.` for its initial state) that are deliberately not
@@ -189,6 +202,11 @@ pub const QUANTITY_CLAUSES: &[(&str, &[&str])] = &[
     ("marks", &["board.mark"]),
     ("hand", &["hand.schedule"]),
     ("work", &["wear.bond", "wear.friction"]),
+    ("e1", &["hand.turn"]),
+    ("e2", &["hand.turn"]),
+    ("axis", &["hand.turn"]),
+    ("omega", &["hand.turn"]),
+    ("tip_offset", &["wear.patch", "hand.coupling"]),
     ("contacts", &["contact.touching", "step.recount"]),
     ("particles", &["particles.uniform", "particles.frame"]),
     ("surface_particles", &["particles.surface"]),

@@ -133,6 +133,8 @@ fn draw_driver(rng: &mut SplitMix64, s: &mut Scene, frame: (Vec3, Vec3, Vec3), w
             frequency_hz: rng.uniform(20.0, 200.0),
             damping_ratio: rng.uniform(0.3, 2.0),
             lift_m: rng.uniform(0.0005, 0.003),
+            torsion_n_m_rad: crate::model::DEFAULT_TORSION_N_M_RAD,
+            torsion_damping_ratio: 1.0,
         });
         return;
     }

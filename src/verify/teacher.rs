@@ -92,7 +92,17 @@ pub fn reference_starts(reference: &Decoded) -> Result<Vec<Start>, TeacherError>
         steps: Some(1),
         work_ids: Vec::new(),
         work_j: Vec::new(),
+        e1: None,
+        e2: None,
+        axis: None,
+        omega_rad_s: None,
+        tip_offset_m: None,
     };
+    // [hand.turn] a turning stick's state, from the header, then each record
+    if let Some([a, b, c]) = ini.frame {
+        (st.e1, st.e2, st.axis) = (Some(a), Some(b), Some(c));
+    }
+    (st.omega_rad_s, st.tip_offset_m) = (ini.omega, ini.tip_offset);
     let mut work: std::collections::BTreeMap<u32, f64> = ini.work.iter().copied().collect();
     let mut out = Vec::with_capacity(reference.records.len());
     for (i, r) in reference.records.iter().enumerate() {
@@ -113,6 +123,16 @@ pub fn reference_starts(reference: &Decoded) -> Result<Vec<Start>, TeacherError>
         st.contacts = r.get("contacts").and_then(Value::as_u64).ok_or_else(|| record_error(record, "no contacts".to_string()))?;
         st.flagged = ids(r, "broken", record)?;
         st.receded.extend(ids(r, "receded", record)?);
+        let turning = |key: &str| r.get(key).map(|_| v3(r, key, record)).transpose();
+        if let (Some(a), Some(b), Some(c)) = (turning("e1")?, turning("e2")?, turning("axis")?) {
+            (st.e1, st.e2, st.axis) = (Some(a), Some(b), Some(c));
+        }
+        if let Some(w) = turning("omega")? {
+            st.omega_rad_s = Some(w);
+        }
+        if let Some(t) = turning("tip_offset")? {
+            st.tip_offset_m = Some(t);
+        }
     }
     Ok(out)
 }

@@ -207,7 +207,7 @@ fn tolerance_overrides_are_checked() {
     assert_eq!(e, PolicyError::UnknownQuantity { quantity: "centre".into() });
     assert_eq!(
         e.to_string(),
-        "no float quantity \"centre\"; allowed: all, t, center, velocity, f_applied, f_gravity, f_normal, f_friction, f_net, marks, hand, work, mass_kg, timestep_s"
+        "no float quantity \"centre\"; allowed: all, t, center, velocity, f_applied, f_gravity, f_normal, f_friction, f_net, marks, hand, work, e1, e2, axis, omega, tip_offset, mass_kg, timestep_s"
     );
     let e = p.set_from_str("center=-1,0").unwrap_err();
     assert_eq!(e, PolicyError::Invalid { quantity: "center".into(), tolerance: Tolerance { atol: -1.0, rtol: 0.0 } });

@@ -198,10 +198,11 @@ fn the_start_list_limit_is_inclusive() {
     assert!(!ids_fit(MAX_IDS + 1));
 }
 
-/// `[num.stability]` `[hand.coupling]` the grip's warning: semi-implicit Euler keeps the spring
-/// stable only for `w dt < 2` (`w = 2 pi frequency_hz`), so the lowest frequency with `w dt`
-/// at least 2 at the paper's 20 ms is warned about, naming `hand.frequency_hz` and the
-/// timestep that keeps within the bound, and the frequency just below it is not.
+/// `[num.stability]` `[hand.coupling]` the grip's warning: semi-implicit Euler keeps an undamped
+/// spring (`hand.damping_ratio = 0`) stable only for `w dt < 2` (`w = 2 pi frequency_hz`), so
+/// the lowest frequency with `w dt` at least 2 at the paper's 20 ms is warned about, naming
+/// `hand.frequency_hz` and the timestep that keeps within the bound, and the frequency just below
+/// it is not.
 #[test]
 fn the_grip_is_warned_about_from_w_dt_of_two() {
     let dt = 0.02;
@@ -217,7 +218,7 @@ fn the_grip_is_warned_about_from_w_dt_of_two() {
     let below = f64::from_bits(f.to_bits() - 1);
     let grip = |hz: f64| {
         let s = Scene::from_toml_str(&format!(
-            "[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\nfrequency_hz = {hz:?}\n[run]\ntimestep_s = {dt:?}\n"
+            "[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\nfrequency_hz = {hz:?}\ndamping_ratio = 0.0\n[run]\ntimestep_s = {dt:?}\n"
         ))
         .unwrap();
         let sim = chalk::Simulation::new(&s).unwrap();
@@ -229,9 +230,39 @@ fn the_grip_is_warned_about_from_w_dt_of_two() {
         "{msg}"
     );
     assert_eq!(grip(below), None, "{below} Hz: w dt = {}", wdt(below));
-    let s = Scene::from_toml_str(&format!("[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\nfrequency_hz = {f:?}\n")).unwrap();
+    let s = Scene::from_toml_str(&format!("[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\nfrequency_hz = {f:?}\ndamping_ratio = 0.0\n"))
+        .unwrap();
     assert_eq!(chalk::model::grip_limit_s(&s), 2.0 / (std::f64::consts::TAU * f));
     assert_eq!(grip(f / 2.0), None);
+}
+
+/// `[num.stability]` `[hand.implicit]` a critically damped grip (the default `damping_ratio = 1`)
+/// under semi-implicit Euler is stable only for `w dt < 2 (sqrt 2 - 1) = 0.828` (the step's
+/// matrix `[[1 - a^2, a (1 - 2a)], [-a, 1 - 2a]]` has trace `2 - a^2 - 2a` and determinant
+/// `1 - 2a`; `1 + trace + det > 0` needs `a^2 + 4a < 4`), so it is warned about at `w dt` 0.85
+/// and not at 0.80; the wear reading's implicit grip is warned about at neither, and its limit
+/// is infinite.
+#[test]
+fn a_damped_grip_is_warned_about_below_two() {
+    let dt = 0.0005;
+    let warned = |wdt: f64, reading: &str| {
+        let f = wdt / (std::f64::consts::TAU * dt);
+        let s = Scene::from_toml_str(&format!(
+            "[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\nfrequency_hz = {f:?}\n[run]\ntimestep_s = {dt:?}\nreading = \"{reading}\"\n"
+        ))
+        .unwrap();
+        let sim = chalk::Simulation::new(&s).unwrap();
+        let w = chalk::model::stability_warning(&s, sim.header().mass_kg).into_iter().any(|(k, _)| k == "hand.frequency_hz");
+        (w, chalk::model::grip_limit_s(&s))
+    };
+    let bound = 2.0 * (2.0f64.sqrt() - 1.0);
+    approx::assert_relative_eq!(chalk::model::grip_stability_limit(1.0), bound, max_relative = 1e-15);
+    let (w, limit) = warned(0.85, "physical");
+    assert!(w, "w dt 0.85 is past the damped bound");
+    approx::assert_relative_eq!(limit, bound / (0.85 / dt), max_relative = 1e-12);
+    assert!(!warned(0.80, "physical").0, "w dt 0.80 is within it");
+    assert_eq!(warned(0.85, "wear"), (false, f64::INFINITY));
+    assert_eq!(warned(3.0, "wear"), (false, f64::INFINITY));
 }
 
 /// The messages of `key`'s errors when `toml` is read (none when it is valid).

@@ -101,7 +101,7 @@ fn a_blank_board_and_a_huge_one() {
 }
 
 fn strip(from: [f64; 2], to: [f64; 2], width_m: f64, volume_m3: f64) -> Deposit {
-    Deposit { from, to, width_m, volume_m3 }
+    Deposit { from, to, width_m, volume_m3, level: f64::NEG_INFINITY }
 }
 
 /// `[board.deposit]` a cell's coverage is the product of one-cell-wide ramps centred on the

@@ -162,12 +162,15 @@ center_m = [0.001, -0.002, 0.05]
 axis = [0.5, 0.0, -0.8660254037844386]
 velocity_m_s = [0.01, 0.02, -0.03]
 wear_energy_j_m3 = 2.5e8
+layer_stiffness_pa_m = 3.0e10
 
 [board]
 point_m = [0.0, 0.0, 0.001]
 normal = [0.0, 0.6, 0.8]
 mu_static = 0.8
 mu_kinetic = 0.5
+roughness_m = 2.0e-6
+roughness_length_m = 3.0e-4
 
 [motion]
 gravity_m_s2 = [0.0, 0.0, -9.8]
@@ -179,6 +182,8 @@ press_n = 2.0
 frequency_hz = 40.0
 damping_ratio = 0.8
 lift_m = 0.003
+torsion_n_m_rad = 0.5
+torsion_damping_ratio = 0.7
 
 [run]
 timestep_s = 0.001
@@ -206,6 +211,10 @@ work_ids = [2, 9]
 work_j = [0.001, 0.0025]
 "#;
 
+/// The keys [`EVERY_KEY`] cannot hold in the physical reading: a turning stick's state, which
+/// belongs to the wear reading with a hand (`[hand.turn]`).
+const TURNING: &str = "[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\n[run]\nreading = \"wear\"\n[start]\nstep = 3\ncenter_m = [0.0, 0.0, 0.04]\nvelocity_m_s = [0.0, 0.0, -0.1]\ncontacts = 5\nflagged = []\nreceded = []\ne1 = [1.0, 0.0, 0.0]\ne2 = [0.0, 1.0, 0.0]\naxis = [0.0, 0.0, 1.0]\nomega_rad_s = [0.1, 0.0, -0.2]\ntip_offset_m = [0.0, 0.001, -0.04]\n";
+
 /// The keys [`EVERY_KEY`] cannot hold together with a hand: the applied force.
 const APPLIED: &str = "[motion]\napplied_force = [[0.0, 0.25, 0.0, -0.5], [0.5, 0.3, 0.1, -0.6]]\n";
 
@@ -231,7 +240,7 @@ fn value_of(toml: &str, key: &str) -> Option<String> {
 fn every_key_round_trips_with_a_non_default_value() {
     let defaults = Scene::paper().to_toml();
     let mut texts = Vec::new();
-    for src in [EVERY_KEY, APPLIED] {
+    for src in [EVERY_KEY, APPLIED, TURNING] {
         let s = Scene::from_toml_str(src).unwrap_or_else(|e| panic!("{e}"));
         let text = s.to_toml();
         let back = Scene::from_toml_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
@@ -571,6 +580,11 @@ fn with_start_work(work: &[f64]) -> chalk::model::Start {
         steps: None,
         work_ids: (0..work.len() as u32).collect(),
         work_j: work.to_vec(),
+        e1: None,
+        e2: None,
+        axis: None,
+        omega_rad_s: None,
+        tip_offset_m: None,
     }
 }
 
@@ -630,6 +644,6 @@ fn every_range_holds_at_its_ends() {
         }
         checked += 1;
     }
-    // spec/scene-keys.md lists 28 keys with a number range or a bounded 3-vector
-    assert_eq!(checked, 28, "keys with number ranges");
+    // spec/scene-keys.md lists 36 keys with a number range or a bounded 3-vector
+    assert_eq!(checked, 36, "keys with number ranges");
 }

@@ -122,9 +122,10 @@ fn the_grip_is_a_spring_and_a_damper() {
     approx::assert_relative_eq!(force.z, plan.stiffness_n_m * 0.0005 - plan.damping_n_s_m * 0.01, max_relative = 1e-9);
 }
 
-/// `[hand.coupling]`: on the built-in base the stick follows the hand: 20 ms after the stroke
-/// starts it moves within 10 % of the hand's speed, and while pressing it lags by less than a
-/// millimetre.
+/// `[hand.coupling]` `[hand.turn]`: on the built-in base the stick follows the hand: 20 ms after
+/// the stroke starts its contact point (`v + omega x (tip_offset - r n)`, from the record) moves
+/// within 10 % of the hand's speed, and while pressing the tip lags by less than 2 mm (the centre
+/// of pressure moves over the worn facet as it forms, `[wear.patch]`).
 #[test]
 fn the_stick_follows_the_hand() {
     let scene = stroke(0.1, Reading::Wear, |_| {});
@@ -133,11 +134,34 @@ fn the_stick_follows_the_hand() {
     let press = plan.segments.iter().find(|s| s.mode == HandMode::Press).unwrap();
     let dt = scene.run.timestep_s;
     let k = ((press.t0 + 0.020) / dt).round() as usize;
-    let v = Vec3::from(recs[k].velocity);
-    let speed = (v.x * v.x + v.y * v.y).sqrt();
+    let r = &recs[k];
+    let n = Vec3::from(scene.board.normal.vec3());
+    let lever = Vec3::from(r.tip_offset.unwrap()) - n * scene.chalk.particle_radius_m;
+    let v = Vec3::from(r.velocity) + Vec3::from(r.omega.unwrap()).cross(&lever);
+    let speed = (v - n * v.dot(&n)).norm();
     assert!((speed - scene.hand.as_ref().unwrap().speed_m_s).abs() < 0.1 * 0.2, "{speed} m/s at 20 ms");
     let lag = sim.writing().hand_lag_max_m.unwrap();
-    assert!(lag < 1e-3, "lag {lag}");
+    assert!(lag < 2e-3, "lag {lag}");
+}
+
+/// `[hand.implicit]` `[hand.turn]`: the wear reading's grips are implicit, so a grip far past
+/// semi-implicit Euler's bound (`w dt` = 6.3 at 2 kHz and 0.5 ms, against 0.83) is stable: the
+/// stick follows the hand within a millimetre, stays near the board and writes the stroke.
+#[test]
+fn a_stiff_grip_is_stable_in_the_wear_reading() {
+    let scene = stroke(0.03, Reading::Wear, |s| {
+        let h = s.hand.as_mut().unwrap();
+        h.frequency_hz = 2000.0;
+        h.torsion_n_m_rad = 1.0e3;
+    });
+    let (sim, recs) = run(&scene);
+    assert!(sim.summary().finite);
+    let start = Vec3::from(scene.chalk.center_m);
+    let far = recs.iter().map(|r| (Vec3::from(r.center) - start).norm()).fold(0.0, f64::max);
+    assert!(far < 0.05, "the stick stays within its stroke: {far} m");
+    let w = sim.writing();
+    assert!(w.hand_lag_max_m.unwrap() < 1e-3, "{w:?}");
+    assert!(w.sliding_distance_m > 0.02, "{w:?}");
 }
 
 /// `[wear.reading]`: where nothing slides the wear reading is the physical one: a free fall onto
@@ -174,31 +198,60 @@ fn the_volume_one_recession_removes() {
     approx::assert_relative_eq!(m.width_m, (m.volume_m3 / 0.0004).sqrt(), max_relative = 1e-12);
 }
 
-/// `[wear.bond]`: a particle's work grows by its share of `max(0, -f_friction . dx)` each step
-/// it touches; it is flagged the step its work reaches `w V`, which it then loses. The trace's
-/// `work` shows it; the worn volume is the friction work on the touching particles over w.
+/// `[hand.turn]` Rodrigues' rotation of `x` by the rotation vector `phi`, worked out here.
+fn rodrigues(x: Vec3, phi: Vec3) -> Vec3 {
+    let t = phi.norm();
+    if t == 0.0 {
+        return x;
+    }
+    let k = phi / t;
+    x * t.cos() + k.cross(&x) * t.sin() + k * (k.dot(&x) * (1.0 - t.cos()))
+}
+
+/// `[wear.bond]` `[wear.patch]` `[hand.turn]`: each step the friction work
+/// `W = max(0, -f_friction . dx_c)` (the contact point's displacement, the turn included) is
+/// shared over the particles the record lists; a particle's work grows by its share; it is
+/// flagged the step its work reaches `w V`, which it then loses. From the trace alone: every
+/// share is non-negative, a particle not flagged holds less than `w V`, and the shares sum to W;
+/// the worn volume is the friction work over w.
 #[test]
 fn bonds_break_by_frictional_work() {
     let scene = stroke(0.03, Reading::Wear, |s| s.chalk.wear_energy_j_m3 = 2.0e6);
     let (sim, recs) = run(&scene);
     let e = sim.stick().wear().bond_energy_j;
+    let n = Vec3::from(scene.board.normal.vec3());
+    let r_p = scene.chalk.particle_radius_m;
+    let dt = scene.run.timestep_s;
     let mut work: std::collections::BTreeMap<u32, f64> = std::collections::BTreeMap::new();
     let mut flagged = 0;
-    for r in &recs {
+    let mut shared = 0;
+    for (k, r) in recs.iter().enumerate() {
         let pairs = r.work.as_ref().unwrap();
-        let dx = Vec3::from(r.center) - Vec3::from(recs.get((r.step as usize).wrapping_sub(2)).map_or(scene.chalk.center_m, |p| p.center));
-        let w = (-(Vec3::from(r.f_friction).dot(&dx))).max(0.0);
+        let before_center = if k == 0 { Vec3::from(scene.chalk.center_m) } else { Vec3::from(recs[k - 1].center) };
+        let phi = Vec3::from(r.omega.unwrap()) * dt;
+        // the contact point before the turn: the tip offset after the step, turned back
+        let cop = rodrigues(Vec3::from(r.tip_offset.unwrap()), -phi) - n * r_p;
+        let dx_c = (Vec3::from(r.center) - before_center) + (rodrigues(cop, phi) - cop);
+        let w = (-(Vec3::from(r.f_friction).dot(&dx_c))).max(0.0);
+        let mut sum = 0.0;
         for &(id, j) in pairs {
             let before = work.get(&id).copied().unwrap_or(0.0);
-            let grown = before + w / pairs.len() as f64;
             let broke = r.broken.contains(&id);
-            assert_eq!(broke, grown >= e, "step {}: id {id} at {grown} J of {e} J", r.step);
-            let want = if broke { grown - e } else { grown };
-            approx::assert_relative_eq!(j, want, max_relative = 1e-9, epsilon = 1e-18);
+            let share = j - before + if broke { e } else { 0.0 };
+            assert!(share >= -1e-12 * e, "step {}: id {id} share {share}", r.step);
+            assert!(broke || j < e, "step {}: id {id} holds {j} J of {e} J unflagged", r.step);
+            sum += share;
             work.insert(id, j);
             flagged += usize::from(broke);
         }
+        if !pairs.is_empty() {
+            shared += 1;
+            approx::assert_relative_eq!(sum, w, max_relative = 1e-6, epsilon = 1e-7 * e);
+        } else {
+            assert!(w == 0.0 || Vec3::from(r.f_friction) == Vec3::zeros(), "step {}: work {w} with nobody touching", r.step);
+        }
     }
+    assert!(shared > 100, "steps that shared work: {shared}");
     assert!(flagged > 5, "bonds broke: {flagged}");
     let writing = sim.writing();
     approx::assert_relative_eq!(writing.worn_volume_m3, writing.friction_work_j / 2.0e6, max_relative = 1e-9);
@@ -247,7 +300,9 @@ fn the_chalk_lies_along_the_stroke_without_gaps() {
     let wear_cov = sim.writing().coverage.unwrap();
     let (p, _) = run(&stroke(0.05, Reading::Physical, |_| {}));
     let phys_cov = p.writing().coverage.unwrap();
-    assert!(wear_cov > 0.8 && phys_cov < 0.6, "coverage: wear {wear_cov}, physical {phys_cov}");
+    // the wear reading's coverage is the mean opacity of the swept cells ([board.coverage]): a
+    // grainy line, partly covered, never saturated
+    assert!(wear_cov > 0.3 && wear_cov < 0.95 && phys_cov < 0.6, "coverage: wear {wear_cov}, physical {phys_cov}");
 }
 
 /// `[board.deposit]`: a cell's opacity is `1 - exp(-t / 1 um)` of its thickness; a square strip
@@ -258,7 +313,13 @@ fn the_board_image_shows_thickness() {
     let cell = chalk::model::DEPOSIT_CELL_M;
     let mut d = chalk::model::Deposits::default();
     let vol = 4.0 * cell * cell * 1.0e-6; // 1 um over four cells
-    d.add(&chalk::model::Deposit { from: [2.0 * cell, 2.0 * cell], to: [2.0 * cell, 2.0 * cell], volume_m3: vol, width_m: 2.0 * cell });
+    d.add(&chalk::model::Deposit {
+        from: [2.0 * cell, 2.0 * cell],
+        to: [2.0 * cell, 2.0 * cell],
+        volume_m3: vol,
+        width_m: 2.0 * cell,
+        level: f64::NEG_INFINITY,
+    });
     let cells = d.cells();
     // the square spans [1.5, 2.5] cells... centred on a cell corner at (2, 2): four full cells
     assert_eq!(cells.iter().map(|c| c.0).collect::<Vec<_>>(), vec![(1, 1), (1, 2), (2, 1), (2, 2)], "{cells:?}");
@@ -455,7 +516,7 @@ fn the_built_in_scene_writes() {
     let (sim, _) = run(&s);
     assert!(sim.warnings().is_empty(), "{:?}", sim.warnings());
     let w = sim.writing();
-    assert!(w.coverage.unwrap() > 0.8 && w.worn_volume_m3 > 0.0, "{w:?}");
+    assert!(w.coverage.unwrap() > 0.3 && w.worn_volume_m3 > 0.0, "{w:?}");
     let printed = Command::new(env!("CARGO_BIN_EXE_chalk")).arg("default-scene").output().unwrap();
     assert_eq!(Scene::from_toml_str(&String::from_utf8(printed.stdout).unwrap()).unwrap(), s);
     let case = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/conformance/builtin.toml")).unwrap();

@@ -20,7 +20,7 @@ pub use fields::{Absent, Direction, DirectionError, FieldInfo, FloatRange, IntRa
 use fields::{choice, section};
 
 use crate::model::limits::{MAX_COORD_M, MAX_GRAVITY_M_S2, MAX_PARTICLES, MAX_SPEED_M_S, MAX_STEPS};
-use crate::num::vec::{Vec3, norm};
+use crate::num::vec::{Vec3, dot, norm};
 
 choice! {
     /// Which initial representation of paper section 2 to build (`[particles.tip-rings]`,
@@ -106,6 +106,9 @@ section! {
         /// specific wear energy w of the wear reading: frictional work per volume worn off ([wear.bond])
         #[serde(skip_serializing_if = "is_default_wear_energy")]
         pub wear_energy_j_m3: f64 = default { DEFAULT_WEAR_ENERGY_J_M3 }, range FloatRange::open(0.0, 1.0e15), unit "J/m^3";
+        /// the wear reading's stiffness of the chalk's worn face pressed into the board's texture ([board.contact])
+        #[serde(skip_serializing_if = "is_default_layer_stiffness")]
+        pub layer_stiffness_pa_m: f64 = default { DEFAULT_LAYER_STIFFNESS_PA_M }, range FloatRange::open(1.0e3, 1.0e18), unit "Pa/m";
     }
 }
 
@@ -115,6 +118,33 @@ section! {
 /// the hand): w = mu_k N L / V = 0.634 * 1 N * 1000 m / 5.1e-6 m^3 = 1.2e8. It is ten times the
 /// energy density of crushing chalk (compressive strength ~10 MPa): most friction work is heat.
 pub const DEFAULT_WEAR_ENERGY_J_M3: f64 = 1.2e8;
+
+/// `[board.texture]` the default RMS height of the board's surface, m: an estimate, a painted or
+/// enamelled chalkboard's roughness Ra of about a micrometre (RMS about 1.25 Ra for a Gaussian
+/// surface); slate is rougher.
+pub const DEFAULT_ROUGHNESS_M: f64 = 1.0e-6;
+
+/// `[board.texture]` the default correlation length of the board's texture, m: an estimate, the
+/// size of the specks a chalk line shows on a dark board (a few tenths of a millimetre).
+pub const DEFAULT_ROUGHNESS_LENGTH_M: f64 = 2.0e-4;
+
+/// `[board.contact]` the default stiffness of the chalk's worn face pressed into the texture,
+/// Pa/m: an estimate, the powdery layer a stick wears to (modulus about 10 MPa) over about 0.1 mm,
+/// 1e11 Pa/m, so the face reaches the board's mean height under `k s` = 100 kPa (1 N on a
+/// 10 mm^2 facet).
+pub const DEFAULT_LAYER_STIFFNESS_PA_M: f64 = 1.0e11;
+
+fn is_default_roughness(v: &f64) -> bool {
+    *v == DEFAULT_ROUGHNESS_M
+}
+
+fn is_default_roughness_length(v: &f64) -> bool {
+    *v == DEFAULT_ROUGHNESS_LENGTH_M
+}
+
+fn is_default_layer_stiffness(v: &f64) -> bool {
+    *v == DEFAULT_LAYER_STIFFNESS_PA_M
+}
 
 /// `[trace.scene_hash]` keys added after spec version 1 are hashed only when they are not at
 /// their default, so every scene of version 1 keeps its hash.
@@ -139,6 +169,12 @@ section! {
         pub mu_static: f64 = default { 0.7 }, range FloatRange::closed(0.0, 100.0), unit "";
         /// coefficient of kinetic friction (paper section 5)
         pub mu_kinetic: f64 = default { 0.634 }, range FloatRange::closed(0.0, 100.0), unit "";
+        /// the wear reading's board texture ([board.texture]): RMS height of the surface (a painted or enamelled chalkboard, about a micrometre)
+        #[serde(skip_serializing_if = "is_default_roughness")]
+        pub roughness_m: f64 = default { DEFAULT_ROUGHNESS_M }, range FloatRange::open(0.0, 1.0e-3), unit "m";
+        /// the texture's correlation length ([board.texture]): the grain of the chalk a line shows
+        #[serde(skip_serializing_if = "is_default_roughness_length")]
+        pub roughness_length_m: f64 = default { DEFAULT_ROUGHNESS_LENGTH_M }, range FloatRange::open(1.0e-6, 0.1), unit "m";
     }
 }
 
@@ -169,7 +205,28 @@ section! {
         pub damping_ratio: f64 = default { 1.0 }, range FloatRange::closed(0.0, 100.0), unit "";
         /// how far the hand lifts the tip off the board between strokes ([hand.lift])
         pub lift_m: f64 = default { 0.002 }, range FloatRange::open(0.0, 1.0), unit "m";
+        /// the wear reading's grip in rotation ([hand.turn]): torque per radian of turn from the held orientation
+        #[serde(skip_serializing_if = "is_default_torsion")]
+        pub torsion_n_m_rad: f64 = default { DEFAULT_TORSION_N_M_RAD }, range FloatRange::open(0.0, 1.0e6), unit "N m/rad";
+        /// damping ratio of the grip in rotation: c = 2 zeta sqrt(k I) with I the stick's transverse moment ([hand.turn])
+        #[serde(skip_serializing_if = "is_default_torsion_damping")]
+        pub torsion_damping_ratio: f64 = default { 1.0 }, range FloatRange::closed(0.0, 100.0), unit "";
     }
+}
+
+/// `[hand.turn]` the default stiffness of the grip in rotation, N m/rad: an estimate, two finger
+/// pads about 15 mm apart (`d`), each about 2 N/mm stiff under a load of a newton (`k_p`; Pawluk
+/// and Howe 1999, Serina et al. 1997 measure 1 to 4 N/mm), `k_p d^2 / 2` = 0.2 N m/rad: a held
+/// stick turns a few degrees under the torque of its contact (1 N at 20 to 40 mm), so a stick laid
+/// on its side settles onto the board and a tip conforms to it.
+pub const DEFAULT_TORSION_N_M_RAD: f64 = 0.2;
+
+fn is_default_torsion(v: &f64) -> bool {
+    *v == DEFAULT_TORSION_N_M_RAD
+}
+
+fn is_default_torsion_damping(v: &f64) -> bool {
+    *v == 1.0
 }
 
 /// `[hand.coupling]` the default natural frequency of the grip, Hz: stiff enough that the lag
@@ -221,6 +278,10 @@ section! {
 /// run can hand on.
 const REACHED: f64 = f64::MAX;
 
+/// `[scene.start]` the bound on a component of a `[start]` frame's unit vectors: 1 and the
+/// rounding of a unit vector's norm.
+const UNIT_COMPONENT: f64 = 1.0 + 1.0e-12;
+
 section! {
     /// `[scene.start]` the state a run resumes from: the state after `step` steps, as a trace
     /// records it. Absent in an ordinary scene; `chalk conformance --mode step` writes it to
@@ -247,6 +308,21 @@ section! {
         /// [start] only, wear reading: that work, one per id of start.work_ids
         #[serde(skip_serializing_if = "Vec::is_empty")]
         pub work_j: Vec<f64> = default { Vec::new() }, range FloatRange::closed(0.0, 1.0e30), unit "J";
+        /// [start] only, wear reading with a hand: the body's x axis in the world ([hand.turn]); with start.e2 and start.axis
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub e1: Option<[f64; 3]> = default { None }, range MaxAbs(UNIT_COMPONENT), unit "";
+        /// [start] only: the body's y axis in the world ([hand.turn])
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub e2: Option<[f64; 3]> = default { None }, range MaxAbs(UNIT_COMPONENT), unit "";
+        /// [start] only: the stick's axis in the world ([hand.turn])
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub axis: Option<[f64; 3]> = default { None }, range MaxAbs(UNIT_COMPONENT), unit "";
+        /// [start] only, wear reading with a hand: the angular velocity ([hand.turn])
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub omega_rad_s: Option<[f64; 3]> = default { None }, range MaxAbs(REACHED), unit "rad/s";
+        /// [start] only, wear reading with a hand: the tip's reference point as an offset from the centre ([wear.patch])
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub tip_offset_m: Option<[f64; 3]> = default { None }, range MaxAbs(REACHED), unit "m";
     }
 }
 
@@ -408,6 +484,27 @@ impl Scene {
                 "start.work_j",
                 format!("must have one value per id of start.work_ids ({}); got {}", st.work_ids.len(), st.work_j.len()),
             ));
+        }
+        let frame = [st.e1.is_some(), st.e2.is_some(), st.axis.is_some()];
+        if frame.contains(&true) && frame.contains(&false) {
+            return Some(("start.e1", "start.e1, start.e2 and start.axis go together: give all three or none".to_string()));
+        }
+        let turning = [st.e1.is_some(), st.omega_rad_s.is_some(), st.tip_offset_m.is_some()];
+        if turning.contains(&true) && (self.run.reading != Reading::Wear || self.hand.is_none()) {
+            return Some((
+                "start.e1",
+                "start.e1, start.e2, start.axis, start.omega_rad_s and start.tip_offset_m are the state of a turning stick: the wear reading with a [hand] only ([hand.turn])".to_string(),
+            ));
+        }
+        if let (Some(a), Some(b), Some(c)) = (st.e1, st.e2, st.axis) {
+            let (a, b, c) = (Vec3::from(a), Vec3::from(b), Vec3::from(c));
+            let off = [norm(&a) - 1.0, norm(&b) - 1.0, norm(&c) - 1.0, dot(&a, &b), dot(&a, &c), dot(&b, &c)];
+            if off.iter().any(|x| x.abs() > 1e-9) || dot(&crate::num::vec::cross(&a, &b), &c) < 0.0 {
+                return Some((
+                    "start.e1",
+                    "start.e1, start.e2 and start.axis must be orthonormal and right-handed (e1 x e2 = axis), to within 1e-9".to_string(),
+                ));
+            }
         }
         let n = self.steps();
         if st.step >= n {

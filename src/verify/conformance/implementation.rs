@@ -230,6 +230,11 @@ mod tests {
             steps: Some(1),
             work_ids: vec![3; work],
             work_j: vec![0.5; work],
+            e1: None,
+            e2: None,
+            axis: None,
+            omega_rad_s: None,
+            tip_offset_m: None,
         }
     }
 
