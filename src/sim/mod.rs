@@ -275,7 +275,11 @@ impl Simulation {
         self.crossing_sum += rec.crossing as f64;
         s.crossing_per_step_mean = self.crossing_sum / (rec.step - self.initial.step) as f64;
         let forces_finite = rec.f_net.iter().chain(&rec.f_friction).chain(&rec.f_normal).all(|x| x.is_finite());
-        if !self.stick.is_finite() || !forces_finite {
+        // [run.finite] what the summary reports of the writing is a result too: a worn volume or
+        // a friction work that overflowed is not a success
+        let w = &self.writing;
+        let writing_finite = w.worn_m3.is_finite() && w.friction_work_j.is_finite() && w.sliding_m.is_finite();
+        if !self.stick.is_finite() || !forces_finite || !writing_finite {
             s.finite = false;
         }
         Some(rec)

@@ -497,3 +497,24 @@ fn errors_found_by_the_run_name_their_place() {
     assert_eq!(o.status.code(), Some(2));
     assert!(err(&o).contains("start.toml: line 6, column 11"), "{}", err(&o));
 }
+
+/// `[run.finite]` `[scene.ranges]` (defect 5) a wear energy so small that the worn volume (the
+/// work over it) overflows, or reads 1e298 m^3, is refused naming the key and its range, so no
+/// run reports `finite: true` beside it; the least wear energy allowed still gives a finite
+/// summary.
+#[test]
+fn a_worn_volume_that_overflows_is_refused() {
+    let d = tmp("wear-energy");
+    for w in ["5e-324", "1e-300", "999.0"] {
+        write(&d, "s.toml", &format!("[chalk]\nwear_energy_j_m3 = {w}\n[run]\nreading = \"wear\"\nduration_s = 0.01\n"));
+        let o = chalk(&["validate", "s.toml"], &d);
+        assert_eq!(o.status.code(), Some(2), "{w}");
+        let e = err(&o);
+        assert!(e.contains("chalk.wear_energy_j_m3") && e.contains("1000"), "{w}: {e}");
+    }
+    write(&d, "s.toml", "[chalk]\nwear_energy_j_m3 = 1000.0\n[run]\nreading = \"wear\"\nduration_s = 0.01\n");
+    let o = chalk(&["run", "s.toml", "--out", "out"], &d);
+    assert!(o.status.success(), "{}", err(&o));
+    let summary = std::fs::read_to_string(d.join("out/summary.json")).unwrap();
+    assert!(summary.contains("\"finite\": true"), "{summary}");
+}

@@ -105,7 +105,7 @@ section! {
         pub velocity_m_s: [f64; 3] = default { [0.0, 0.0, 0.0] }, range MaxAbs(MAX_SPEED_M_S), unit "m/s";
         /// specific wear energy w of the wear reading: frictional work per volume worn off ([wear.bond])
         #[serde(skip_serializing_if = "is_default_wear_energy")]
-        pub wear_energy_j_m3: f64 = default { DEFAULT_WEAR_ENERGY_J_M3 }, range FloatRange::open(0.0, 1.0e15), unit "J/m^3";
+        pub wear_energy_j_m3: f64 = default { DEFAULT_WEAR_ENERGY_J_M3 }, range FloatRange::closed(MIN_WEAR_ENERGY_J_M3, 1.0e15), unit "J/m^3";
         /// the wear reading's stiffness of the chalk's worn face pressed into the board's texture ([board.contact])
         #[serde(skip_serializing_if = "is_default_layer_stiffness")]
         pub layer_stiffness_pa_m: f64 = default { DEFAULT_LAYER_STIFFNESS_PA_M }, range FloatRange::open(1.0e3, 1.0e18), unit "Pa/m";
@@ -118,6 +118,12 @@ section! {
 /// the hand): w = mu_k N L / V = 0.634 * 1 N * 1000 m / 5.1e-6 m^3 = 1.2e8. It is ten times the
 /// energy density of crushing chalk (compressive strength ~10 MPa): most friction work is heat.
 pub const DEFAULT_WEAR_ENERGY_J_M3: f64 = 1.2e8;
+
+/// `[wear.bond]` the least specific wear energy a scene may give, J/m^3: a joule of friction
+/// wearing off a millilitre of chalk, four orders of magnitude below any chalk (the default is
+/// 1.2e8). Below it the worn volume is not a measurement: at 5e-324 it overflowed to infinity and
+/// at 1e-300 it read 3.2e298 m^3, both reported as a finite run.
+pub const MIN_WEAR_ENERGY_J_M3: f64 = 1.0e3;
 
 /// `[board.texture]` the default RMS height of the board's surface, m: an estimate, a painted or
 /// enamelled chalkboard's roughness Ra of about a micrometre (RMS about 1.25 Ra for a Gaussian
