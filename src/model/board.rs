@@ -260,11 +260,6 @@ pub struct Deposits {
     texture: Option<(Texture, Grid)>,
 }
 
-/// `[board.contact]` the width of the ramp from a cell the face does not reach to one it does, in
-/// RMS heights: a cell whose height is `z` above the contact level takes chalk in proportion to
-/// `clamp(1/2 + z / TEXTURE_RAMP, 0, 1)` (a sharp threshold would alias the field's cells).
-pub const TEXTURE_RAMP: f64 = 0.25;
-
 /// `[board.deposit]` a cell's coverage below this is the rounding of a ramp that ends at the
 /// cell's edge (the cell lies outside the strip): it takes no chalk.
 pub const MIN_COVER: f64 = 1e-9;
@@ -436,13 +431,14 @@ impl Deposits {
         if let Some((texture, heights)) = self.texture.as_mut()
             && d.level.is_finite()
         {
-            // [board.contact] only where the face reaches: the coverage times the ramp of the
-            // cell's height above the level, unless the face reaches no cell of the strip
+            // [board.contact] only where the face reaches, in proportion to the local pressure:
+            // the coverage times the cell's height above the level (its overlap with the pressed
+            // layer), unless the face reaches no cell of the strip
             let reached: Vec<((i64, i64), f64)> = cells
                 .iter()
                 .map(|&((i, j), cover)| {
                     let z = Deposits::cell_height(texture, heights, i, j);
-                    ((i, j), cover * (0.5 + (z - d.level) / TEXTURE_RAMP).clamp(0.0, 1.0))
+                    ((i, j), cover * (z - d.level).max(0.0))
                 })
                 .collect();
             if reached.iter().any(|c| c.1 > 0.0) {

@@ -31,7 +31,7 @@ mod wear;
 
 pub use board::{
     BoardFrame, COVERED_OPACITY, DEPOSIT_CELL_M, Deposits, EMPTY_RASTER_SIDE, MAX_RASTER_SIDE, MAX_STRIP_M, MIN_COVER, Mark, Marks,
-    OPAQUE_THICKNESS_M, RASTER_MARGIN_PX, Raster, TEXTURE_RAMP,
+    OPAQUE_THICKNESS_M, RASTER_MARGIN_PX, Raster,
 };
 pub use hand::{HandInput, HandMode, HandPlan, Segment, Target};
 pub use limits::{

@@ -556,9 +556,9 @@ impl Stick {
             };
             p.to = to;
             p.volume_m3 += volume;
-            p.level_sum += level;
+            p.level_sum += volume * level;
             p.steps += 1;
-            if flagged.binary_search(&id).is_ok() || (p.to[0] - p.from[0]).hypot(p.to[1] - p.from[1]) >= STRIP_M {
+            if flagged.binary_search(&id).is_ok() || core_math::hypot(p.to[0] - p.from[0], p.to[1] - p.from[1]) >= STRIP_M {
                 extra.deposits.push(strip_of(&p, width));
                 if flagged.binary_search(&id).is_err() {
                     next.push(Pending { from: p.to, volume_m3: 0.0, level_sum: 0.0, steps: 0, ..p });
@@ -673,9 +673,17 @@ impl Stick {
 pub const STRIP_M: f64 = 4.0e-4;
 
 /// `[wear.deposit]` a pending strip as laid chalk: its volume over its path, at its mean contact
-/// level (`level_sum / steps`).
+/// level weighted by chalk (`level_sum / volume`; a strip without chalk reaches every cell: it
+/// lays nothing, and is only swept). A step that lays no chalk (the landing step, whose phase 1
+/// saw no contact and so no normal force, has a level of +38) does not move the strip's level.
 fn strip_of(p: &Pending, width_m: f64) -> Deposit {
-    Deposit { from: p.from, to: p.to, volume_m3: p.volume_m3, width_m, level: p.level_sum / f64::from(p.steps.max(1)) }
+    Deposit {
+        from: p.from,
+        to: p.to,
+        volume_m3: p.volume_m3,
+        width_m,
+        level: if p.volume_m3 > 0.0 { p.level_sum / p.volume_m3 } else { f64::NEG_INFINITY },
+    }
 }
 
 /// `[wear.trail]` the end nearest to `own` (the first on ties) among `ends`, if within

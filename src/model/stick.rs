@@ -137,7 +137,8 @@ pub(super) struct Pending {
     pub(super) to: [f64; 2],
     /// Chalk laid on it, m^3.
     pub(super) volume_m3: f64,
-    /// `[board.contact]` its contact level summed over the steps it has been laid, RMS heights.
+    /// `[board.contact]` its steps' contact levels weighted by their chalk, summed (RMS heights
+    /// times m^3).
     pub(super) level_sum: f64,
     /// Steps laid.
     pub(super) steps: u32,
@@ -566,9 +567,9 @@ impl Stick {
     }
 
     pub(super) fn sort_by_height(&mut self) {
-        let mut ids: Vec<u32> = (0..self.body.len() as u32).filter(|&i| self.active[i as usize]).collect();
-        ids.sort_by(|&a, &b| self.height[a as usize].total_cmp(&self.height[b as usize]).then(a.cmp(&b)));
-        self.by_height = ids;
+        let ids: Vec<u32> = (0..self.body.len() as u32).filter(|&i| self.active[i as usize]).collect();
+        // the order of (height, id), in linear time (crate::num::order)
+        self.by_height = crate::num::order::by_key(ids, |i| self.height[i as usize]);
     }
 
     /// `[contact.touching]` how many active particles touch or cross the board at `base`.

@@ -20,7 +20,7 @@ pub fn cylinder_inertia(mass: f64, radius: f64, length: f64) -> [f64; 3] {
 /// `[hand.turn]` the rotation vector (axis times angle, rad) that turns `held` onto `now`:
 /// `s = ((h1 x f1) + (h2 x f2) + (h3 x f3)) / 2` (the axial vector of `R - R^T` over 2, `R` the
 /// turn, so `|s|` is the sine of the angle), `c = ((f1 . h1 + f2 . h2) + f3 . h3 - 1) / 2` its
-/// cosine, the angle `atan2(|s|, c)`; the vector `s * (angle / |s|)`, or 0 when `|s| = 0`.
+/// cosine, the angle `atan2(|s|, c)` (CORE-MATH, correctly rounded); the vector `s * (angle / |s|)`, or 0 when `|s| = 0`.
 pub fn rotation_vector(now: &Frame, held: &Frame) -> Vec3 {
     let s = (cross(&held[0], &now[0]) + cross(&held[1], &now[1]) + cross(&held[2], &now[2])) / 2.0;
     let c = (dot(&now[0], &held[0]) + dot(&now[1], &held[1]) + dot(&now[2], &held[2]) - 1.0) / 2.0;
@@ -28,7 +28,7 @@ pub fn rotation_vector(now: &Frame, held: &Frame) -> Vec3 {
     if sin == 0.0 {
         return Vec3::zeros();
     }
-    s * (sin.atan2(c) / sin)
+    s * (core_math::atan2(sin, c) / sin)
 }
 
 /// `[hand.turn]` `x` turned by the rotation vector `phi` (Rodrigues): with `t = |phi|` and

@@ -2,5 +2,6 @@
 //! Knows nothing of the model or the geometry above it.
 
 pub(crate) mod hash;
+pub(crate) mod order;
 pub mod rng;
 pub mod vec;
