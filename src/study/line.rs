@@ -40,6 +40,9 @@ pub struct LineStats {
     pub p10_opacity: f64,
     /// Stations whose profile shows no chalk (peak below 0.05): gaps.
     pub gap_stations: usize,
+    /// Each station's peak opacity, along the path (for a dotted line's spacing).
+    #[serde(skip)]
+    pub station_peaks: Vec<f64>,
 }
 
 /// The opacity of the board's chalk at board point `uv`: that of the deposit cell holding it.
@@ -98,12 +101,14 @@ pub fn measure(d: &Deposits, path: &[[f64; 2]], from_m: f64, to_m: f64, half_spa
     let mut centres = Vec::new();
     let mut gaps = 0;
     let mut rows = Vec::with_capacity(st.len());
+    let mut station_peaks = Vec::with_capacity(st.len());
     for (p, nrm) in &st {
         let row: Vec<f64> = offsets.iter().map(|&o| opacity_at(d, [p[0] + o * nrm[0], p[1] + o * nrm[1]])).collect();
         let peak = row.iter().copied().fold(0.0, f64::max);
         if peak < 0.05 {
             gaps += 1;
         }
+        station_peaks.push(peak);
         for (s, a) in mean.iter_mut().zip(&row) {
             *s += a / st.len() as f64;
         }
@@ -164,6 +169,7 @@ pub fn measure(d: &Deposits, path: &[[f64; 2]], from_m: f64, to_m: f64, half_spa
         median_opacity: quantile(&mut inside.clone(), 0.5),
         p10_opacity: quantile(&mut inside, 0.1),
         gap_stations: gaps,
+        station_peaks,
     })
 }
 

@@ -13,6 +13,7 @@
 
 pub mod convergence;
 pub mod line;
+pub mod line_study;
 mod metrics;
 pub mod stability;
 pub mod wear;

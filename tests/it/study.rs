@@ -571,3 +571,60 @@ fn study_wear_writes_its_reports() {
     assert_eq!(std::fs::read_to_string(dir.join("w/wear.svg")).unwrap(), "mine\n");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `[study.line-study]` `chalk study line` needs a writing scene in the wear reading: a base in
+/// another reading, or without a hand, is refused naming `run.reading`, before anything runs.
+#[test]
+fn the_line_study_refuses_a_base_that_cannot_write() {
+    let dir = std::env::temp_dir().join(format!("chalk-study-line-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, text) in [
+        ("physical.toml", "[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\n[run]\nreading = \"physical\"\n"),
+        ("keyframes.toml", "[run]\nreading = \"wear\"\n"),
+    ] {
+        std::fs::write(dir.join(name), text).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_chalk")).args(["study", "line", name, "--out", "l"]).current_dir(&dir).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{name}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains("run.reading"), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(!dir.join("l").exists(), "{name}: nothing written");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `[study.line-study]` the verdicts hold at their bounds and fail past them: a 1.6 mm line whose
+/// facet is 2 mm across (a fifth off), its centre's p95 exactly 0.3 mm, passes; 1.49 mm fails
+/// both the width (under 1.5 mm) and the facet (more than a quarter off).
+#[test]
+fn the_line_verdicts_hold_at_their_bounds() {
+    use chalk::study::line::LineStats;
+    use chalk::study::line_study::{LineRow, line_verdicts};
+    let stats = |w: f64| LineStats {
+        stations: 10,
+        width_m: w,
+        peak_opacity: 0.8,
+        centre_p95_m: 3e-4,
+        centre_wander_m: 0.0,
+        centre_mean_m: 0.0,
+        mean_opacity: 0.5,
+        median_opacity: 0.5,
+        p10_opacity: 0.35,
+        gap_stations: 0,
+        station_peaks: vec![],
+    };
+    let row = |w: f64| LineRow {
+        sweep: "wear",
+        value: 1.0,
+        particles: 1,
+        line: Some(stats(w)),
+        facet_across_m: 2.0e-3,
+        band_m: None,
+        worn_volume_m3: 1e-9,
+        dot_spacing_m: None,
+    };
+    let pass = |w: f64| line_verdicts(&[row(w)]).into_iter().map(|v| (v.what, v.pass)).collect::<Vec<_>>();
+    assert!(pass(1.6e-3).iter().all(|v| v.1), "{:?}", pass(1.6e-3));
+    assert_eq!(pass(1.6e-3).len(), 3);
+    let failed: Vec<String> = pass(1.49e-3).into_iter().filter(|v| !v.1).map(|v| v.0).collect();
+    assert_eq!(failed.len(), 2, "{failed:?}");
+}

@@ -23,6 +23,24 @@ pub enum StudyCommand {
     /// Wear study: worn volume against load, sliding distance, particle radius and tilt
     /// azimuth in each reading, with fitted exponents; wear.{csv,json,md,svg} in DIR.
     Wear(WearArgs),
+    /// Line study: what the wear reading's line looks like after use, across resolutions,
+    /// presses, a circle, a stick on its side, pushed and dragged, with verdicts;
+    /// line.{csv,json,md} in DIR.
+    Line(LineArgs),
+}
+
+/// `chalk study line`.
+#[derive(clap::Args)]
+pub struct LineArgs {
+    /// Base scene (its stick, board and hand, in the wear reading); the built-in scene when
+    /// omitted.
+    scene: Option<PathBuf>,
+    /// Report directory (created if missing).
+    #[arg(long, short = 'o')]
+    out: PathBuf,
+    /// Leave out the two costliest runs (3 m of pre-wear, the finest spacing).
+    #[arg(long)]
+    quick: bool,
 }
 
 /// `chalk study wear`.
@@ -74,6 +92,7 @@ pub fn cmd_study(which: &StudyCommand) -> Outcome {
         StudyCommand::Convergence(a) => cmd_convergence(a),
         StudyCommand::Stability(a) => cmd_stability(a),
         StudyCommand::Wear(a) => cmd_wear(a),
+        StudyCommand::Line(a) => cmd_line(a),
     }
 }
 
@@ -309,6 +328,71 @@ pub fn cmd_wear(a: &WearArgs) -> Outcome {
     )?;
     print!("{}", md.split("\n| sweep |").next().unwrap_or(&md));
     println!("reports: {}", a.out.join("wear.{csv,json,md,svg}").display());
+    Ok(())
+}
+
+/// One case of `chalk study line` as run: its row and wall seconds, or what stopped it.
+type LineRun = Result<(chalk::study::line_study::LineRow, f64), String>;
+
+/// `chalk study line`: the cases on two threads (each run is independent and deterministic, so
+/// the rows do not depend on the order they finish in), then the reports.
+pub fn cmd_line(a: &LineArgs) -> Outcome {
+    use chalk::study::line_study;
+    let base = files::load_scene(a.scene.as_deref())?;
+    if base.run.reading != chalk::model::Reading::Wear || base.hand.is_none() {
+        return Err(Failure::input(
+            "chalk study line: the base scene must be in the wear reading (run.reading = \"wear\") with a [hand]".to_string(),
+        ));
+    }
+    let scene_name = files::scene_name(a.scene.as_deref());
+    let cases = line_study::line_cases(&base, a.quick).map_err(|e| Failure::input(format!("the line study's scenes: {e}")))?;
+    files::create_dir(&a.out)?;
+    for n in ["line.csv", "line.json", "line.md"] {
+        check_ours(&a.out, n)?;
+    }
+    let pb = progress_bar(cases.len() as u64, "runs");
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: std::sync::Mutex<Vec<Option<LineRun>>> = std::sync::Mutex::new(vec![None; cases.len()]);
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(cases.len()).max(1);
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(c) = cases.get(k) else { break };
+                    let t0 = Instant::now();
+                    let r = line_study::run_line_case(c)
+                        .map(|row| (row, t0.elapsed().as_secs_f64()))
+                        .map_err(|e| format!("{} {:e}: {e}", c.sweep, c.value));
+                    results.lock().unwrap_or_else(std::sync::PoisonError::into_inner)[k] = Some(r);
+                    pb.inc(1);
+                }
+            });
+        }
+    });
+    finish_progress(pb);
+    let mut rows = Vec::new();
+    let mut times = Vec::new();
+    for r in results.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner) {
+        let (row, s) = r.expect("every case ran").map_err(Failure::input)?;
+        rows.push(row);
+        times.push(s);
+    }
+    let verdicts = line_study::line_verdicts(&rows);
+    let mut md = line_study::render_md(&scene_name, &rows, &verdicts);
+    md.push_str("\nWall time per run (s, two runs at a time): ");
+    md.push_str(&rows.iter().zip(&times).map(|(r, s)| format!("{} {} {s:.1}", r.sweep, r.value)).collect::<Vec<_>>().join(", "));
+    md.push('\n');
+    write_reports(
+        &a.out,
+        &[
+            ("line.csv", format!("# {MARK} line\n{}", line_study::render_csv(&rows))),
+            ("line.json", serde_json::to_string_pretty(&line_study::render_json(&scene_name, &rows, &verdicts)).expect("JSON") + "\n"),
+            ("line.md", md.clone()),
+        ],
+    )?;
+    print!("{}", md.split("\n| sweep |").next().unwrap_or(&md));
+    println!("reports: {}", a.out.join("line.{csv,json,md}").display());
     Ok(())
 }
 
