@@ -85,8 +85,8 @@ fn contradictions_name_the_key() {
     assert!(Scene::from_toml_str(&below).is_ok());
 }
 
-/// `[scene.contradictions]` a `[start]`'s lists and step limit: one work value per id, and the
-/// start's step plus its steps within the run (50 steps: 3 + 47 is allowed, 3 + 48 is not).
+/// `[scene.contradictions]` `[scene.start]` a `[start]`'s lists and step limit: one work value per
+/// id, ids ascending, values above 0, and the start's step plus its steps within the run (50 steps: 3 + 47 is allowed, 3 + 48 is not).
 #[test]
 fn start_contradictions_name_the_key() {
     let start =
@@ -95,6 +95,16 @@ fn start_contradictions_name_the_key() {
     let (k, msg) = key(&start("work_ids = [1, 2]\nwork_j = [0.5]\n"));
     assert_eq!(k, "start.work_j");
     assert!(msg.contains("one value per id of start.work_ids (2); got 1"), "{msg}");
+    // the work a record leaves: ids ascending, each once, values above 0 (issue 34's [5, 3], [3, 3]
+    // and 0.0, once copied into initial.work verbatim)
+    for ids in ["[5, 3]", "[3, 3]"] {
+        let (k, msg) = key(&start(&format!("work_ids = {ids}\nwork_j = [0.5, 0.5]\n")));
+        assert_eq!(k, "start.work_ids", "{ids}");
+        assert!(msg.contains("strictly ascending"), "{msg}");
+    }
+    let (k, msg) = key(&start("work_ids = [3]\nwork_j = [0.0]\n"));
+    assert_eq!(k, "start.work_j");
+    assert!(msg.contains("above 0") && msg.contains("value 0 is 0"), "{msg}");
     assert!(Scene::from_toml_str(&start("steps = 47\n")).is_ok());
     let (k, msg) = key(&start("steps = 48\n"));
     assert_eq!(k, "start.steps");

@@ -491,6 +491,13 @@ impl Scene {
                 format!("must have one value per id of start.work_ids ({}); got {}", st.work_ids.len(), st.work_j.len()),
             ));
         }
+        // [scene.start] the work a record leaves: ids in id order, each once, no zero values
+        if let Some(w) = st.work_ids.windows(2).find(|w| w[0] >= w[1]) {
+            return Some(("start.work_ids", format!("must be strictly ascending (id order, each id once): {} then {}", w[0], w[1])));
+        }
+        if let Some(k) = st.work_j.iter().position(|&j| j <= 0.0) {
+            return Some(("start.work_j", format!("must be above 0 (a particle without work is left out): value {k} is {}", st.work_j[k])));
+        }
         let frame = [st.e1.is_some(), st.e2.is_some(), st.axis.is_some()];
         if frame.contains(&true) && frame.contains(&false) {
             return Some(("start.e1", "start.e1, start.e2 and start.axis go together: give all three or none".to_string()));
