@@ -256,8 +256,9 @@ pub struct Deposits {
     swept: Grid,
     /// Total volume laid down, m^3.
     total_m3: f64,
-    /// `[board.texture]` the board's surface (the wear reading's), and its heights by cell so far.
-    texture: Option<(Texture, Grid)>,
+    /// `[board.texture]` the board's surface (the wear reading's), its heights by cell so far and
+    /// its lattice nodes' values so far.
+    texture: Option<(Texture, Grid, Grid)>,
 }
 
 /// `[board.deposit]` a cell's coverage below this is the rounding of a ramp that ends at the
@@ -355,15 +356,23 @@ impl Deposits {
     /// `[board.texture]` an empty board with a texture: the wear reading's chalk lands where the
     /// pressed face reaches (`[board.contact]`).
     pub fn with_texture(texture: Texture) -> Deposits {
-        Deposits { texture: Some((texture, Grid::default())), ..Deposits::default() }
+        Deposits { texture: Some((texture, Grid::default(), Grid::default())), ..Deposits::default() }
     }
 
     /// `[board.texture]` the height of cell `(i, j)`'s centre, in RMS heights (computed once).
-    fn cell_height(texture: &Texture, heights: &mut Grid, i: i64, j: i64) -> f64 {
+    fn cell_height(texture: &Texture, heights: &mut Grid, nodes: &mut Grid, i: i64, j: i64) -> f64 {
         if let Some(z) = heights.get(i, j) {
             return z;
         }
-        let z = texture.height_at((i as f64 + 0.5) * DEPOSIT_CELL_M, (j as f64 + 0.5) * DEPOSIT_CELL_M);
+        let mut node = |a: i64, b: i64| match nodes.get(a, b) {
+            Some(g) => g,
+            None => {
+                let g = texture.node(a, b);
+                *nodes.cell(a, b) = g;
+                g
+            }
+        };
+        let z = texture.height_with((i as f64 + 0.5) * DEPOSIT_CELL_M, (j as f64 + 0.5) * DEPOSIT_CELL_M, &mut node);
         *heights.cell(i, j) = z;
         z
     }
@@ -428,7 +437,7 @@ impl Deposits {
         for &((i, j), _) in &cells {
             self.swept.cell(i, j);
         }
-        if let Some((texture, heights)) = self.texture.as_mut()
+        if let Some((texture, heights, nodes)) = self.texture.as_mut()
             && d.level.is_finite()
         {
             // [board.contact] only where the face reaches, in proportion to the local pressure:
@@ -437,7 +446,7 @@ impl Deposits {
             let reached: Vec<((i64, i64), f64)> = cells
                 .iter()
                 .map(|&((i, j), cover)| {
-                    let z = Deposits::cell_height(texture, heights, i, j);
+                    let z = Deposits::cell_height(texture, heights, nodes, i, j);
                     ((i, j), cover * (z - d.level).max(0.0))
                 })
                 .collect();

@@ -103,22 +103,38 @@ pub struct Stick {
     pub(super) omega: Vec3,
     /// The orientation the cached offsets, heights and height order were derived in.
     ref_frame: Frame,
-    /// `[hand.turn]` a bound on how far any particle's height now may be from its cached one, m:
-    /// 0 while the frame is the cached one.
+    /// `[hand.turn]` how far the stick has tilted from the frame the caches were derived in,
+    /// `|m - m_ref|` (`m` the board's normal in the frame's components): 0 while the frame is the
+    /// cached one.
     drift: f64,
-    /// A bound on every particle's distance from the centre, m (the drift's lever).
+    /// `[hand.turn]` the height change of the tip point `tip_point` since the caches were
+    /// derived, `(m - m_ref) . tip_point`, m: every particle near the tip moves nearly by it.
+    shift: f64,
+    /// A bound on every particle's distance from the centre, m (the rounding allowance's scale).
     rho: f64,
+    /// The body point the drift's bound is taken about: the tip end of the axis, `(0, 0, z_max)`.
+    tip_point: Vec3,
     // derived per particle from `body`, in `ref_frame`
     offset: Vec<Vec3>,
     height: Vec<f64>,
     by_height: Vec<u32>,
+    /// For position k of `by_height`, the least over positions k.. of
+    /// `height - REDERIVE_TILT |body - tip_point|`: a floor under the cached heights minus what a
+    /// tilt within the bound can take off them beyond the shift, so a query reads only the prefix
+    /// whose floor lies within its limit.
+    floor: Vec<f64>,
 }
 
-/// `[hand.turn]` when the drift bound passes this many particle diameters the cached offsets,
-/// heights and height order are derived again in the frame now: a speed choice (between, each
-/// query reads the particles the bound admits and computes their heights in the frame now), never a
-/// change of any result.
-pub const REDERIVE_DIAMETERS: f64 = 1.0;
+/// `[hand.turn]` when the stick has tilted by more than this (`|m - m_ref|`, about the angle in
+/// radians) since the cached offsets, heights and height order were derived, they are derived
+/// again in the frame now: a speed choice (between, each query reads the particles the bound
+/// admits and computes their heights in the frame now), never a change of any result. The bound
+/// is taken about the tip: a particle's height changes by `(m - m_ref) . b`, the same
+/// `(m - m_ref) . tip_point` for the whole tip plus at most `|m - m_ref| |b - tip_point|`, so the
+/// particles near the tip (the only ones a query reads) move together and the order can go
+/// unrebuilt five times longer than with a bound about the centre (0.01 rad at a diameter of
+/// drift over a 40 mm lever), which cost 22 % of a writing run.
+pub const REDERIVE_TILT: f64 = 0.05;
 
 /// `[hand.turn]` the rounding allowance of the drift bound, as a fraction of the lever: far above
 /// the rounding of a height (a few ulps of the lever), so no particle the bound should admit is
@@ -298,13 +314,18 @@ impl Stick {
             omega: Vec3::zeros(),
             ref_frame: [Vec3::zeros(); 3],
             drift: 0.0,
+            shift: 0.0,
             rho: 0.0,
+            tip_point: Vec3::zeros(),
             offset: Vec::new(),
             height: Vec::new(),
             by_height: Vec::new(),
+            floor: Vec::new(),
         };
         s.frame = [s.c.e1, s.c.e2, s.c.axis];
         s.rho = lever(&s.body, s.c.z_back);
+        // the tip end: particles recede toward -z, the held end ([step.recede])
+        s.tip_point = Vec3::new(0.0, 0.0, s.body.iter().map(|b| b.z).fold(f64::NEG_INFINITY, f64::max).max(0.0));
         let c = &scene.chalk;
         s.c.inertia = cylinder_inertia(s.mass, c.radius_m, c.length_m);
         if let Some(h) = &scene.hand {
@@ -364,6 +385,7 @@ impl Stick {
     fn derive_all(&mut self) {
         self.ref_frame = self.frame;
         self.drift = 0.0;
+        self.shift = 0.0;
         let f = self.frame;
         self.offset = self.body.iter().map(|b| combine(&f[0], &f[1], &f[2], b)).collect();
         let n = self.c.board.n;
@@ -385,23 +407,53 @@ impl Stick {
         if self.drift == 0.0 { self.height[i] } else { dot(&self.offset_now(i), &self.c.board.n) }
     }
 
-    /// `[hand.turn]` turn the stick to `frame` (its orientation after a step): the drift bound
-    /// grows as `rho |m - m_ref| + rho DRIFT_ROUNDING` (`m` the board's normal in the frame's
-    /// components), and past [`REDERIVE_DIAMETERS`] particle diameters the caches are derived
-    /// again; the tip's reference offset turns with the stick.
+    /// `[hand.turn]` turn the stick to `frame` (its orientation after a step): the tilt since the
+    /// caches `|m - m_ref|` (`m` the board's normal in the frame's components) and the tip's shift
+    /// `(m - m_ref) . tip_point`; past [`REDERIVE_TILT`] the caches are derived again; the tip's
+    /// reference offset turns with the stick.
     pub(super) fn turn_to(&mut self, frame: Frame, phi: &Vec3) {
         self.tip_offset = turned(&self.tip_offset, phi);
         self.frame = frame;
         if frame == self.ref_frame {
             self.drift = 0.0;
+            self.shift = 0.0;
             return;
         }
         let n = self.c.board.n;
         let m = |f: &Frame| Vec3::new(dot(&f[0], &n), dot(&f[1], &n), dot(&f[2], &n));
-        self.drift = self.rho * norm(&(m(&frame) - m(&self.ref_frame))) + self.rho * DRIFT_ROUNDING;
-        if self.drift > REDERIVE_DIAMETERS * 2.0 * self.c.r {
+        let dm = m(&frame) - m(&self.ref_frame);
+        // a frame that differs in a bit but not in its normal's components still reads heights
+        // now: the drift is never 0 for a frame that is not the cached one
+        self.drift = norm(&dm).max(f64::MIN_POSITIVE);
+        self.shift = dot(&dm, &self.tip_point);
+        if self.drift > REDERIVE_TILT {
             self.derive_all();
         }
+    }
+
+    /// The rounding allowance of a drift bound, m: [`DRIFT_ROUNDING`] of the lever.
+    fn rounding(&self) -> f64 {
+        self.rho * DRIFT_ROUNDING
+    }
+
+    /// The positions of `by_height` a query of cached-frame limit `x` must read while the stick
+    /// is turned: every particle beyond them has a height now above `x` (`floor + shift` less
+    /// the rounding allowance exceeds it).
+    fn admitted(&self, x: f64) -> usize {
+        let (shift, round) = (self.shift, self.rounding());
+        self.floor.partition_point(|&f| (f + shift) - round <= x)
+    }
+
+    /// Refresh [`Stick::floor`] after the height order or the cached heights changed.
+    fn refresh_floor(&mut self) {
+        let mut floor = vec![0.0; self.by_height.len()];
+        let mut run = f64::INFINITY;
+        for k in (0..self.by_height.len()).rev() {
+            let i = self.by_height[k] as usize;
+            run = run.min(self.height[i] - REDERIVE_TILT * norm(&(self.body[i] - self.tip_point)));
+            floor[k] = run;
+        }
+        self.floor = floor;
     }
 
     /// `[step.recede.consumed]` whether a body z is past the held end ([`particles::past_the_back`]).
@@ -564,12 +616,14 @@ impl Stick {
                 self.by_height.insert(pos, id);
             }
         }
+        self.refresh_floor();
     }
 
     pub(super) fn sort_by_height(&mut self) {
         let ids: Vec<u32> = (0..self.body.len() as u32).filter(|&i| self.active[i as usize]).collect();
         // the order of (height, id), in linear time (crate::num::order)
         self.by_height = crate::num::order::by_key(ids, |i| self.height[i as usize]);
+        self.refresh_floor();
     }
 
     /// `[contact.touching]` how many active particles touch or cross the board at `base`.
@@ -579,18 +633,33 @@ impl Stick {
         if self.drift == 0.0 {
             return self.by_height.partition_point(|&i| base + self.height[i as usize] <= lim);
         }
-        self.near(base, lim, false).len()
+        self.count_near(base, lim, false)
+    }
+
+    /// `[hand.turn]` how many particles [`Stick::near`] would return, without listing them.
+    fn count_near(&self, base: f64, lim: f64, strict: bool) -> usize {
+        let count = self.admitted(lim - base + self.rounding());
+        self.by_height[..count]
+            .iter()
+            .filter(|&&i| {
+                let s = self.distance(base, i as usize);
+                if strict { s < lim } else { s <= lim }
+            })
+            .count()
     }
 
     /// `[hand.turn]` the active particles whose signed distance now is at most `lim` (below it,
     /// when `strict`), in id order: a prefix of the height order while the frame is the cached
-    /// one; else the prefix the drift bound admits, each tested with its height now.
+    /// one; else the prefix the drift bound admits ([`Stick::admitted`]), each tested with its
+    /// height now.
     pub(super) fn near(&self, base: f64, lim: f64, strict: bool) -> Vec<u32> {
         let within = |s: f64| if strict { s < lim } else { s <= lim };
-        let count = self.by_height.partition_point(|&i| base + self.height[i as usize] <= lim + self.drift);
         let mut ids: Vec<u32> = if self.drift == 0.0 {
+            let count = self.by_height.partition_point(|&i| base + self.height[i as usize] <= lim);
             self.by_height[..count].iter().copied().filter(|&i| within(base + self.height[i as usize])).collect()
         } else {
+            // base + floor + shift - round > lim, with a rounding allowance for the sum's order
+            let count = self.admitted(lim - base + self.rounding());
             self.by_height[..count].iter().copied().filter(|&i| within(self.distance(base, i as usize))).collect()
         };
         ids.sort_unstable();
@@ -603,8 +672,8 @@ impl Stick {
         if self.drift == 0.0 {
             return Some(first);
         }
-        let lim = self.height[first as usize] + 2.0 * self.drift;
-        let count = self.by_height.partition_point(|&i| self.height[i as usize] <= lim);
+        // every particle past the admitted prefix is above the first's height now
+        let count = self.admitted(self.height_now(first as usize)).max(1);
         self.by_height[..count]
             .iter()
             .copied()
@@ -654,7 +723,7 @@ impl Stick {
         if self.drift == 0.0 {
             return self.by_height.partition_point(|&i| base + self.height[i as usize] < lim);
         }
-        self.near(base, lim, true).len()
+        self.count_near(base, lim, true)
     }
 
     /// `[scene.start]` put the stick in a recorded state: the recessions replayed in order
@@ -744,5 +813,51 @@ fn check_ids(key: &'static str, list: &[u32], n: usize) -> Result<(), StartError
             format!("{key}[{k}] = {} is not a particle id: allowed 0..={} (the scene has {n} particles)", list[k], n.saturating_sub(1)),
         )),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::particles::generate;
+    use crate::model::turn::turned_frame;
+
+    /// `[hand.turn]` the contact queries of a turned stick read only the prefix the tilt bound
+    /// admits, and are exactly what a scan of every particle with its height now gives: through
+    /// turns that tilt it up to the rebuild bound and past it, at levels from the tip into it.
+    #[test]
+    fn queries_of_a_turned_stick_are_exact() {
+        let s = crate::write::builtin().to_scene();
+        let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
+        let brute = |st: &Stick, base: f64, lim: f64, strict: bool| -> Vec<u32> {
+            (0..st.body.len() as u32)
+                .filter(|&i| st.active[i as usize])
+                .filter(|&i| {
+                    let d = base + dot(&st.offset_now(i as usize), &st.c.board.n);
+                    if strict { d < lim } else { d <= lim }
+                })
+                .collect()
+        };
+        let mut derived = 0;
+        for k in 0..40 {
+            let phi = Vec3::new(0.004, 0.002 * (k % 3) as f64 - 0.002, 0.001);
+            let before = st.ref_frame;
+            let frame = turned_frame(&st.frame, &phi);
+            st.turn_to(frame, &phi);
+            derived += usize::from(st.ref_frame != before);
+            let base = st.base();
+            let low = (0..st.body.len()).filter(|&i| st.active[i]).map(|i| st.distance(base, i)).fold(f64::INFINITY, f64::min);
+            for depth in [0.0, 1e-4, 4e-4, 2e-3] {
+                let lim = low + depth;
+                assert_eq!(st.near(base, lim, false), brute(&st, base, lim, false), "turn {k}, depth {depth}");
+                assert_eq!(st.near(base, lim, true), brute(&st, base, lim, true), "turn {k}, depth {depth}");
+                assert_eq!(st.count_near(base, lim, false), brute(&st, base, lim, false).len());
+            }
+            let lowest = (0..st.body.len() as u32)
+                .filter(|&i| st.active[i as usize])
+                .min_by(|&a, &b| st.height_now(a as usize).total_cmp(&st.height_now(b as usize)).then(a.cmp(&b)));
+            assert_eq!(st.lowest_id(), lowest, "turn {k}");
+        }
+        assert!((2..40).contains(&derived), "the caches were rebuilt {derived} times");
     }
 }

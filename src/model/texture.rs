@@ -51,6 +51,12 @@ impl Texture {
     /// the value is `(w0 g00 + w1 g10 + w2 g01 + w3 g11) / sqrt(w0 w0 + w1 w1 + w2 w2 + w3 w3)`,
     /// each sum left to right.
     pub fn height_at(&self, u: f64, v: f64) -> f64 {
+        self.height_with(u, v, &mut |a, b| self.node(a, b))
+    }
+
+    /// [`Texture::height_at`] with the nodes' values from `node` (a cache of [`Texture::node`]:
+    /// the same numbers, each node drawn once instead of once per cell around it).
+    pub fn height_with(&self, u: f64, v: f64, node: &mut dyn FnMut(i64, i64) -> f64) -> f64 {
         let (x, y) = (u / self.length_m, v / self.length_m);
         let (a, b) = (x.floor(), y.floor());
         let (fx, fy) = (x - a, y - b);
@@ -58,7 +64,7 @@ impl Texture {
         let sy = fy * fy * (3.0 - 2.0 * fy);
         let w = [(1.0 - sx) * (1.0 - sy), sx * (1.0 - sy), (1.0 - sx) * sy, sx * sy];
         let (a, b) = (a as i64, b as i64);
-        let g = [self.node(a, b), self.node(a + 1, b), self.node(a, b + 1), self.node(a + 1, b + 1)];
+        let g = [node(a, b), node(a + 1, b), node(a, b + 1), node(a + 1, b + 1)];
         (w[0] * g[0] + w[1] * g[1] + w[2] * g[2] + w[3] * g[3]) / (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]).sqrt()
     }
 
