@@ -261,6 +261,11 @@ pub struct Deposits {
     texture: Option<(Texture, Grid, Grid)>,
 }
 
+/// `[board.deposit]` the farthest from the board's point a strip may lie and still cover cells,
+/// m: a billion metres, whose cell indices (1e13) fit an i64 with room to spare; a strip farther
+/// (or not finite) lays no chalk.
+pub const MAX_STRIP_COORD_M: f64 = 1.0e9;
+
 /// `[board.deposit]` a cell's coverage below this is the rounding of a ramp that ends at the
 /// cell's edge (the cell lies outside the strip): it takes no chalk.
 pub const MIN_COVER: f64 = 1e-9;
@@ -277,6 +282,11 @@ pub const MAX_STRIP_M: f64 = 0.05;
 /// by row. A strip thinner than a cell still covers the cell holding its middle.
 fn strip_cells(a: [f64; 2], b: [f64; 2], w: f64) -> Vec<((i64, i64), f64)> {
     let c = DEPOSIT_CELL_M;
+    // a strip beyond MAX_STRIP_COORD_M (a stick flung off by an unstable explicit grip,
+    // [num.stability]) covers no cell: its cell indices would not fit an i64
+    if ![a[0], a[1], b[0], b[1]].iter().all(|x| x.abs() <= MAX_STRIP_COORD_M) {
+        return Vec::new();
+    }
     let a = if (b[0] - a[0]).hypot(b[1] - a[1]) > MAX_STRIP_M { b } else { a };
     let (du, dv) = (b[0] - a[0], b[1] - a[1]);
     let len = du.hypot(dv);

@@ -47,7 +47,7 @@ pub use scene::{
 };
 pub use stability::{
     GRIP_STABILITY_LIMIT, LITERAL_REACH_FACTOR, MAX_REACH_M, ReachError, drive_acceleration, drive_bound_n, grip_limit_s,
-    grip_stability_limit, reachable, stability_warning, start_speed, travel_limit_s,
+    grip_stability_limit, reach_m, reachable, stability_warning, start_speed, travel_limit_s,
 };
 pub use step::{Evaluation, Forces, Integration, StepExtra, StepRecord, applied_force};
 pub use stick::{CONTACT_SLACK_PER_PARTICLE_RADIUS, PATCH_DEPTH_PER_DIAMETER, StartError, Stick, TRAIL_S, chalk_mass, texture_of};

@@ -35,15 +35,22 @@ pub struct ReachError {
 /// would overflow binary64): `reach = LITERAL_REACH_FACTOR * (|v0| + (max |F_applied| / m + |g|) T) T`
 /// with `T = steps * timestep_s`, evaluated in that order.
 pub fn reachable(scene: &Scene, mass: f64) -> Result<(), ReachError> {
+    let reach = reach_m(scene, mass);
+    if mass.is_finite() && mass > 0.0 && reach.is_finite() && reach <= MAX_REACH_M {
+        return Ok(());
+    }
+    let t = scene.steps() as f64 * scene.run.timestep_s;
+    Err(ReachError { mass_kg: mass, force_n: drive_bound_n(scene, mass), reach_m: reach, duration_s: t })
+}
+
+/// `[num.stability]` `[run.finite]` the reach of [`reachable`], m: the farthest the scene's
+/// forces could carry the stick within the run.
+pub fn reach_m(scene: &Scene, mass: f64) -> f64 {
     let t = scene.steps() as f64 * scene.run.timestep_s;
     let f = drive_bound_n(scene, mass);
     let v0 = start_speed(scene);
     let g = norm(&Vec3::from(scene.motion.gravity_m_s2));
-    let reach = LITERAL_REACH_FACTOR * (v0 + (f / mass + g) * t) * t;
-    if mass.is_finite() && mass > 0.0 && reach.is_finite() && reach <= MAX_REACH_M {
-        return Ok(());
-    }
-    Err(ReachError { mass_kg: mass, force_n: f, reach_m: reach, duration_s: t })
+    LITERAL_REACH_FACTOR * (v0 + (f / mass + g) * t) * t
 }
 
 /// `[num.stability]` the timestep limit: the distance one step can carry the stick from rest

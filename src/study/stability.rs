@@ -104,6 +104,7 @@ pub fn stability_cases() -> Vec<Case> {
     velocity_x_friction(&mut cases);
     uniform(&mut cases);
     misc(&mut cases);
+    grip_x_timestep(&mut cases);
     cases.0
 }
 
@@ -218,6 +219,23 @@ fn misc(out: &mut Cases) {
     s.chalk.density_kg_m3 = 1e-300;
     s.motion.applied_force = vec![[0.0, 1e9, 0.0, -1e9]];
     out.push("misc", "impossibly light (1e-300 kg/m^3, 1e9 N)".to_string(), s);
+}
+
+/// `[num.stability]` `[hand.implicit]` the hand's grip against the timestep: a 2 cm stroke
+/// drawn by a critically damped grip of 50 Hz to 5 kHz at 0.5 and 2 ms (`w dt` from 0.16 to 63):
+/// semi-implicit Euler, the paper's readings', is stable only below `w dt` 0.83; the wear
+/// reading's implicit grip at every one.
+fn grip_x_timestep(out: &mut Cases) {
+    for hz in [50.0, 200.0, 1000.0, 5000.0] {
+        for dt in [5e-4, 2e-3] {
+            let text = format!(
+                "[chalk]\nradius_m = 0.005\nlength_m = 0.04\nparticle_radius_m = 0.0005\nsides = 12\ntip_spacing_m = 0.002\nring_spacing_m = 0.005\n\n[hand]\nstrokes = [[[0.0, 0.0]]]\nfrequency_hz = {hz:?}\n\n[run]\ntimestep_s = {dt:?}\n"
+            );
+            let base = Scene::from_toml_str(&text).expect("the grip base scene is valid");
+            let s = crate::write::scene(&base, vec![vec![[0.0, 0.0], [0.02, 0.0]]]).expect("a 2 cm stroke").into_scene();
+            out.push("grip-x-timestep", format!("grip {hz} Hz dt={dt:e}"), s);
+        }
+    }
 }
 
 /// One case's line in the stability reports (the wall time comes from the caller's clock).

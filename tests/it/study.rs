@@ -115,10 +115,17 @@ fn the_matrix_has_its_cases() {
     let literal = cases.iter().filter(|c| c.scene.run.reading == chalk::model::Reading::Literal).count();
     assert_eq!(literal * 3, cases.len());
     // the spec's count, and each grid it names is there
-    assert_eq!(cases.len(), 312);
-    for grid in
-        ["bond-x-timestep", "friction-x-orientation", "force-x-density", "radius-x-start-depth", "velocity-x-friction", "uniform", "misc"]
-    {
+    assert_eq!(cases.len(), 336);
+    for grid in [
+        "bond-x-timestep",
+        "friction-x-orientation",
+        "force-x-density",
+        "radius-x-start-depth",
+        "velocity-x-friction",
+        "uniform",
+        "misc",
+        "grip-x-timestep",
+    ] {
         assert!(cases.iter().any(|c| c.grid == grid), "no {grid} cases");
     }
     // radius-x-start-depth: particle radius 1e-6 m to just under the stick's radius, starts up to
@@ -627,4 +634,26 @@ fn the_line_verdicts_hold_at_their_bounds() {
     assert_eq!(pass(1.6e-3).len(), 3);
     let failed: Vec<String> = pass(1.49e-3).into_iter().filter(|v| !v.1).map(|v| v.0).collect();
     assert_eq!(failed.len(), 2, "{failed:?}");
+}
+
+/// `[study.stability]` `[num.stability]` `[hand.implicit]` the grip grid: the physical reading's
+/// explicit grip is stable exactly where `w dt` is below the damped bound 2 (sqrt 2 - 1) = 0.83
+/// (its cases lie at 0.16, 0.63, 2.5 and beyond, none near it), and the wear reading's implicit
+/// grip at every one.
+#[test]
+fn the_grip_grid_is_stable_where_the_bound_says() {
+    let cases: Vec<_> = study::stability_cases().into_iter().filter(|c| c.grid == "grip-x-timestep").collect();
+    assert_eq!(cases.len(), 24);
+    for c in cases.iter().filter(|c| c.scene.run.reading != chalk::model::Reading::Literal) {
+        let s = c.scene.clone().validate().unwrap();
+        let wdt = std::f64::consts::TAU * s.hand.as_ref().unwrap().frequency_hz * s.run.timestep_s;
+        let m = study::run_metrics(&s).unwrap();
+        let (class, why) = study::classify(&m, s.chalk.length_m);
+        let stable = class == Class::Stable;
+        if s.run.reading == chalk::model::Reading::Wear {
+            assert!(stable, "{}: {why}", c.name);
+        } else {
+            assert_eq!(stable, wdt < 2.0 * (2.0f64.sqrt() - 1.0), "{} (w dt {wdt}): {why}", c.name);
+        }
+    }
 }

@@ -571,3 +571,20 @@ fn a_pressed_stick_stays_on_the_board() {
     let (receded, airborne) = check(Reading::Physical);
     assert!(receded > 10 && airborne > 0, "physical: {receded} recessions, {airborne} steps touching nothing");
 }
+
+/// `[run.finite]` `[num.stability]` `[board.deposit]` an explicit grip past its stability bound
+/// (the physical reading, 1 kHz at 0.5 ms: `w dt` 3.1 against 0.83) runs off until its values are
+/// not finite: the run stops there as not finite, and laying the chalk of a stick flung that far
+/// panics nowhere (the strip bound: it panicked on an i64 overflow before). The same grip in the
+/// wear reading, implicit, writes its stroke and stays finite.
+#[test]
+fn a_runaway_grip_is_not_a_finite_run() {
+    let text = "[chalk]\nradius_m = 0.005\nlength_m = 0.04\nparticle_radius_m = 0.0005\nsides = 12\ntip_spacing_m = 0.002\nring_spacing_m = 0.005\n[hand]\nstrokes = [[[0.0, 0.0]]]\nfrequency_hz = 1000.0\n[run]\nreading = \"physical\"\ntimestep_s = 0.0005\n";
+    let base = Scene::from_toml_str(text).unwrap();
+    let s = write::scene(&base, vec![vec![[0.0, 0.0], [0.02, 0.0]]]).unwrap();
+    let (sim, recs) = run(&s);
+    assert!(!sim.summary().finite, "a runaway is not a finite run");
+    assert!((recs.len() as u64) < s.steps(), "it stops: {} of {} steps", recs.len(), s.steps());
+    let (w, _) = run(&s.with_reading(Reading::Wear));
+    assert!(w.summary().finite && w.writing().worn_volume_m3 > 0.0);
+}
