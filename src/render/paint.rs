@@ -342,3 +342,60 @@ pub(super) fn text(p: &mut dyn Painter, text: &str, at: Px, cap_px: f64, color: 
         pen += g.advance * s;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const WHITE: Rgb = [255, 255, 255];
+
+    /// The 8-bit red value of pixel `(x, y)` after `paint` on a 10 x 10 black canvas.
+    fn red(paint: impl FnOnce(&mut Canvas), x: usize, y: usize) -> u8 {
+        let mut c = Canvas::new(10, 10, [0, 0, 0]);
+        paint(&mut c);
+        c.into_raster().rgb[(y * 10 + x) * 3]
+    }
+
+    /// `[render.raster]` a segment's coverage from each pixel centre's distance, worked out by
+    /// hand: a 2 px line along y = 5.25 covers the row whose centres lie 0.25 px from it fully,
+    /// the rows 0.75 and 1.25 px away by `ramp(1 - d)` = 0.75 and 0.25 (191.25 and 63.75 of 255),
+    /// and nothing 1.75 px away; a 0.5 px line is drawn a pixel wide at half strength (0.75 of
+    /// coverage times 0.5: 95.6).
+    #[test]
+    fn a_segment_covers_pixels_by_distance() {
+        let line = |w: f64| move |c: &mut Canvas| c.segment([1.0, 5.25], [9.0, 5.25], w, [1.0; 3], 1.0);
+        assert_eq!([red(line(2.0), 5, 5), red(line(2.0), 5, 4), red(line(2.0), 5, 6), red(line(2.0), 5, 7)], [255, 191, 64, 0]);
+        assert_eq!(red(line(0.5), 5, 5), 96);
+        // beyond the end the cap is round: pixel (0, 5)'s centre is sqrt(0.5^2 + 0.25^2) = 0.559 px
+        // from the end point, ramp(1 - 0.559) = 0.941 (240.0)
+        assert_eq!(red(line(2.0), 0, 5), 240);
+        // a segment of zero length is a dot of the line's width
+        assert_eq!(red(|c: &mut Canvas| c.segment([5.5, 5.5], [5.5, 5.5], 2.0, [1.0; 3], 1.0), 5, 5), 255);
+    }
+
+    /// `[render.raster]` a disc's coverage, by hand: radius 2 around (5, 5): the pixel whose
+    /// centre is 0.71 px away is full, the one 1.58 px away `ramp(2 - 1.58)` = 0.92 (234.3), the
+    /// one 2.55 px away empty; a disc of radius 0.25 is a pixel-wide disc at (0.25 / 0.5)^2 = 1/4
+    /// of the strength (63.75).
+    #[test]
+    fn a_disc_covers_pixels_by_distance() {
+        let disc = |r: f64| move |c: &mut Canvas| c.disc([5.0, 5.0], r, WHITE, 1.0);
+        assert_eq!([red(disc(2.0), 5, 5), red(disc(2.0), 6, 5), red(disc(2.0), 7, 5)], [255, 234, 0]);
+        assert_eq!(red(|c: &mut Canvas| c.disc([5.5, 5.5], 0.25, WHITE, 1.0), 5, 5), 64);
+        // half opacity blends halfway: 127.5 rounds to 128
+        assert_eq!(red(|c: &mut Canvas| c.disc([5.0, 5.0], 2.0, WHITE, 0.5), 5, 5), 128);
+    }
+
+    /// `[render.raster]` a triangle: a pixel deep inside is full, one outside empty, one whose
+    /// centre lies on a smooth edge half covered (127.5 rounds to 128), and the same edge left
+    /// hard covers it fully (d >= 0 counts as inside).
+    #[test]
+    fn a_triangle_covers_inside_and_ramps_its_edges() {
+        let tri = |smooth: bool| move |c: &mut Canvas| c.triangle([[0.5, 0.0], [0.5, 10.0], [10.0, 10.0]], WHITE, 1.0, [smooth; 3]);
+        assert_eq!(red(tri(true), 2, 8), 255);
+        assert_eq!(red(tri(true), 8, 2), 0);
+        // pixel (0, 5): centre x = 0.5, on the edge x = 0.5
+        assert_eq!(red(tri(true), 0, 5), 128);
+        assert_eq!(red(tri(false), 0, 5), 255);
+    }
+}

@@ -619,3 +619,36 @@ pub fn html_from_text(
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `[view.page]` the page's base64 is RFC 4648's (section 10's test vectors), and what
+    /// `b64_f32` embeds decodes back to the float32 values (decoded here by hand).
+    #[test]
+    fn base64_is_rfc_4648() {
+        for (plain, coded) in
+            [("", ""), ("f", "Zg=="), ("fo", "Zm8="), ("foo", "Zm9v"), ("foob", "Zm9vYg=="), ("fooba", "Zm9vYmE="), ("foobar", "Zm9vYmFy")]
+        {
+            assert_eq!(base64(plain.as_bytes()), coded, "{plain:?}");
+        }
+        let alphabet = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        let decode = |s: &str| -> Vec<u8> {
+            let vals: Vec<u32> = s.bytes().filter(|&c| c != b'=').map(|c| alphabet.iter().position(|&a| a == c).unwrap() as u32).collect();
+            let mut out = Vec::new();
+            for q in vals.chunks(4) {
+                let n = q.iter().enumerate().fold(0u32, |n, (k, v)| n | (v << (18 - 6 * k)));
+                out.extend(n.to_be_bytes()[1..q.len()].iter().copied());
+            }
+            out
+        };
+        let values = [0.0, -1.5, 3.25e-3, 1e6, f64::from(f32::MAX)];
+        let bytes = decode(&b64_f32(values.iter().copied()));
+        let back: Vec<f32> = bytes.chunks(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+        assert_eq!(back, values.iter().map(|&v| v as f32).collect::<Vec<_>>());
+        // every byte value survives
+        let all: Vec<u8> = (0..=255).collect();
+        assert_eq!(decode(&base64(&all)), all);
+    }
+}
