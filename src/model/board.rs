@@ -430,13 +430,24 @@ impl Deposits {
 
     /// `[wear.deposit]` lay `volume_m3` evenly (by coverage) over the strip.
     pub fn add(&mut self, d: &crate::model::wear::Deposit) {
-        let cells = strip_cells(d.from, d.to, d.width_m);
-        if d.volume_m3 > 0.0 {
+        self.spread(&strip_cells(d.from, d.to, d.width_m), d.volume_m3);
+    }
+
+    /// `[wear.deposit]` lay `volume_m3` over `cells` in proportion to their weights.
+    fn spread(&mut self, cells: &[((i64, i64), f64)], volume_m3: f64) {
+        if volume_m3 > 0.0 {
             let total: f64 = cells.iter().map(|c| c.1).sum();
-            for &((i, j), cover) in &cells {
-                *self.volume.cell(i, j) += d.volume_m3 * cover / total;
+            for &((i, j), cover) in cells {
+                *self.volume.cell(i, j) += volume_m3 * cover / total;
             }
-            self.total_m3 += d.volume_m3;
+            self.total_m3 += volume_m3;
+        }
+    }
+
+    /// `[board.coverage]` record `cells` as swept.
+    fn mark_swept(&mut self, cells: &[((i64, i64), f64)]) {
+        for &((i, j), _) in cells {
+            self.swept.cell(i, j);
         }
     }
 
@@ -444,9 +455,7 @@ impl Deposits {
     /// (the wear reading's strips: each is both).
     pub fn lay(&mut self, d: &crate::model::wear::Deposit) {
         let mut cells = strip_cells(d.from, d.to, d.width_m);
-        for &((i, j), _) in &cells {
-            self.swept.cell(i, j);
-        }
+        self.mark_swept(&cells);
         if let Some((texture, heights, nodes)) = self.texture.as_mut()
             && d.level.is_finite()
         {
@@ -464,20 +473,12 @@ impl Deposits {
                 cells = reached.into_iter().filter(|c| c.1 > 0.0).collect();
             }
         }
-        if d.volume_m3 > 0.0 {
-            let total: f64 = cells.iter().map(|c| c.1).sum();
-            for &((i, j), cover) in &cells {
-                *self.volume.cell(i, j) += d.volume_m3 * cover / total;
-            }
-            self.total_m3 += d.volume_m3;
-        }
+        self.spread(&cells, d.volume_m3);
     }
 
     /// `[board.coverage]` record the strip a touching particle swept.
     pub fn sweep(&mut self, d: &crate::model::wear::Deposit) {
-        for ((i, j), _) in strip_cells(d.from, d.to, d.width_m) {
-            self.swept.cell(i, j);
-        }
+        self.mark_swept(&strip_cells(d.from, d.to, d.width_m));
     }
 
     /// `[board.deposit]` a cell's opacity: `1 - exp(-t / OPAQUE_THICKNESS_M)`, t its volume over
