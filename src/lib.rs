@@ -62,4 +62,6 @@ pub mod write;
 
 pub use model::{Reading, Scene, SceneErrors, ValidScene};
 pub use num::vec::Vec3;
-pub use sim::{Estimate, Plan, RunError, Simulation, Stage, StageId, StickMesh, Summary, WritingSummary, estimate, field_hash, plan};
+pub use sim::{
+    Batch, Estimate, Plan, RunError, Simulation, Stage, StageId, StickMesh, Summary, WritingSummary, estimate, field_hash, plan,
+};

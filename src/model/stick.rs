@@ -730,29 +730,62 @@ impl Stick {
     /// (each exactly as phase 2 does it, so the body frame is bit-identical to the run that
     /// recorded them), then the centre, velocity, collision count and flags.
     pub fn set_state(&mut self, st: &Start) -> Result<(), StartError> {
-        let n = self.body.len();
-        check_ids("start.flagged", &st.flagged, n)?;
-        check_ids("start.receded", &st.receded, n)?;
-        if st.contacts > n as u64 {
-            return Err(start_error("start.contacts", format!("start.contacts = {} is more than the scene's {n} particles", st.contacts)));
-        }
+        check_ids("start.flagged", &st.flagged, self.body.len())?;
+        self.replay_whole(st)?;
+        self.resume(st)
+    }
+
+    /// `[conformance.batch]` the changes a later `[[start]]` of a batch carries
+    /// (`start.receded_new`, `start.work_new_ids` / `start.work_new_j`), replayed on a stick that
+    /// holds the previous start's replay (this method's or [`Stick::replay_whole`]'s result, not
+    /// a stick that has stepped or resumed since): the recessions as `start.receded` does, each of
+    /// a particle active now or exposed by the ones before it in the list, and each listed
+    /// work set. The body frame and work are then bit-identical to a replay of the whole lists.
+    pub fn replay_changes(&mut self, st: &Start) -> Result<(), StartError> {
+        self.replay(st.receded_new.as_deref().unwrap_or_default(), "start.receded_new")?;
+        self.set_work(&st.work_new_ids, &st.work_new_j, "start.work_new_ids")
+    }
+
+    /// `[conformance.batch]` the first half of [`Stick::set_state`]: the whole state's
+    /// recessions and work, replayed on a placed stick, before [`Stick::resume`].
+    pub fn replay_whole(&mut self, st: &Start) -> Result<(), StartError> {
+        self.replay(&st.receded, "start.receded")?;
+        self.set_work(&st.work_ids, &st.work_j, "start.work_ids")
+    }
+
+    /// `[scene.start]` recessions replayed in order on the body frame as it is, each of a
+    /// particle that is active at that point, then the surface recomputed once.
+    fn replay(&mut self, ids: &[u32], key: &'static str) -> Result<(), StartError> {
+        check_ids(key, ids, self.body.len())?;
         // the body z of each replayed particle before its recession
-        let mut prior_z = Vec::with_capacity(st.receded.len());
-        for (k, &id) in st.receded.iter().enumerate() {
-            let exposed = || self.exposed_after_a_prefix(&st.receded[..k], &prior_z, id as usize);
+        let mut prior_z = Vec::with_capacity(ids.len());
+        for (k, &id) in ids.iter().enumerate() {
+            let exposed = || self.exposed_after_a_prefix(&ids[..k], &prior_z, id as usize);
             if !self.active[id as usize] && !exposed() {
                 return Err(start_error(
-                    "start.receded",
+                    key,
                     format!(
-                        "start.receded: particle {id} recedes after it was worn away or while it takes no part in contact ([step.recede.consumed], [particles.surface])"
+                        "{key}: particle {id} recedes after it was worn away or while it takes no part in contact ([step.recede.consumed], [particles.surface])"
                     ),
                 ));
             }
             prior_z.push(self.body[id as usize].z);
             self.recede_one(id as usize);
         }
-        if !st.receded.is_empty() {
+        if !ids.is_empty() {
             self.refresh_surface();
+        }
+        Ok(())
+    }
+
+    /// `[scene.start]` the second half of [`Stick::set_state`], after the replay: the flags
+    /// (each of an active particle), the collision count, the orientation, spin and tip
+    /// reference of a turning stick, the centre and velocity, and the step count.
+    pub fn resume(&mut self, st: &Start) -> Result<(), StartError> {
+        let n = self.body.len();
+        check_ids("start.flagged", &st.flagged, n)?;
+        if st.contacts > n as u64 {
+            return Err(start_error("start.contacts", format!("start.contacts = {} is more than the scene's {n} particles", st.contacts)));
         }
         if let Some(&id) = st.flagged.iter().find(|&&id| !self.active[id as usize]) {
             return Err(start_error(
@@ -761,7 +794,6 @@ impl Stick {
             ));
         }
         self.sort_by_height();
-        self.set_work(st)?;
         // [hand.turn] a turning stick's orientation, spin and tip reference (the scene checked
         // that they belong to one)
         if let (Some(e1), Some(e2), Some(a)) = (st.e1, st.e2, st.axis) {
@@ -782,19 +814,17 @@ impl Stick {
         Ok(())
     }
 
-    /// `[wear.bond]` the work each particle has carried, from `start.work_ids` / `start.work_j`.
-    fn set_work(&mut self, st: &Start) -> Result<(), StartError> {
-        check_ids("start.work_ids", &st.work_ids, self.body.len())?;
-        if st.work_ids.is_empty() {
+    /// `[wear.bond]` the work each listed particle has carried (`start.work_ids` /
+    /// `start.work_j`, or a batch's changes), set.
+    fn set_work(&mut self, ids: &[u32], work: &[f64], key: &'static str) -> Result<(), StartError> {
+        check_ids(key, ids, self.body.len())?;
+        if ids.is_empty() {
             return Ok(());
         }
         if self.work.is_empty() {
-            return Err(start_error(
-                "start.work_ids",
-                "start.work_ids: work is carried only in the wear reading ([wear.bond])".to_string(),
-            ));
+            return Err(start_error(key, format!("{key}: work is carried only in the wear reading ([wear.bond])")));
         }
-        for (&id, &j) in st.work_ids.iter().zip(&st.work_j) {
+        for (&id, &j) in ids.iter().zip(work) {
             self.work[id as usize] = j;
         }
         Ok(())

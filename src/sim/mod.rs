@@ -128,6 +128,60 @@ impl std::fmt::Debug for Simulation {
     }
 }
 
+/// `[conformance.batch]` the starts of a batch set up one after another, each from the replay of
+/// the one before it: a start that carries its changes (`start.receded_new`) is replayed on the
+/// previous start's body frame and work, so a batch of k starts costs one field and k small
+/// replays, not k whole ones. A start that carries its whole state begins again from a placed
+/// stick (the field is generated again only when the chalk, reading or seed differ).
+#[derive(Default)]
+pub struct Batch {
+    /// The scene whose field and replay are kept, its field and its stick after the replay
+    /// (before the motion state of `[scene.start]`).
+    kept: Option<(ValidScene, ParticleField, Stick)>,
+}
+
+impl Batch {
+    /// An empty batch: its first start must carry its whole state.
+    pub fn new() -> Batch {
+        Batch::default()
+    }
+
+    /// Set up the run of the next start of the batch, `scene` (a scene with a `[start]`; without
+    /// one, an ordinary run). The error names the `[start]` key that does not fit. The header of
+    /// a run from a start that carries its changes lists, as `initial.receded` and
+    /// `initial.work`, only those changes (a batch prints its first start's header alone).
+    pub fn next(&mut self, scene: &ValidScene) -> Result<Simulation, RunError> {
+        let Some(st) = &scene.start else { return Simulation::new(scene) };
+        let same = |s: &ValidScene| s.chalk == scene.chalk && s.run.reading == scene.run.reading && s.run.seed == scene.run.seed;
+        if st.receded_new.is_some() {
+            let Some((_, field, base)) = self.kept.as_mut().filter(|(s, _, _)| same(s)) else {
+                let message = "start.receded_new: the changes of a [[start]] need the previous [[start]] of the same chalk, reading and seed ([conformance.batch])".to_string();
+                return Err(StartError { key: "start.receded_new", message }.into());
+            };
+            if let Err(e) = base.replay_changes(st) {
+                // a replay that stopped part way is no state to go on from
+                self.kept = None;
+                return Err(e.into());
+            }
+            let mut stick = base.clone();
+            stick.resume(st)?;
+            return Ok(Simulation::assemble(scene, field.clone(), stick));
+        }
+        let field = match self.kept.take() {
+            Some((s, f, _)) if same(&s) => f,
+            _ => generate(&scene.chalk, scene.run.reading, scene.run.seed),
+        };
+        let mut base = Stick::new(scene, &field);
+        reachable(scene, base.mass())?;
+        base.replay_whole(st)?;
+        let mut stick = base.clone();
+        stick.resume(st)?;
+        let sim = Simulation::assemble(scene, field.clone(), stick);
+        self.kept = Some((scene.clone(), field, base));
+        Ok(sim)
+    }
+}
+
 impl Simulation {
     /// Set up a run: generate the field (`[run.loop]`), place it, resume from `[start]` if the
     /// scene has one. The error names the `[start]` key that does not fit the field, or the
@@ -139,12 +193,17 @@ impl Simulation {
 
     /// Set up a run on a field generated earlier for the same scene (teacher forcing reuses one).
     pub fn with_field(scene: &ValidScene, field: ParticleField) -> Result<Simulation, RunError> {
-        let plan = plan(scene);
         let mut stick = Stick::new(scene, &field);
         reachable(scene, stick.mass())?;
         if let Some(st) = &scene.start {
             stick.set_state(st)?;
         }
+        Ok(Simulation::assemble(scene, field, stick))
+    }
+
+    /// A run of `scene` on `field`, its stick placed and in the start state.
+    fn assemble(scene: &ValidScene, field: ParticleField, stick: Stick) -> Simulation {
+        let plan = plan(scene);
         let initial = Initial {
             step: stick.steps_taken(),
             t: stick.steps_taken() as f64 * scene.run.timestep_s,
@@ -179,7 +238,7 @@ impl Simulation {
             mass_kg: stick.mass(),
             reading: scene.run.reading.as_str().to_string(),
         };
-        Ok(Simulation {
+        Simulation {
             scene: scene.clone(),
             plan,
             steps: scene.steps(),
@@ -197,7 +256,7 @@ impl Simulation {
             initial,
             summary,
             crossing_sum: 0.0,
-        })
+        }
     }
 
     /// `[scene.warnings]` `[num.stability]` the scene's warnings and the timestep limit's.

@@ -402,8 +402,9 @@ fn report_rows(out: &Path) -> Vec<Value> {
 }
 
 /// `[conformance.batch]` through the process edge: step mode against `chalk trace` one run per
-/// step and one batch run per scene give the same rows, and they pass (`chalk trace` reads the
-/// batch files); `--batch` without `--impl`, and `--jobs 0`, are refused.
+/// step and one batch run per scene, its later starts as changes (`--batch`, `--batch changes`)
+/// or whole (`--batch whole`), give the same rows, and they pass (`chalk trace` reads both
+/// forms); `--batch` without `--impl`, `--batch` of another form, and `--jobs 0`, are refused.
 #[cfg(unix)]
 #[test]
 fn step_mode_is_the_same_one_by_one_and_batched() {
@@ -411,7 +412,13 @@ fn step_mode_is_the_same_one_by_one_and_batched() {
     let honest = format!("{} trace", env!("CARGO_BIN_EXE_chalk"));
     let scenes = ["--scene", "resume", "--scene", "pushout"];
     let mut runs = Vec::new();
-    for (name, extra) in [("one", vec!["--jobs", "2"]), ("batch", vec!["--batch"])] {
+    let forms = [
+        ("one", vec!["--jobs", "2"]),
+        ("batch", vec!["--batch"]),
+        ("changes", vec!["--batch", "changes"]),
+        ("whole", vec!["--batch", "whole"]),
+    ];
+    for (name, extra) in forms {
         let out = dir.join(name);
         let mut args = vec!["--impl", &honest, "--mode", "step"];
         args.extend(scenes);
@@ -421,8 +428,11 @@ fn step_mode_is_the_same_one_by_one_and_batched() {
         runs.push(report_rows(&out));
     }
     assert_eq!(runs[0].len(), 3);
-    assert_eq!(runs[0], runs[1]);
-    for bad in [vec!["--batch"], vec!["--jobs", "0"]] {
+    for r in &runs[1..] {
+        assert_eq!(&runs[0], r);
+    }
+    let bogus = ["--impl", &honest, "--mode", "step", "--batch", "some"];
+    for bad in [vec!["--batch"], vec!["--jobs", "0"], bogus.to_vec()] {
         let o = conformance(&dir.join("bad"), &bad);
         assert_eq!(o.status.code(), Some(2), "{bad:?}");
         assert!(!o.stderr.is_empty());

@@ -24,6 +24,7 @@ mod common;
 
 mod api;
 mod architecture;
+mod batch;
 mod cli;
 mod compare;
 mod conformance;

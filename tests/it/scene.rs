@@ -225,6 +225,10 @@ work_j = [0.001, 0.0025]
 /// belongs to the wear reading with a hand (`[hand.turn]`).
 const TURNING: &str = "[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\n[run]\nreading = \"wear\"\n[start]\nstep = 3\ncenter_m = [0.0, 0.0, 0.04]\nvelocity_m_s = [0.0, 0.0, -0.1]\ncontacts = 5\nflagged = []\nreceded = []\ne1 = [1.0, 0.0, 0.0]\ne2 = [0.0, 1.0, 0.0]\naxis = [0.0, 0.0, 1.0]\nomega_rad_s = [0.1, 0.0, -0.2]\ntip_offset_m = [0.0, 0.001, -0.04]\n";
 
+/// The keys only a batch's later `[[start]]` holds: its changes (`[conformance.batch]`). The
+/// round trip reads the batch and writes its second start back as a batch.
+const CHANGES: &str = "[run]\nreading = \"wear\"\n[[start]]\nstep = 3\ncenter_m = [0.0, 0.0, 0.04]\nvelocity_m_s = [0.0, 0.0, -0.1]\ncontacts = 5\n[[start]]\nstep = 4\ncenter_m = [0.0, 0.0, 0.04]\nvelocity_m_s = [0.0, 0.0, -0.1]\ncontacts = 5\nreceded_new = [4, 4]\nwork_new_ids = [2, 7]\nwork_new_j = [0.0, 0.003]\n";
+
 /// The keys [`EVERY_KEY`] cannot hold together with a hand: the applied force.
 const APPLIED: &str = "[motion]\napplied_force = [[0.0, 0.25, 0.0, -0.5], [0.5, 0.3, 0.1, -0.6]]\n";
 
@@ -233,8 +237,9 @@ fn value_of(toml: &str, key: &str) -> Option<String> {
     let (section, name) = key.split_once('.').unwrap();
     let mut current = "";
     for l in toml.lines() {
+        // (a batch's [[start]] tables are its start sections)
         if let Some(s) = l.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
-            current = s;
+            current = s.trim_matches(|c| c == '[' || c == ']');
         } else if current == section
             && let Some(v) = l.strip_prefix(&format!("{name} = "))
         {
@@ -258,6 +263,11 @@ fn every_key_round_trips_with_a_non_default_value() {
         assert_eq!(back.to_toml(), text, "the canonical text is a fixed point");
         texts.push((src, text));
     }
+    let batch = Scene::batch_from_toml_str(CHANGES).unwrap_or_else(|e| panic!("{e}"));
+    let starts: Vec<_> = batch.iter().map(|s| s.start.clone().unwrap()).collect();
+    let text = batch[0].batch_to_toml(&starts);
+    assert_eq!(Scene::batch_from_toml_str(&text).unwrap(), batch);
+    texts.push((CHANGES, text.replace("[[start]]", "[start]")));
     for f in chalk::model::fields() {
         let set = texts.iter().find(|(src, _)| value_of(src, f.key).is_some());
         let (_, text) = set.unwrap_or_else(|| panic!("{} is not set by a test scene", f.key));
@@ -590,6 +600,9 @@ fn with_start_work(work: &[f64]) -> chalk::model::Start {
         steps: None,
         work_ids: (0..work.len() as u32).collect(),
         work_j: work.to_vec(),
+        receded_new: None,
+        work_new_ids: Vec::new(),
+        work_new_j: Vec::new(),
         e1: None,
         e2: None,
         axis: None,

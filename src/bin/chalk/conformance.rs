@@ -46,9 +46,11 @@ pub struct ConformanceArgs {
     #[arg(long)]
     jobs: Option<usize>,
     /// The implementation reads batches ([conformance.batch]): in --mode step, one run per scene
-    /// and reading, of a file holding every step's state as a [[start]] table.
-    #[arg(long)]
-    batch: bool,
+    /// and reading (per million ids), of a file holding every step's state as a [[start]]
+    /// table, each after the first as its changes since the one before (`changes`, the
+    /// default), or each whole (`whole`: spec version 1's form, for this version only).
+    #[arg(long, value_enum, value_name = "FORM", num_args = 0..=1, default_missing_value = "changes")]
+    batch: Option<BatchForm>,
     /// Differential fuzzing ([conformance.random]): N generated scenes instead of the embedded
     /// ones, in trajectory mode; the first divergent one is shrunk and written to OUT/shrunk/.
     #[arg(long, value_name = "N")]
@@ -56,6 +58,15 @@ pub struct ConformanceArgs {
     /// The stream of generated scenes --random draws from.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+}
+
+/// `--batch FORM`: how a batch file's later starts are written (`[conformance.batch]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BatchForm {
+    /// Each start after the first as its changes since the one before (spec version 2).
+    Changes,
+    /// Every start whole (spec version 1's form, handed out for this version only).
+    Whole,
 }
 
 /// The embedded scenes are part of the binary: one that does not parse is reported like bad
@@ -84,7 +95,7 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
         return Err(Failure::input(format!("--jobs must be an integer in [1, {MAX_JOBS}]; got {jobs}")));
     }
     let cmd = implementation_command(a.implementation.as_deref())?;
-    if a.batch && cmd.is_none() {
+    if a.batch.is_some() && cmd.is_none() {
         return Err(Failure::input("--batch describes the implementation under --impl; give --impl too"));
     }
     if a.random.is_some() && (!a.scene.is_empty() || a.mode.mode() == Mode::Step) {
@@ -102,7 +113,7 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
     }
     let work = WorkDir::create()?;
     let settings = Settings { mode: a.mode.mode(), policy, timeout: Duration::from_secs_f64(a.timeout), jobs };
-    let process = cmd.map(|cmd| Process { cmd, work: &work, batch: a.batch });
+    let process = cmd.map(|cmd| Process { cmd, work: &work, batch: a.batch.map(|f| f == BatchForm::Changes) });
     let (rows, notes) = match a.random {
         Some(n) => {
             let imp: &dyn Implementation = match &process {

@@ -22,8 +22,9 @@ pub struct Process<'w> {
     pub cmd: Vec<String>,
     /// Where the scene files go.
     pub work: &'w WorkDir,
-    /// `--batch`: it reads batch files (`[conformance.batch]`).
-    pub batch: bool,
+    /// `--batch`: it reads batch files (`[conformance.batch]`), their later starts as changes
+    /// (`Some(true)`) or whole (`Some(false)`).
+    pub batch: Option<bool>,
 }
 
 impl Implementation for Process<'_> {
@@ -33,7 +34,11 @@ impl Implementation for Process<'_> {
     }
 
     fn reads_batches(&self) -> bool {
-        self.batch
+        self.batch.is_some()
+    }
+
+    fn batch_changes(&self) -> bool {
+        self.batch != Some(false)
     }
 }
 

@@ -96,8 +96,10 @@ pub fn cmd_validate(a: &ValidateArgs) -> Outcome {
         // [conformance.batch] each start is checked as the scene it stands for
         let name = a.scene.display().to_string();
         simulation_in(&batch[0], &format!("{name}: [[start]] 1"), Some((&a.scene, Some(0))))?;
-        for (k, scene) in batch.iter().enumerate().skip(1) {
-            Simulation::new(scene).map_err(|e| run_failure(&format!("{name}: [[start]] {}", k + 1), Some((&a.scene, Some(k))), &e))?;
+        // each later start from the one before it, as `chalk trace` runs them
+        let mut starts = chalk::Batch::new();
+        for (k, scene) in batch.iter().enumerate() {
+            starts.next(scene).map_err(|e| run_failure(&format!("{name}: [[start]] {}", k + 1), Some((&a.scene, Some(k))), &e))?;
         }
         println!("{name}: valid batch of {} starts ([conformance.batch])", batch.len());
         return Ok(());

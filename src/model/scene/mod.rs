@@ -314,6 +314,15 @@ section! {
         /// [start] only, wear reading: that work, one per id of start.work_ids
         #[serde(skip_serializing_if = "Vec::is_empty")]
         pub work_j: Vec<f64> = default { Vec::new() }, range FloatRange::closed(0.0, 1.0e30), unit "J";
+        /// [[start]] after the first of a batch only ([conformance.batch]): the recessions since the previous [[start]], in order, in place of start.receded
+        #[serde(skip_serializing_if = "Option::is_none")]
+        pub receded_new: Option<Vec<u32>> = default { None }, range (), unit "";
+        /// with start.receded_new, wear reading: ids whose work was recorded since the previous [[start]], in id order, in place of start.work_ids
+        #[serde(skip_serializing_if = "Vec::is_empty")]
+        pub work_new_ids: Vec<u32> = default { Vec::new() }, range (), unit "";
+        /// with start.receded_new, wear reading: that work, one per id of start.work_new_ids (0: none left)
+        #[serde(skip_serializing_if = "Vec::is_empty")]
+        pub work_new_j: Vec<f64> = default { Vec::new() }, range FloatRange::closed(0.0, 1.0e30), unit "J";
         /// [start] only, wear reading with a hand: the body's x axis in the world ([hand.turn]); with start.e2 and start.axis
         #[serde(skip_serializing_if = "Option::is_none")]
         pub e1: Option<[f64; 3]> = default { None }, range MaxAbs(UNIT_COMPONENT), unit "";
@@ -498,6 +507,28 @@ impl Scene {
         if let Some(k) = st.work_j.iter().position(|&j| j <= 0.0) {
             return Some(("start.work_j", format!("must be above 0 (a particle without work is left out): value {k} is {}", st.work_j[k])));
         }
+        // [conformance.batch] a later [[start]] of a batch carries its changes in place of the lists
+        if st.receded_new.is_some() && !(st.receded.is_empty() && st.work_ids.is_empty()) {
+            return Some((
+                "start.receded_new",
+                "a [[start]] carries either its whole state (start.receded, start.work_ids) or its changes since the previous [[start]] (start.receded_new, start.work_new_ids), not both".to_string(),
+            ));
+        }
+        if st.receded_new.is_none() && !st.work_new_ids.is_empty() {
+            return Some((
+                "start.work_new_ids",
+                "goes with start.receded_new: the changes since the previous [[start]] ([conformance.batch])".to_string(),
+            ));
+        }
+        if st.work_new_ids.len() != st.work_new_j.len() {
+            return Some((
+                "start.work_new_j",
+                format!("must have one value per id of start.work_new_ids ({}); got {}", st.work_new_ids.len(), st.work_new_j.len()),
+            ));
+        }
+        if let Some(w) = st.work_new_ids.windows(2).find(|w| w[0] >= w[1]) {
+            return Some(("start.work_new_ids", format!("must be strictly ascending (id order, each id once): {} then {}", w[0], w[1])));
+        }
         let frame = [st.e1.is_some(), st.e2.is_some(), st.axis.is_some()];
         if frame.contains(&true) && frame.contains(&false) {
             return Some(("start.e1", "start.e1, start.e2 and start.axis go together: give all three or none".to_string()));
@@ -579,6 +610,21 @@ impl ValidScene {
     /// checked against the run's steps (`[scene.contradictions]`); whether it fits the particle
     /// field is checked when the simulation is set up (`[scene.start]`).
     pub fn with_start(&self, start: Start) -> Result<ValidScene, SceneErrors> {
+        if start.receded_new.is_some() {
+            let message = "a lone [start] carries its whole state in start.receded ([conformance.batch])".to_string();
+            return Err(SceneErrors(vec![SceneError { key: "start.receded_new".to_string(), line: None, column: None, message }]));
+        }
+        let mut s = self.0.clone();
+        s.start = Some(start);
+        match s.start_contradictions() {
+            None => Ok(ValidScene(s)),
+            Some((key, message)) => Err(SceneErrors(vec![SceneError { key: key.to_string(), line: None, column: None, message }])),
+        }
+    }
+
+    /// `[conformance.batch]` as [`ValidScene::with_start`], for a start of a batch: one that
+    /// carries its changes since the previous start (`start.receded_new`) is accepted too.
+    pub fn with_batch_start(&self, start: Start) -> Result<ValidScene, SceneErrors> {
         let mut s = self.0.clone();
         s.start = Some(start);
         match s.start_contradictions() {

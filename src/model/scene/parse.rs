@@ -150,6 +150,18 @@ fn parse_doc(src: &str, batch: bool) -> Result<Vec<ValidScene>, SceneErrors> {
             "the scene has a [hand], which drives the stick ([hand.coupling]); give [hand] or motion.applied_force, not both".to_string(),
         );
     }
+    // [conformance.batch] changes are since a previous [[start]]: the first, or a lone [start],
+    // carries its whole state
+    let first = batch_starts.first().or(if batch_starts.is_empty() { scene.start.as_ref() } else { None });
+    if first.is_some_and(|st| st.receded_new.is_some()) {
+        let span =
+            if batch_starts.is_empty() { section(doc, Start::SECTION).and_then(|t| t.get("receded_new")).map(Spanned::span) } else { None };
+        p.err(
+            "start.receded_new",
+            span,
+            "only a [[start]] after the first of a batch file may carry its changes since the previous one ([conformance.batch]); this one must give its whole state in start.receded".to_string(),
+        );
+    }
     if !p.errors.is_empty() {
         return Err(p.failed());
     }

@@ -5,10 +5,9 @@
 use crate::geom::Exact;
 use crate::geom::convex_hull;
 use crate::geom::validate;
-use crate::model::{ParticleField, generate};
 use crate::model::{Reading, Scene, SceneErrors, ValidScene};
 use crate::num::vec::Vec3;
-use crate::sim::{RunError, Simulation, Summary};
+use crate::sim::{Batch, RunError, Simulation, Summary};
 use crate::trace;
 use crate::verify::teacher::{TeacherError, teacher_forced};
 
@@ -54,20 +53,14 @@ pub fn trace_run(scene: &ValidScene) -> Result<(String, Summary), RunError> {
 }
 
 /// `[conformance.batch]` the trace of a batch: the first scene's header, then every scene's
-/// records in order (each scene a `[start]` of the same run). Fails on the first scene that
-/// cannot run, with its 1-based place in the batch.
+/// records in order (each scene a `[start]` of the same run, set up by [`Batch`]: a start that
+/// carries its changes goes on from the one before it). Fails on the first scene that cannot
+/// run, with its 1-based place in the batch.
 pub fn batch_text(scenes: &[ValidScene]) -> Result<String, (usize, RunError)> {
     let mut out = String::new();
-    // the field is generated once for the starts that share its keys ([particles.order]: it
-    // depends on nothing else), so a batch costs about one run, not one set-up a step
-    let mut field: Option<(&ValidScene, ParticleField)> = None;
+    let mut batch = Batch::new();
     for (k, scene) in scenes.iter().enumerate() {
-        let same = |s: &ValidScene| s.chalk == scene.chalk && s.run.reading == scene.run.reading && s.run.seed == scene.run.seed;
-        if !field.as_ref().is_some_and(|(s, _)| same(s)) {
-            field = Some((scene, generate(&scene.chalk, scene.run.reading, scene.run.seed)));
-        }
-        let f = field.as_ref().map(|(_, f)| f.clone()).expect("generated above");
-        let mut sim = Simulation::with_field(scene, f).map_err(|e| (k + 1, e))?;
+        let mut sim = batch.next(scene).map_err(|e| (k + 1, e))?;
         if k == 0 {
             out += &trace::encode_header(&sim.header());
             out.push('\n');

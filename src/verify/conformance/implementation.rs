@@ -9,7 +9,7 @@ use core::time::Duration;
 use crate::model::{Scene, Start, ValidScene};
 use crate::trace::Decoded;
 use crate::verify::par::par_map;
-use crate::verify::teacher::reference_starts;
+use crate::verify::teacher::ReferenceStarts;
 
 use super::bodies::{batch_text, forced_text, trace_run, trace_text};
 
@@ -86,6 +86,14 @@ pub trait Implementation: Sync {
         false
     }
 
+    /// `[conformance.batch]` whether the batch files it reads carry each start after the first
+    /// as its changes since the one before (`start.receded_new`, `start.work_new_ids`), the form
+    /// of spec version 2; no: every start whole, version 1's form, handed out for this version
+    /// only (`--batch whole`). Default: yes.
+    fn batch_changes(&self) -> bool {
+        true
+    }
+
     /// The whole trace of a valid scene (trajectory mode): by default [`Implementation::run`] on
     /// its canonical TOML (`[scene.ranges]`: every key written out).
     fn trace(&self, scene: &ValidScene, limit: Duration) -> Result<String, RunFailure> {
@@ -100,10 +108,17 @@ pub trait Implementation: Sync {
     }
 }
 
-/// `[conformance.batch]` the most ids (`receded`, `flagged`, `work_ids`) one batch file holds:
-/// a start lists every recession so far, so one file of a long run's starts grows as the square
-/// of its steps (the literal reading's long-run scene: 265 million ids, several GB).
+/// `[conformance.batch]` the most ids (`receded`, `flagged`, `work_ids` and their changes
+/// `receded_new`, `work_new_ids`) one batch file holds: a start that lists every recession so far
+/// grows with the run, so a file of a long run's whole starts would grow as the square of its
+/// steps (the literal reading's long-run scene: 265 million ids, several GB); in changes, a
+/// batch of the whole run fits in most cases.
 pub const BATCH_IDS: usize = 1_000_000;
+
+/// `[conformance.batch]` how many ids a start holds, whole or in changes.
+fn start_ids(st: &Start) -> usize {
+    st.receded.len() + st.flagged.len() + st.work_ids.len() + st.receded_new.as_ref().map_or(0, Vec::len) + st.work_new_ids.len()
+}
 
 /// `[conformance.batch]` consecutive starts in groups of at most [`BATCH_IDS`] ids in all (a
 /// bigger start alone), none left out, in order.
@@ -111,7 +126,7 @@ pub fn batches(starts: &[Start]) -> Vec<&[Start]> {
     let mut out = Vec::new();
     let (mut from, mut ids) = (0, 0);
     for (k, st) in starts.iter().enumerate() {
-        let n = st.receded.len() + st.flagged.len() + st.work_ids.len();
+        let n = start_ids(st);
         if k > from && ids + n > BATCH_IDS {
             out.push(&starts[from..k]);
             (from, ids) = (k, 0);
@@ -124,14 +139,22 @@ pub fn batches(starts: &[Start]) -> Vec<&[Start]> {
     out
 }
 
+/// `[conformance.impl]` how many one-step starts are handed out at once when each runs alone:
+/// this many per job, so that a long run's starts are never all in memory together.
+pub const STARTS_IN_FLIGHT_PER_JOB: usize = 8;
+
 /// `[compare.modes]` `[conformance.impl]` `[conformance.batch]` an implementation teacher-forced
 /// through its runs: each step from a `[start]` scene holding `reference`'s state before that
 /// step (`start.steps = 1`), one run per step, `jobs` at a time, each within `limit`; or, when
 /// it [reads batches](Implementation::reads_batches), one run per batch of consecutive starts
-/// ([`batches`]), one after another, each within `limit` for every start it holds. The first
-/// run's header stands for the run (the forced runs' headers hold their start states), then
-/// every run's records in step order, blank lines left out. The first failed run (in step
-/// order) is the failure.
+/// (at most [`BATCH_IDS`] ids each; a start after the first of a batch as its changes when the
+/// implementation [takes them](Implementation::batch_changes)), one after another, each within
+/// `limit` for every start it holds. The starts are made as they are handed out (at most
+/// [`STARTS_IN_FLIGHT_PER_JOB`] per job at once, or one batch), so memory stays bounded by one
+/// batch, not by the square of the run. The first run's header stands for the run (the forced
+/// runs' headers hold their start states), then every run's records in step order, blank lines
+/// left out. The first failed run (in step order) is the failure; a reference that cannot teach
+/// the scene runs nothing.
 pub fn forced_by_runs<I: Implementation + ?Sized>(
     imp: &I,
     scene: &ValidScene,
@@ -139,30 +162,66 @@ pub fn forced_by_runs<I: Implementation + ?Sized>(
     limit: Duration,
     jobs: usize,
 ) -> Result<String, RunFailure> {
-    let starts = reference_starts(reference).map_err(|e| RunFailure::NoRun(e.to_string()))?;
-    let batch = imp.reads_batches();
-    let groups: Vec<&[Start]> = if batch { batches(&starts) } else { starts.chunks(1).collect() };
-    // the rows run `jobs` at a time in batch mode, a row's steps otherwise
-    let outputs = par_map(if batch { 1 } else { jobs }, &groups, |group| {
-        if !batch {
-            let mut s: Scene = scene.to_scene();
-            s.start = Some(group[0].clone());
-            return imp.run(&s.to_toml(), limit);
-        }
-        // a batch may take as long as its starts would one at a time
-        let limit = limit.saturating_mul(u32::try_from(group.len()).unwrap_or(u32::MAX));
-        imp.run(&scene.batch_to_toml(group), limit)
-    });
+    let no_run = |e: crate::verify::teacher::TeacherError| RunFailure::NoRun(e.to_string());
+    // a reference that cannot teach runs nothing: read it through once first (in changes, so
+    // linear)
+    for st in ReferenceStarts::new(reference, true) {
+        st.map_err(no_run)?;
+    }
     let mut header = None;
     let mut body = String::new();
-    for out in outputs {
-        let out = out?;
+    let mut take = |out: String| {
         let mut lines = out.lines().filter(|l| !l.trim().is_empty());
         let h = lines.next().unwrap_or("").to_string();
         header.get_or_insert(h);
         for l in lines {
             body += l;
             body.push('\n');
+        }
+    };
+    if imp.reads_batches() {
+        let changes = imp.batch_changes();
+        let mut starts = ReferenceStarts::new(reference, changes);
+        let mut group: Vec<Start> = Vec::new();
+        let mut ids = 0;
+        let run = |group: &[Start]| {
+            // a batch may take as long as its starts would one at a time
+            let limit = limit.saturating_mul(u32::try_from(group.len()).unwrap_or(u32::MAX));
+            imp.run(&scene.batch_to_toml(group), limit)
+        };
+        while let Some(st) = starts.next() {
+            let mut st = st.map_err(no_run)?;
+            if !group.is_empty() && ids + start_ids(&st) > BATCH_IDS {
+                take(run(&group)?);
+                group.clear();
+                ids = 0;
+            }
+            if group.is_empty() && st.receded_new.is_some() {
+                // a batch's first start carries its whole state
+                st = starts.whole();
+            }
+            ids += start_ids(&st);
+            group.push(st);
+        }
+        if !group.is_empty() {
+            take(run(&group)?);
+        }
+    } else {
+        let mut starts = ReferenceStarts::new(reference, false);
+        let window = jobs.max(1) * STARTS_IN_FLIGHT_PER_JOB;
+        loop {
+            let group: Vec<Start> = starts.by_ref().take(window).collect::<Result<_, _>>().map_err(no_run)?;
+            if group.is_empty() {
+                break;
+            }
+            let outputs = par_map(jobs, &group, |st| {
+                let mut s: Scene = scene.to_scene();
+                s.start = Some(st.clone());
+                imp.run(&s.to_toml(), limit)
+            });
+            for out in outputs {
+                take(out?);
+            }
         }
     }
     Ok(header.unwrap_or_default() + "\n" + &body)
@@ -217,6 +276,7 @@ mod tests {
     use super::*;
     use crate::model::Reading;
     use crate::verify::compare::{Mode, Policy, compare};
+    use crate::verify::teacher::reference_starts;
     use std::sync::Mutex;
 
     fn start(receded: usize, flagged: usize, work: usize) -> Start {
@@ -230,6 +290,9 @@ mod tests {
             steps: Some(1),
             work_ids: vec![3; work],
             work_j: vec![0.5; work],
+            receded_new: None,
+            work_new_ids: Vec::new(),
+            work_new_j: Vec::new(),
             e1: None,
             e2: None,
             axis: None,
