@@ -54,10 +54,10 @@ fn self_conformance_passes_and_reports() {
     assert_eq!(stdout.lines().last().unwrap(), format!("{rows} passed, 0 failed"));
     for c in rep["clauses"].as_array().unwrap() {
         // study.* clauses are about reports over many runs, not scenes (spec/study.md); so are
-        // the harness's batches and random scenes ([conformance.scenes]); render.*, figures.* and
+        // the harness's batches, random scenes and kit ([conformance.scenes]); render.*, figures.* and
         // view.* are about pictures, not traces (spec/pictures.md)
         let id = c["clause"].as_str().unwrap();
-        let many = id.starts_with("study.") || ["conformance.batch", "conformance.random"].contains(&id);
+        let many = id.starts_with("study.") || ["conformance.batch", "conformance.random", "conformance.kit"].contains(&id);
         let pictures = ["render.", "figures.", "view."].iter().any(|p| id.starts_with(p));
         let want = if many || pictures { "SKIP" } else { "PASS" };
         assert_eq!(c["status"], want, "clause {} is not established by the scenes", c["clause"]);

@@ -39,6 +39,7 @@ mod hull_cli;
 mod hull_props;
 mod invariants;
 mod kernels;
+mod kit;
 mod limits;
 mod model;
 mod pictures;

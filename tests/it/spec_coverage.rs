@@ -149,9 +149,10 @@ fn every_clause_is_exercised_by_a_scene() {
     let listed: Vec<&String> = cases.iter().flat_map(|c| &c.clauses).collect();
     // study.* clauses describe reports over many runs (spec/study.md says so), not one scene;
     // [conformance.batch] and [conformance.random] are ways of running many scenes (tested in
-    // tests/it/conformance.rs), as [conformance.scenes] says; render.*, figures.* and view.* are
+    // tests/it/conformance.rs and batch.rs), [conformance.kit] of running them without this crate
+    // (tests/it/kit.rs), as [conformance.scenes] says; render.*, figures.* and view.* are
     // about pictures, not traces (spec/pictures.md says so)
-    let harness = ["conformance.batch", "conformance.random"];
+    let harness = ["conformance.batch", "conformance.random", "conformance.kit"];
     let pictures = |id: &str| ["render.", "figures.", "view."].iter().any(|p| id.starts_with(p));
     let missing: Vec<&String> = ids
         .iter()

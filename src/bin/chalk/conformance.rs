@@ -28,8 +28,13 @@ pub struct ConformanceArgs {
     #[arg(long = "impl")]
     implementation: Option<String>,
     /// Report directory (created if missing).
-    #[arg(long, short = 'o')]
-    out: PathBuf,
+    #[arg(long, short = 'o', required_unless_present = "export")]
+    out: Option<PathBuf>,
+    /// Write the suite (or, with --random, the generated scenes) as a conformance kit into DIR
+    /// ([conformance.kit]): scenes, expected traces, step-mode starts, rules, a manifest with
+    /// SHA-256s and run.py, a runner in Python needing no Rust. DIR must not exist or be empty.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["implementation", "out", "batch"])]
+    export: Option<PathBuf>,
     /// trajectory: whole runs; step: teacher-forced, one run of the implementation per step.
     #[arg(long, value_enum, default_value = "trajectory")]
     mode: crate::trace::ModeArg,
@@ -104,12 +109,16 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
     if let Some(n) = a.random.filter(|&n| n > MAX_SCENES) {
         return Err(Failure::input(format!("--random {n}: at most {MAX_SCENES} scenes a check ([conformance.random]); run several seeds")));
     }
-    crate::process::become_subreaper();
     let cases = conformance::cases().map_err(|e| failure("embedded scenes", &e))?;
     let chosen = chosen_cases(&cases, &a.scene)?;
-    files::create_dir(&a.out)?;
+    if let Some(dir) = &a.export {
+        return export_kit(dir, &chosen, a.random.map(|n| (n, a.seed)));
+    }
+    let out = a.out.as_ref().expect("clap requires --out without --export");
+    crate::process::become_subreaper();
+    files::create_dir(out)?;
     for name in REPORTS {
-        check_report(&a.out, name)?;
+        check_report(out, name)?;
     }
     let work = WorkDir::create()?;
     let settings = Settings { mode: a.mode.mode(), policy, timeout: Duration::from_secs_f64(a.timeout), jobs };
@@ -120,9 +129,9 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
                 Some(p) => p,
                 None => &InProcess,
             };
-            crate::differential::random_rows(imp, &settings, n, a.seed, &a.out, &print_row)?
+            crate::differential::random_rows(imp, &settings, n, a.seed, out, &print_row)?
         }
-        None => (run_rows(process.as_ref(), &settings, &chosen, &work, &a.out), Vec::new()),
+        None => (run_rows(process.as_ref(), &settings, &chosen, &work, out), Vec::new()),
     };
     crate::process::runs_done();
     crate::process::end_escaped();
@@ -131,7 +140,7 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
         a.implementation.as_deref().map_or_else(|| format!("chalk {} (self, in-process)", env!("CARGO_PKG_VERSION")), str::to_string);
     let mut rep = conformance::report(&name, settings.mode, &settings.policy, rows, &all);
     rep.notes = notes;
-    write_reports(&a.out, &rep)?;
+    write_reports(out, &rep)?;
     stdout_failure()?;
     for n in &rep.notes {
         println!("{n}");
@@ -140,7 +149,7 @@ pub fn cmd_conformance(a: &ConformanceArgs) -> Outcome {
     if !failing.is_empty() {
         println!("failing clauses: {}", failing.join(" "));
     }
-    println!("reports: {}", a.out.join("report.{json,md,html}").display());
+    println!("reports: {}", out.join("report.{json,md,html}").display());
     println!("{}", conformance::summary_line(&rep));
     if rep.failed == 0 { Ok(()) } else { Err(Failure::quiet(EXIT_VERDICT)) }
 }
@@ -155,6 +164,43 @@ fn implementation_command(implementation: Option<&str>) -> Result<Option<Vec<Str
 }
 
 /// The cases `--scene` picks (all of them without it), in name order.
+/// `[conformance.kit]` `chalk conformance --export DIR`: the kit's files written into DIR, which
+/// must not exist or be empty (a kit is never mixed with other files), each through a temporary
+/// file and a rename, `manifest.json` last.
+fn export_kit(dir: &Path, cases: &[&Case], random: Option<(u64, u64)>) -> Outcome {
+    let kit = match random {
+        Some((n, seed)) => conformance::export_random(n, seed),
+        None => conformance::export_suite(cases),
+    }
+    .map_err(|e| Failure::input(format!("--export: {e}")))?;
+    if std::fs::symlink_metadata(dir).is_ok() {
+        let empty = std::fs::read_dir(dir).map(|mut d| d.next().is_none()).unwrap_or(false);
+        if !empty || !std::fs::symlink_metadata(dir).is_ok_and(|m| m.is_dir()) {
+            return Err(Failure::input(format!(
+                "--export {}: exists and is not an empty directory; a kit goes into a new one",
+                dir.display()
+            )));
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Failure::input(format!("--export {}: cannot create: {e}", dir.display())))?;
+    for f in &kit {
+        let path = dir.join(&f.path);
+        let parent = path.parent().expect("a kit file lies in the kit");
+        std::fs::create_dir_all(parent).map_err(|e| Failure::input(format!("--export {}: cannot create: {e}", parent.display())))?;
+        let name = path.file_name().expect("a kit file has a name").to_string_lossy().to_string();
+        files::write_atomic(parent, &name, f.text.as_bytes())?;
+    }
+    let cases = kit.iter().filter(|f| f.path.ends_with("/scene.toml")).count();
+    println!(
+        "kit: {} ({} cases, {} files); run it with: python3 {}/run.py --impl CMD --out REPORT",
+        dir.display(),
+        cases,
+        kit.len(),
+        dir.display()
+    );
+    Ok(())
+}
+
 fn chosen_cases<'c>(cases: &'c [Case], only: &[String]) -> Result<Vec<&'c Case>, Failure> {
     if let Some(bad) = only.iter().find(|n| !cases.iter().any(|c| &c.name == *n)) {
         return Err(Failure::input(format!(
