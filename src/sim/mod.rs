@@ -11,7 +11,7 @@ use crate::model::Deposit;
 use crate::model::StepRecord;
 use crate::model::{Deposits, Marks};
 use crate::model::{ParticleField, generate};
-use crate::model::{ReachError, reachable, stability_warning};
+use crate::model::{ReachError, reach_m, reachable, stability_warning};
 use crate::model::{Reading, Start, ValidScene};
 use crate::model::{StartError, Stick};
 use crate::num::vec::Vec3;
@@ -86,8 +86,14 @@ pub struct Summary {
     pub crossing_per_step_mean: f64,
     /// Most particles through the board in one step.
     pub crossing_per_step_max: usize,
-    /// False if any non-finite value appeared (the run then stops).
+    /// False if any non-finite value appeared, or the stick left the reach of its forces (the
+    /// run then stops).
     pub finite: bool,
+    /// `[run.finite]` `[num.stability]` when the run stopped because a held stick went farther
+    /// from where it started than the scene's forces can carry it (`reach_m`, a grip whose
+    /// explicit integration is unstable): that distance, m. Absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub left_reach_m: Option<f64>,
     /// Particles, and those that take part in contact.
     pub particles: usize,
     /// Surface particles.
@@ -96,6 +102,19 @@ pub struct Summary {
     pub mass_kg: f64,
     /// `literal` or `physical`.
     pub reading: String,
+}
+
+impl Summary {
+    /// `[run.finite]` why a run that is not finite stopped, for a message after "the run stopped
+    /// at step N": on a non-finite value, or when the held stick left the reach of its forces.
+    pub fn stop_reason(&self) -> String {
+        match self.left_reach_m {
+            Some(d) => format!(
+                "when the held stick was {d:e} m from its start, farther than the hand and gravity can carry it ([num.stability]): the grip's integration ran off"
+            ),
+            None => "on a non-finite value".to_string(),
+        }
+    }
 }
 
 /// A run in progress.
@@ -233,6 +252,7 @@ impl Simulation {
             crossing_per_step_mean: 0.0,
             crossing_per_step_max: 0,
             finite: stick.is_finite(),
+            left_reach_m: None,
             particles: field.len(),
             surface_particles: surface,
             mass_kg: stick.mass(),
@@ -340,6 +360,21 @@ impl Simulation {
         let writing_finite = w.worn_m3.is_finite() && w.friction_work_j.is_finite() && w.sliding_m.is_finite();
         if !self.stick.is_finite() || !forces_finite || !writing_finite {
             s.finite = false;
+        }
+        // [run.finite] a held stick farther from its start than the hand and gravity can carry it
+        // within the run (`[num.stability]`'s reach) has left every bound the model keeps: a
+        // grip whose explicit integration is unstable runs off towards overflow, and a result
+        // on its way there is not a success even while its numbers are finite
+        if self.scene.hand.is_some() && s.finite {
+            // (and the push-out of a stick that starts through the board, `[step.pushout]`,
+            // which can move it by its own size: its length and diameter, twice)
+            let c = &self.scene.chalk;
+            let reach = reach_m(&self.scene, self.stick.mass()) + 2.0 * (c.length_m + 2.0 * c.radius_m);
+            let d = crate::num::vec::norm(&(self.stick.center - Vec3::from(self.initial.center)));
+            if d > reach {
+                s.finite = false;
+                s.left_reach_m = Some(d);
+            }
         }
         Some(rec)
     }

@@ -176,6 +176,11 @@ fn draw(rng: &mut SplitMix64) -> Option<(ValidScene, Vec<&'static str>)> {
     draw_driver(rng, &mut s, frame, &mut words);
     words.push(s.run.reading.as_str());
     let scene = s.validate().ok()?;
+    // a grip past its explicit integration's stability limit runs off and its run is stopped
+    // ([num.stability], [run.finite]): no scene to compare two implementations on
+    if scene.run.timestep_s >= crate::model::grip_limit_s(&scene) {
+        return None;
+    }
     Simulation::new(&scene).ok()?;
     Some((scene, words))
 }

@@ -207,3 +207,51 @@ fn start_rules_are_errors_naming_the_key() {
     );
     assert_eq!(key_of(&text), Some("start.receded"));
 }
+
+/// `[run.finite]` `[num.stability]` a held stick whose explicit grip is unstable (the physical
+/// reading, 200 Hz at 2 ms: `w dt = 2.5`, past the limit of about 0.83 at `zeta = 1`) runs off
+/// towards overflow; once it is farther from its start than the spec's reach (the hand's drive
+/// bound and gravity, `(4 * (v0 + (F / m + |g|) * T)) * T`, written from its words here) plus
+/// twice its length and diameter, the run stops there, not finite, the distance reported, and
+/// `chalk run` exits 3 naming why; the same scene at 0.5 ms (`w dt = 0.63`) writes to its end.
+#[test]
+fn a_grip_that_runs_off_stops_the_run() {
+    let scene = |dt: f64| {
+        format!(
+            "[hand]\nstrokes = [[[0.0, 0.0], [0.05, 0.0]]]\nfrequency_hz = 200.0\n[run]\nreading = \"physical\"\ntimestep_s = {dt:?}\nduration_s = 0.3\n"
+        )
+    };
+    let s = Scene::from_toml_str(&scene(0.002)).unwrap();
+    let mut sim = chalk::Simulation::new(&s).unwrap();
+    let records = sim.run_to_end();
+    let sum = sim.summary();
+    assert!(!sum.finite && (records.len() as u64) < s.steps(), "{sum:?}");
+    // the reach from the spec's words: m, F = press + mu_s (press + m g) + m w v, v0 = hand speed
+    let (m, g, v, press, mu) = (sum.mass_kg, 9.81f64, 0.2f64, 1.0f64, 0.7f64);
+    let w = std::f64::consts::TAU * 200.0;
+    let f = (press + mu * (press + m * g)) + (m * w) * v;
+    let t = s.steps() as f64 * 0.002;
+    let bound = (4.0 * (v + (f / m + g) * t)) * t + 2.0 * (0.08 + 2.0 * 0.005);
+    let last = records.last().unwrap();
+    let c0 = sim.header().initial.center;
+    let d = ((last.center[0] - c0[0]).powi(2) + (last.center[1] - c0[1]).powi(2) + (last.center[2] - c0[2]).powi(2)).sqrt();
+    assert!(last.center.iter().all(|x| x.is_finite()));
+    assert_eq!(sum.left_reach_m, Some(d));
+    assert!(d > bound, "{d} against {bound}");
+    // the step before was within it: the run stopped at the first step past the bound
+    let prev = &records[records.len() - 2];
+    let dp = ((prev.center[0] - c0[0]).powi(2) + (prev.center[1] - c0[1]).powi(2) + (prev.center[2] - c0[2]).powi(2)).sqrt();
+    assert!(dp <= bound, "{dp} against {bound}");
+    let dir = std::env::temp_dir().join(format!("chalk-runaway-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("s.toml"), scene(0.002)).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_chalk")).args(["trace", "s.toml"]).current_dir(&dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("farther than the hand and gravity can carry it ([num.stability])"));
+    let _ = std::fs::remove_dir_all(&dir);
+    let stable = Scene::from_toml_str(&scene(0.0005)).unwrap();
+    let mut sim = chalk::Simulation::new(&stable).unwrap();
+    assert_eq!(sim.run_to_end().len() as u64, stable.steps());
+    assert!(sim.summary().finite && sim.summary().left_reach_m.is_none());
+}

@@ -504,7 +504,11 @@ pub fn run_scene(scene: &ValidScene, scene_path: Option<&Path>, dir: &Path, opts
     if !lib_summary.finite {
         return Err(Failure {
             code: EXIT_NON_FINITE,
-            lines: vec![format!("the run stopped at step {} on a non-finite value; outputs hold the steps up to it", lib_summary.steps)],
+            lines: vec![format!(
+                "the run stopped at step {} {}; outputs hold the steps up to it",
+                lib_summary.steps,
+                lib_summary.stop_reason()
+            )],
         });
     }
     Ok(())

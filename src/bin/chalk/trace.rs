@@ -95,7 +95,7 @@ pub fn cmd_trace(a: &TraceArgs) -> Outcome {
     };
     print_trace(&text)?;
     if let Some(s) = summary.filter(|s| !s.finite) {
-        return Err(Failure { code: EXIT_NON_FINITE, lines: vec![format!("the run stopped at step {} on a non-finite value", s.steps)] });
+        return Err(Failure { code: EXIT_NON_FINITE, lines: vec![format!("the run stopped at step {} {}", s.steps, s.stop_reason())] });
     }
     Ok(())
 }

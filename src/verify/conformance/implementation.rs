@@ -245,7 +245,7 @@ impl Implementation for InProcess {
         let scene = batch.first().ok_or_else(|| refused("no scene".to_string()))?;
         let (text, summary) = trace_run(scene).map_err(|e| refused(e.to_string()))?;
         if !summary.finite {
-            let stderr = format!("the run stopped at step {} on a non-finite value\n", summary.steps);
+            let stderr = format!("the run stopped at step {} {}\n", summary.steps, summary.stop_reason());
             return Err(RunFailure::Exit { code: Some(3), stderr });
         }
         Ok(text)
