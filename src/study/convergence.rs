@@ -299,6 +299,7 @@ mod note_tests {
             steps: 10,
             steps_taken: 10,
             finite: true,
+            left_reach_m: None,
             max_corrections: 0,
             bound_hits: 0,
             crossing_mean: 0.0,

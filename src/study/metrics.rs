@@ -28,8 +28,11 @@ pub struct Metrics {
     pub steps: u64,
     /// Steps taken (fewer when the run stopped on a non-finite value).
     pub steps_taken: u64,
-    /// Every value stayed finite.
+    /// Every value stayed finite (and a held stick within its reach, `[run.finite]`).
     pub finite: bool,
+    /// `[run.finite]` how far from its start a held stick was when it left the reach of its
+    /// forces and the run stopped; None otherwise.
+    pub left_reach_m: Option<f64>,
     /// The most push-out corrections in one step.
     pub max_corrections: u32,
     /// Steps in which the correction bound was hit.
@@ -117,6 +120,7 @@ pub fn run_metrics(scene: &ValidScene) -> Result<Metrics, RunError> {
         steps: sim.total_steps(),
         steps_taken: s.steps,
         finite: s.finite,
+        left_reach_m: s.left_reach_m,
         max_corrections: s.max_correction_iterations,
         bound_hits: s.correction_bound_hits,
         crossing_mean: s.crossing_per_step_mean,

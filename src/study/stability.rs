@@ -43,6 +43,12 @@ pub const KE_RUNAWAY: f64 = 10.0;
 
 /// `[study.stability]` classify a finished run, with the reason.
 pub fn classify(m: &Metrics, length_m: f64) -> (Class, String) {
+    if let Some(d) = m.left_reach_m {
+        return (
+            Class::Unstable,
+            format!("runaway: {d:.3e} m from its start after step {}, past its forces' reach ([run.finite])", m.steps_taken),
+        );
+    }
     if !m.finite {
         return (Class::Unstable, format!("non-finite after step {}", m.steps_taken));
     }

@@ -81,6 +81,11 @@ fn classification_follows_the_stated_criteria() {
         study::classify(&m, 0.04).0
     };
     assert_eq!(c(&|m| m.finite = false), Class::Unstable);
+    // [run.finite] a held stick past its reach is a runaway, named so
+    let mut ran_off = base.clone();
+    (ran_off.finite, ran_off.left_reach_m) = (false, Some(450.0));
+    let (class, why) = study::classify(&ran_off, 0.04);
+    assert!(class == Class::Unstable && why.starts_with("runaway: 4.500e2 m from its start"), "{why}");
     assert_eq!(c(&|m| m.ke_growth = 10.5), Class::Unstable);
     assert_eq!(c(&|m| m.ke_growth = f64::NAN), Class::Unstable);
     assert_eq!(c(&|m| m.ke_growth = 1.5), Class::BoundedButWrong);
