@@ -18,6 +18,7 @@
 //! ```
 
 mod board;
+mod fracture;
 mod hand;
 mod limits;
 mod particles;
@@ -32,6 +33,10 @@ mod wear;
 pub use board::{
     BoardFrame, COVERED_OPACITY, DEPOSIT_CELL_M, Deposits, EMPTY_RASTER_SIDE, MAX_RASTER_SIDE, MAX_STRIP_M, MIN_COVER, Mark, Marks,
     OPAQUE_THICKNESS_M, RASTER_MARGIN_PX, Raster,
+};
+pub use fracture::{
+    FRACTURE_RESIDUAL_LIMIT, FractureError, Loaded, Material, Neck, Network, Piece, STATION_DOFS, Shape, Solution, StationLoad,
+    station_loads,
 };
 pub use hand::{HandInput, HandMode, HandPlan, Segment, Target};
 pub use limits::{

@@ -29,6 +29,7 @@ mod compare;
 mod conformance;
 mod corpus;
 mod cycles;
+mod fracture;
 mod fuzz_regressions;
 mod fuzz_replay;
 mod golden;

@@ -1,0 +1,287 @@
+//! `spec/fracture.md`: the stick's elastic network against beam theory, the break rule, the
+//! pieces and the conditioning check. The expectations are the closed forms of
+//! `[fracture.cantilever]`, derived independently of the network (Euler–Bernoulli; Timoshenko's
+//! shear term where it is the limit).
+
+use chalk::Reading;
+use chalk::Vec3;
+use chalk::model::{FractureError, Material, Network, Shape, StationLoad, station_loads, z_back};
+use std::f64::consts::PI;
+
+/// `[fracture.cantilever]` the tolerance on deflection and stress at the default
+/// resolution, relative. What the network leaves at the defaults: the grip's edge rounded to a
+/// station (up to one spacing, 0.4 mm of 50 mm: up to 0.8 % in stress, 2.4 % in deflection) and
+/// the shear Timoshenko adds (1.3 % in deflection).
+const BEAM_TOLERANCE: f64 = 0.05;
+
+/// `[fracture.break]` the tolerance on the breaking load, relative.
+const BREAK_TOLERANCE: f64 = 0.10;
+
+/// How close the observed orders must come to the midpoint rule's 2 (deflection) and the half
+/// spacing's 1 (stress at the grip): the ladder's higher terms move them by about 0.01.
+const ORDER_TOLERANCE: f64 = 0.1;
+
+/// The default stick of the wear reading (`Scene::paper()`'s chalk), held over `held_m`.
+fn shape(spacing_m: f64, sides: u32, held_m: f64) -> Shape {
+    let mut c = chalk::Scene::paper().chalk.clone();
+    c.ring_spacing_m = spacing_m;
+    c.sides = sides;
+    let c = &c;
+    let z_tip = c.length_m / 2.0 - chalk::model::inset(c, Reading::Wear);
+    Shape::rings(c.radius_m, c.length_m, z_tip, z_back(c, Reading::Wear), spacing_m, sides, held_m)
+}
+
+fn default_shape() -> Shape {
+    let c = chalk::Scene::paper().chalk.clone();
+    shape(c.ring_spacing_m, c.sides, DEFAULT_HELD_M)
+}
+
+/// `[fracture.keys]` the default held length, m.
+const DEFAULT_HELD_M: f64 = 0.03;
+
+fn tip_load(stations: usize, force: Vec3) -> Vec<StationLoad> {
+    let mut loads = vec![StationLoad::zero(); stations];
+    loads[0].force_n = force;
+    loads
+}
+
+fn last_clamped(net: &Network) -> usize {
+    net.clamped().iter().position(|&c| c).expect("a clamped station")
+}
+
+fn second_moment(r: f64) -> f64 {
+    PI * r.powi(4) / 4.0
+}
+
+fn relative(model: f64, expected: f64) -> f64 {
+    (model - expected).abs() / expected.abs()
+}
+
+/// `[fracture.cantilever]` `[fracture.stations]` `[fracture.bond]` `[fracture.grip]` `[fracture.system]` the tip of a
+/// cantilevered stick deflects `F L^3 / (3 E I)` within 5 % at the default resolution.
+#[test]
+fn the_tip_deflects_as_a_cantilever() {
+    let s = default_shape();
+    let (e, r) = (Material::chalk().young_modulus_pa, s.radius_m);
+    let l = s.stations_z_m[0] - s.grip_edge_z_m;
+    let mut net = Network::new(s.clone(), Material::chalk()).unwrap();
+    let f = 1.0;
+    let sol = net.solve(&tip_load(s.stations_z_m.len(), Vec3::new(f, 0.0, 0.0))).unwrap();
+    let expected = f * l.powi(3) / (3.0 * e * second_moment(r));
+    let err = relative(sol.displacement[0][0], expected);
+    assert!(err < BEAM_TOLERANCE, "tip deflection {} against {expected}: {err}", sol.displacement[0][0]);
+    // and the deflection is across the load only
+    assert!(sol.displacement[0][1].abs() < 1e-12 * expected && sol.displacement[0][2].abs() < 1e-9 * expected);
+}
+
+/// `[fracture.cantilever]` `[fracture.stress]` the largest bending stress is `32 F L / (pi d^3)`
+/// within 5 %, at the interface in front of the grip, tension on the side the load pulls away
+/// from; with L from the last clamped station it is `32 F (L - s/2) / (pi d^3)` to rounding (the
+/// interface half a spacing in front of it; a sector's largest stress is the section's).
+#[test]
+fn the_largest_stress_is_at_the_grip() {
+    let s = default_shape();
+    let l = s.stations_z_m[0] - s.grip_edge_z_m;
+    let d = 2.0 * s.radius_m;
+    let n = s.sectors as usize;
+    let mut net = Network::new(s.clone(), Material::chalk()).unwrap();
+    let f = 1.0;
+    let sol = net.solve(&tip_load(s.stations_z_m.len(), Vec3::new(f, 0.0, 0.0))).unwrap();
+    let (id, stress) = sol.largest().unwrap();
+    let expected = 32.0 * f * l / (PI * d.powi(3));
+    let err = relative(stress, expected);
+    assert!(err < BEAM_TOLERANCE, "grip stress {stress} against {expected}: {err}");
+    let arm = s.stations_z_m[0] - s.stations_z_m[last_clamped(&net)] - s.spacing_m / 2.0;
+    assert!(relative(stress, 32.0 * f * arm / (PI * d.powi(3))) < 1e-9);
+    assert_eq!(id / n, last_clamped(&net) - 1, "the largest stress is in front of the grip");
+    // a load along +x bends the tip towards +x: the fibre at -x (sector n/2) is stretched
+    assert_eq!(id % n, n / 2);
+    // the compressed side's largest tension is at the sector's apex, on the neutral axis: 0
+    assert!(sol.stress_pa[id - n / 2].abs() < 1e-9 * stress);
+}
+
+/// The observed order `log(e1 / e2) / log(h1 / h2)` of each pair of a ladder.
+fn orders(h: &[f64], e: &[f64]) -> Vec<f64> {
+    h.windows(2).zip(e.windows(2)).map(|(h, e)| (e[0] / e[1]).ln() / (h[0] / h[1]).ln()).collect()
+}
+
+/// `[fracture.cantilever]` `[fracture.bond]` convergence with the spacing: with L from the last
+/// clamped station, the tip deflection tends to Timoshenko's `F L^3 / (3 E I) + F L / (G A)`
+/// with order 2 (the midpoint rule) and the grip's stress to `32 F L / (pi d^3)` with order 1
+/// (the interface sits half a spacing in front of the grip).
+#[test]
+fn the_network_converges_with_the_spacing() {
+    let m = Material::chalk();
+    let ladder = [0.0016, 0.0008, 0.0004, 0.0002];
+    let (mut e_defl, mut e_stress) = (Vec::new(), Vec::new());
+    for &h in &ladder {
+        let s = shape(h, 32, DEFAULT_HELD_M);
+        let mut net = Network::new(s.clone(), m).unwrap();
+        let c = last_clamped(&net);
+        let l = s.stations_z_m[0] - s.stations_z_m[c];
+        let r = s.radius_m;
+        let sol = net.solve(&tip_load(s.stations_z_m.len(), Vec3::new(1.0, 0.0, 0.0))).unwrap();
+        let timoshenko = l.powi(3) / (3.0 * m.young_modulus_pa * second_moment(r)) + l / (m.shear_modulus_pa() * PI * r * r);
+        e_defl.push(relative(sol.displacement[0][0], timoshenko));
+        e_stress.push(relative(sol.largest().unwrap().1, 32.0 * l / (PI * (2.0 * r).powi(3))));
+    }
+    let (p_defl, p_stress) = (orders(&ladder, &e_defl), orders(&ladder, &e_stress));
+    for p in &p_defl {
+        assert!((p - 2.0).abs() < ORDER_TOLERANCE, "deflection orders {p_defl:?} (errors {e_defl:?})");
+    }
+    for p in &p_stress {
+        assert!((p - 1.0).abs() < ORDER_TOLERANCE, "stress orders {p_stress:?} (errors {e_stress:?})");
+    }
+}
+
+/// `[fracture.bond]` the sectors sum to the disc's polar moment: a twisting moment T at the tip
+/// turns it by `T L / (G J)`.
+#[test]
+fn the_tip_twists_as_a_shaft() {
+    let s = default_shape();
+    let m = Material::chalk();
+    let mut net = Network::new(s.clone(), m).unwrap();
+    let l = s.stations_z_m[0] - s.stations_z_m[last_clamped(&net)];
+    let mut loads = vec![StationLoad::zero(); s.stations_z_m.len()];
+    loads[0].moment_n_m = Vec3::new(0.0, 0.0, 0.01);
+    let sol = net.solve(&loads).unwrap();
+    let expected = 0.01 * l / (m.shear_modulus_pa() * PI * s.radius_m.powi(4) / 2.0);
+    assert!(relative(sol.displacement[0][5], expected) < 1e-9, "{} against {expected}", sol.displacement[0][5]);
+}
+
+/// `[fracture.break]` `[fracture.pieces]` `[fracture.cantilever]` the stick breaks at `sigma_t pi
+/// d^3 / (32 L)` within 10 %, at the grip, into two pieces of which the grip holds the back one;
+/// just below that load no bond breaks.
+#[test]
+fn the_stick_snaps_at_the_grip_at_the_breaking_load() {
+    let s = default_shape();
+    let m = Material::chalk();
+    let l = s.stations_z_m[0] - s.grip_edge_z_m;
+    let expected = m.strength_pa * PI * (2.0 * s.radius_m).powi(3) / (32.0 * l);
+    let stations = s.stations_z_m.len();
+    let mut probe = Network::new(s.clone(), m).unwrap();
+    // the network is linear: its breaking load is the strength over the stress of a unit load
+    let unit = probe.solve(&tip_load(stations, Vec3::new(1.0, 0.0, 0.0))).unwrap();
+    let breaking = m.strength_pa / unit.largest().unwrap().1;
+    assert!(relative(breaking, expected) < BREAK_TOLERANCE, "breaking load {breaking} N against {expected} N");
+    let below = Network::new(s.clone(), m).unwrap().load(&tip_load(stations, Vec3::new(0.99 * breaking, 0.0, 0.0))).unwrap();
+    assert!(below.broken.is_empty() && below.pieces.len() == 1);
+    let mut net = Network::new(s.clone(), m).unwrap();
+    let snap = net.load(&tip_load(stations, Vec3::new(1.01 * breaking, 0.0, 0.0))).unwrap();
+    let c = last_clamped(&net);
+    let n = s.sectors as usize;
+    assert_eq!(snap.broken[0] / n, c - 1, "the first bond breaks in front of the grip");
+    assert_eq!(snap.pieces.len(), 2, "pieces {:?}, broken {:?}", snap.pieces, snap.broken);
+    assert_eq!((snap.pieces[0].first_station, snap.pieces[0].last_station, snap.pieces[0].held), (0, c - 1, false));
+    assert_eq!((snap.pieces[1].first_station, snap.pieces[1].last_station, snap.pieces[1].held), (c, stations - 1, true));
+    assert!(snap.broken.iter().all(|id| id / n == c - 1), "the crack runs through one interface: {:?}", snap.broken);
+    assert_eq!(snap.broken.len(), n, "every sector of it");
+    // each break refactors, but the last: it leaves the grip holding all there is, nothing to solve
+    assert_eq!(snap.factorizations as usize, n);
+    // what is left, the held stub, carries nothing
+    assert!(snap.solution.stress_pa.iter().all(|&x| x == 0.0));
+}
+
+/// `[fracture.cantilever]` `[fracture.stress]` pressed along its axis by the breaking load (and
+/// by a hundred times it) the stick does not break: its stress is `-F / A` in every bond.
+#[test]
+fn a_stick_pressed_along_its_axis_does_not_break() {
+    let s = default_shape();
+    let m = Material::chalk();
+    let l = s.stations_z_m[0] - s.grip_edge_z_m;
+    let breaking = m.strength_pa * PI * (2.0 * s.radius_m).powi(3) / (32.0 * l);
+    for factor in [1.0, 100.0] {
+        let f = factor * breaking;
+        let mut net = Network::new(s.clone(), m).unwrap();
+        let out = net.load(&tip_load(s.stations_z_m.len(), Vec3::new(0.0, 0.0, -f))).unwrap();
+        assert!(out.broken.is_empty() && out.pieces.len() == 1);
+        let area = PI * s.radius_m * s.radius_m;
+        let c = last_clamped(&net);
+        let n = s.sectors as usize;
+        for &x in &out.solution.stress_pa[..(c * n)] {
+            assert!(relative(x, -f / area) < 1e-9, "{x} against {}", -f / area);
+        }
+    }
+}
+
+/// `[fracture.system]` the factorisation is kept: new loads re-solve, a broken bond refactors.
+#[test]
+fn the_factorisation_is_kept_until_a_bond_breaks() {
+    let s = default_shape();
+    let stations = s.stations_z_m.len();
+    let mut net = Network::new(s, Material::chalk()).unwrap();
+    net.solve(&tip_load(stations, Vec3::new(1.0, 0.0, 0.0))).unwrap();
+    net.solve(&tip_load(stations, Vec3::new(0.0, 2.0, -1.0))).unwrap();
+    assert_eq!(net.factorizations(), 1);
+    net.break_bond(3);
+    net.solve(&tip_load(stations, Vec3::new(0.0, 2.0, -1.0))).unwrap();
+    assert_eq!(net.factorizations(), 2);
+}
+
+/// `[fracture.system]` `[fracture.load]` determinism: the same stick and loads give the same
+/// bits; a particle's force reaches its station with its moment.
+#[test]
+fn the_same_loads_give_the_same_bits() {
+    let s = default_shape();
+    let points = [Vec3::new(0.004, 0.0, s.stations_z_m[0]), Vec3::new(0.0, -0.003, s.stations_z_m[2] + 1e-5)];
+    let forces = [Vec3::new(0.0, 0.3, 1.0), Vec3::new(0.5, 0.0, 0.2)];
+    let loads = station_loads(&s, &points, &forces);
+    assert_eq!(loads[0].force_n, forces[0]);
+    assert_eq!(loads[0].moment_n_m, Vec3::new(0.0, -0.004, 0.004 * 0.3));
+    assert_eq!(loads[2].force_n, forces[1]);
+    let a = Network::new(s.clone(), Material::chalk()).unwrap().load(&loads).unwrap();
+    let b = Network::new(s, Material::chalk()).unwrap().load(&loads).unwrap();
+    let bits = |v: &[[f64; 6]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a.solution.displacement), bits(&b.solution.displacement));
+}
+
+/// `[fracture.grip]` `[fracture.conditioning]` bad input is an error, never a panic or a NaN: a
+/// grip that clamps nothing, a load that is not finite; a nearly cut stick (one sector of 32 left
+/// at an interface) solves with its neck reported, and a stick cut through by hand leaves its
+/// tip piece out of the solve.
+#[test]
+fn a_nearly_cut_stick_is_reported_not_a_nan() {
+    let held_nothing = shape(0.0004, 32, 1e-5);
+    assert!(matches!(Network::new(held_nothing, Material::chalk()), Err(FractureError::NoClampedStation { .. })));
+    let s = default_shape();
+    let stations = s.stations_z_m.len();
+    let n = s.sectors as usize;
+    let mut net = Network::new(s, Material::chalk()).unwrap();
+    let mut bad = tip_load(stations, Vec3::new(1.0, 0.0, 0.0));
+    bad[4].force_n.y = f64::NAN;
+    assert_eq!(net.solve(&bad), Err(FractureError::NonFiniteLoad { station: 4 }));
+    let k = 50;
+    for m in 1..n {
+        net.break_bond(k * n + m);
+    }
+    let sol = net.solve(&tip_load(stations, Vec3::new(0.0, 1e-3, 0.0))).unwrap();
+    assert_eq!((sol.neck.interface, sol.neck.sectors_left), (k, 1));
+    assert!(sol.residual < chalk::model::FRACTURE_RESIDUAL_LIMIT);
+    assert!(sol.displacement.iter().flatten().all(|x| x.is_finite()));
+    net.break_bond(k * n);
+    let sol = net.solve(&tip_load(stations, Vec3::new(0.0, 1.0, 0.0))).unwrap();
+    assert!(sol.displacement[..=k].iter().flatten().all(|&x| x == 0.0), "the tip piece is out of the solve");
+    assert_eq!(net.pieces().len(), 2);
+}
+
+/// `[fracture.keys]` `[fracture.stations]` the defaults are the stated estimates, a value out of
+/// range is an error naming it, and a particle belongs to the nearest station (clamped to the
+/// ends).
+#[test]
+fn the_keys_have_their_estimates_and_ranges() {
+    let m = Material::chalk();
+    assert_eq!((m.young_modulus_pa, m.strength_pa, m.poisson_ratio), (3.0e9, 2.0e6, 0.25));
+    let bad = Material { poisson_ratio: 0.5, ..m };
+    let err = Network::new(default_shape(), bad).unwrap_err();
+    assert!(err.to_string().contains("poisson_ratio"), "{err}");
+    let bad = Material { young_modulus_pa: f64::NAN, ..m };
+    assert!(Network::new(default_shape(), bad).unwrap_err().to_string().contains("young_modulus_pa"));
+    let s = default_shape();
+    let last = s.stations_z_m.len() - 1;
+    assert_eq!(s.station_of(s.stations_z_m[0] + 1.0), 0);
+    assert_eq!(s.station_of(s.stations_z_m[3] - 0.4 * s.spacing_m), 3);
+    assert_eq!(s.station_of(s.stations_z_m[3] - 0.6 * s.spacing_m), 4);
+    assert_eq!(s.station_of(-1.0), last);
+    assert_eq!(s.station_of(f64::NAN), 0);
+}
+
