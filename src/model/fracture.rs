@@ -25,6 +25,18 @@ use crate::num::vec::{Vec3, cross};
 /// cut stick report stresses that are noise.
 pub const FRACTURE_RESIDUAL_LIMIT: f64 = 1.0e-8;
 
+/// `[fracture.conditioning]` the largest condition number (estimated, of the diagonally scaled
+/// K) a factorisation may have, dimensionless. A solve loses about `log10` of it of its 16
+/// digits: at `1e12` the stresses keep four, enough for the break rule's comparison; above it a
+/// nearly cut stick's stresses would be noise. The intact default stick's is about 1e7 (its
+/// length over its spacing, to the fourth, over the scaling). Raising it lets noise break bonds.
+pub const FRACTURE_CONDITION_LIMIT: f64 = 1.0e12;
+
+/// `[fracture.conditioning]` iterations of the power and inverse iterations that estimate the
+/// condition number: an order-of-magnitude estimate (a lower bound) is all the limit needs, and
+/// each inverse iteration is one re-solve.
+pub const CONDITION_ITERATIONS: u32 = 12;
+
 /// Unknowns per station: three of displacement (m), three of rotation (rad) (`[fracture.stations]`).
 pub const STATION_DOFS: usize = 6;
 
@@ -180,15 +192,18 @@ pub enum FractureError {
         /// The thinnest neck.
         neck: Neck,
     },
-    /// The solve left a residual above [`FRACTURE_RESIDUAL_LIMIT`] or a non-finite solution.
+    /// The factorisation's condition estimate is above [`FRACTURE_CONDITION_LIMIT`], or the solve
+    /// left a residual above [`FRACTURE_RESIDUAL_LIMIT`] or a non-finite solution.
     #[error(
-        "fracture: the solve is ill-conditioned: relative residual {residual:e} (limit {FRACTURE_RESIDUAL_LIMIT:e}); thinnest neck: interface {} with {} of {} sectors",
+        "fracture: the solve is ill-conditioned: condition estimate {condition:e} (limit {FRACTURE_CONDITION_LIMIT:e}), relative residual {residual:e} (limit {FRACTURE_RESIDUAL_LIMIT:e}); thinnest neck: interface {} with {} of {} sectors",
         neck.interface,
         neck.sectors_left,
         neck.sectors
     )]
     IllConditioned {
-        /// The relative residual (infinity when the solution is not finite).
+        /// The condition estimate of the scaled K.
+        condition: f64,
+        /// The relative residual (infinity when the solution is not finite; 0 when no solve was done).
         residual: f64,
         /// The thinnest neck.
         neck: Neck,
@@ -217,6 +232,8 @@ pub struct Solution {
     pub stress_pa: Vec<f64>,
     /// The relative residual of `[fracture.conditioning]`.
     pub residual: f64,
+    /// The condition estimate of the scaled K (`[fracture.conditioning]`; 1 when nothing moves).
+    pub condition: f64,
     /// The thinnest neck of the held piece.
     pub neck: Neck,
 }
@@ -373,6 +390,8 @@ struct Factor {
     scale: Vec<f64>,
     symbolic: SymbolicLlt<usize>,
     llt: Llt<usize, f64>,
+    /// The condition estimate of the scaled K.
+    condition: f64,
 }
 
 /// `[fracture.stations]` .. `[fracture.pieces]` the elastic network of a stick.
@@ -575,7 +594,16 @@ impl Network {
         let llt = Llt::try_new_with_symbolic(symbolic.clone(), matrix.as_ref(), Side::Lower)
             .map_err(|_| FractureError::NotPositiveDefinite { neck })?;
         self.factorizations += 1;
-        self.factor = Some(Factor { dof_of, lower, scale, symbolic, llt });
+        let condition = condition_estimate(&triplets, &llt, n);
+        if condition.is_nan() || condition > FRACTURE_CONDITION_LIMIT {
+            self.factor = None;
+            return Err(FractureError::IllConditioned {
+                condition: if condition.is_nan() { f64::INFINITY } else { condition },
+                residual: 0.0,
+                neck,
+            });
+        }
+        self.factor = Some(Factor { dof_of, lower, scale, symbolic, llt, condition });
         Ok(())
     }
 
@@ -593,7 +621,13 @@ impl Network {
         if self.dofs().1 == 0 {
             // the grip holds all that is left: nothing moves, nothing is stressed
             let displacement = vec![[0.0; STATION_DOFS]; loads.len()];
-            return Ok(Solution { displacement, stress_pa: vec![0.0; self.shape.bonds()], residual: 0.0, neck: self.neck() });
+            return Ok(Solution {
+                displacement,
+                stress_pa: vec![0.0; self.shape.bonds()],
+                residual: 0.0,
+                condition: 1.0,
+                neck: self.neck(),
+            });
         }
         if self.factor.is_none() {
             self.factor()?;
@@ -616,7 +650,11 @@ impl Network {
         let residual = relative_residual(&f.lower, &x, &f_unscaled);
         let neck = self.neck();
         if residual.is_nan() || residual > FRACTURE_RESIDUAL_LIMIT {
-            return Err(FractureError::IllConditioned { residual: if residual.is_nan() { f64::INFINITY } else { residual }, neck });
+            return Err(FractureError::IllConditioned {
+                condition: f.condition,
+                residual: if residual.is_nan() { f64::INFINITY } else { residual },
+                neck,
+            });
         }
         let mut displacement = vec![[0.0; STATION_DOFS]; loads.len()];
         for (k, base) in f.dof_of.iter().enumerate() {
@@ -625,7 +663,7 @@ impl Network {
             }
         }
         let stress_pa = self.stresses(&displacement, &f.dof_of);
-        Ok(Solution { displacement, stress_pa, residual, neck })
+        Ok(Solution { displacement, stress_pa, residual, condition: f.condition, neck })
     }
 
     /// `[fracture.stress]` each bond's stress: the largest normal traction `E delta_z / s` over its
@@ -699,4 +737,41 @@ fn relative_residual(lower: &[(usize, usize, f64)], x: &[f64], f: &[f64]) -> f64
     let r: Vec<f64> = kx.iter().zip(f).map(|(a, b)| a - b).collect();
     let denom = inf(&row_abs) * inf(x) + inf(f);
     if denom == 0.0 { if inf(&r) == 0.0 { 0.0 } else { f64::INFINITY } } else { inf(&r) / denom }
+}
+
+/// `[fracture.conditioning]` the condition number of the scaled K (lower triangle `a`, factors
+/// `llt`), estimated by [`CONDITION_ITERATIONS`] power iterations for its largest eigenvalue and
+/// as many inverse iterations (re-solves) for its smallest, each from the unit vector of equal
+/// entries.
+fn condition_estimate(a: &[Triplet<usize, usize, f64>], llt: &Llt<usize, f64>, n: usize) -> f64 {
+    let unit = |v: &mut Mat<f64>| {
+        let norm = (0..n).fold(0.0, |acc, i| acc + v[(i, 0)] * v[(i, 0)]).sqrt();
+        for i in 0..n {
+            v[(i, 0)] /= norm;
+        }
+        norm
+    };
+    let start = || Mat::<f64>::from_fn(n, 1, |_, _| 1.0);
+    let mut v = start();
+    unit(&mut v);
+    let mut largest = 0.0;
+    for _ in 0..CONDITION_ITERATIONS {
+        let mut w = Mat::<f64>::zeros(n, 1);
+        for t in a {
+            w[(t.row, 0)] += t.val * v[(t.col, 0)];
+            if t.row != t.col {
+                w[(t.col, 0)] += t.val * v[(t.row, 0)];
+            }
+        }
+        largest = unit(&mut w);
+        v = w;
+    }
+    let mut v = start();
+    unit(&mut v);
+    let mut inverse_largest = 0.0;
+    for _ in 0..CONDITION_ITERATIONS {
+        llt.solve_in_place(v.as_mut());
+        inverse_largest = unit(&mut v);
+    }
+    largest * inverse_largest
 }

@@ -35,8 +35,8 @@ pub use board::{
     OPAQUE_THICKNESS_M, RASTER_MARGIN_PX, Raster,
 };
 pub use fracture::{
-    FRACTURE_RESIDUAL_LIMIT, FractureError, Loaded, Material, Neck, Network, Piece, STATION_DOFS, Shape, Solution, StationLoad,
-    station_loads,
+    CONDITION_ITERATIONS, FRACTURE_CONDITION_LIMIT, FRACTURE_RESIDUAL_LIMIT, FractureError, Loaded, Material, Neck, Network, Piece,
+    STATION_DOFS, Shape, Solution, StationLoad, station_loads,
 };
 pub use hand::{HandInput, HandMode, HandPlan, Segment, Target};
 pub use limits::{

@@ -12,6 +12,7 @@
 //! ```
 
 pub mod convergence;
+pub mod fracture;
 pub mod line;
 pub mod line_study;
 mod metrics;

@@ -59,7 +59,10 @@ fn self_conformance_passes_and_reports() {
         let id = c["clause"].as_str().unwrap();
         let many = id.starts_with("study.") || ["conformance.batch", "conformance.random"].contains(&id);
         let pictures = ["render.", "figures.", "view."].iter().any(|p| id.starts_with(p));
-        let want = if many || pictures { "SKIP" } else { "PASS" };
+        // FIXME: fracture.* (spec/fracture.md) is run by no scene until the wear reading loads
+        // the network (issue 36, item 3); tests/it/fracture.rs checks it against beam theory
+        let unrun = id.starts_with("fracture.");
+        let want = if many || pictures || unrun { "SKIP" } else { "PASS" };
         assert_eq!(c["status"], want, "clause {} is not established by the scenes", c["clause"]);
     }
     for k in ["implementation", "chalk_version", "git_revision", "spec_version", "golden_manifest_sha256", "mode"] {

@@ -285,3 +285,28 @@ fn the_keys_have_their_estimates_and_ranges() {
     assert_eq!(s.station_of(f64::NAN), 0);
 }
 
+/// `[study.fracture]` the study's rows: at the default spacing the comparisons are within the
+/// issue's tolerances, the stick snaps at the grip and holds pressed along its axis; the neck
+/// sweep reports every solve, finite; the report has its three tables.
+#[test]
+fn the_fracture_study_reports_its_rows() {
+    use chalk::study::fracture as fs;
+    let chalk = chalk::Scene::paper().chalk.clone();
+    let m = Material::chalk();
+    let row = fs::beam_row(&chalk, m, DEFAULT_HELD_M, chalk.ring_spacing_m).unwrap();
+    assert!(row.deflection_error() < BEAM_TOLERANCE && row.stress_error() < BEAM_TOLERANCE);
+    assert!(row.breaking_error() < BREAK_TOLERANCE && row.snaps_at_grip && row.axial_holds, "{row:?}");
+    let necks = fs::neck_rows(&chalk, m, DEFAULT_HELD_M).unwrap();
+    assert_eq!(necks.iter().map(|n| (n.sectors, n.sectors_left)).collect::<Vec<_>>(), [(32, 32), (32, 16), (32, 4), (32, 1), (2000, 1)]);
+    for n in &necks[..4] {
+        let (residual, condition) = *n.outcome.as_ref().unwrap();
+        assert!(n.finite && residual < chalk::model::FRACTURE_RESIDUAL_LIMIT && condition < chalk::model::FRACTURE_CONDITION_LIMIT);
+    }
+    // the finely cut stick's neck is reported, not solved into noise
+    assert!(matches!(necks[4].outcome, Err(FractureError::IllConditioned { neck, .. }) if neck.sectors_left == 1), "{:?}", necks[4]);
+    let profile = fs::stress_profile(&chalk, m, DEFAULT_HELD_M).unwrap();
+    let top = profile.iter().fold(0.0f64, |a, p| a.max(p.1));
+    assert!((top - 0.99).abs() < 1e-9, "the grip's bond at 99 % of the strength: {top}");
+    let md = fs::render_md(&chalk, m, DEFAULT_HELD_M, &[row], &necks, &[]);
+    assert!(md.contains("## Against beam theory") && md.contains("## A nearly cut stick") && md.contains("## Cost of the solve"));
+}

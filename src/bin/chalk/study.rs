@@ -27,6 +27,20 @@ pub enum StudyCommand {
     /// presses, a circle, a stick on its side, pushed and dragged, with verdicts;
     /// line.{csv,json,md} in DIR.
     Line(LineArgs),
+    /// Fracture study: the stick's elastic network against beam theory over a spacing ladder,
+    /// the observed orders, a nearly cut stick, the stress along the stick before the break and
+    /// the solve's cost against a dense solve; fracture.{csv,md,svg} in DIR.
+    Fracture(FractureArgs),
+}
+
+/// `chalk study fracture`.
+#[derive(clap::Args)]
+pub struct FractureArgs {
+    /// Base scene (its stick); the built-in scene when omitted.
+    scene: Option<PathBuf>,
+    /// Report directory (created if missing).
+    #[arg(long, short = 'o')]
+    out: PathBuf,
 }
 
 /// `chalk study line`.
@@ -93,6 +107,7 @@ pub fn cmd_study(which: &StudyCommand) -> Outcome {
         StudyCommand::Stability(a) => cmd_stability(a),
         StudyCommand::Wear(a) => cmd_wear(a),
         StudyCommand::Line(a) => cmd_line(a),
+        StudyCommand::Fracture(a) => cmd_fracture(a),
     }
 }
 
@@ -437,6 +452,122 @@ fn wear_plot(rows: &[wear::WearRow]) -> String {
                 let _ = chart.draw_series(series.iter().map(|p| Circle::new(*p, 3, color.filled())));
             }
             let _ = chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw();
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
+/// `[study.fracture]` the largest network the dense solve is timed on, unknowns: a dense
+/// Cholesky of 3000 unknowns is 9e9 flops and 72 MB, seconds on a shared core.
+const DENSE_MAX_UNKNOWNS: usize = 3000;
+
+/// `chalk study fracture`: the library's comparisons, the solves timed here (the clock is the
+/// command line's), the reports.
+pub fn cmd_fracture(a: &FractureArgs) -> Outcome {
+    use chalk::model::Material;
+    use chalk::study::fracture as fs;
+    let base = files::load_scene(a.scene.as_deref())?;
+    let chalk = base.chalk.clone();
+    let (material, held) = (Material::chalk(), 0.03);
+    let bad = |e: chalk::model::FractureError| Failure::input(format!("the fracture study: {e}"));
+    files::create_dir(&a.out)?;
+    for n in ["fracture.csv", "fracture.md", "fracture.svg"] {
+        check_ours(&a.out, n)?;
+    }
+    let rows: Vec<fs::BeamRow> =
+        fs::SPACING_LADDER_M.iter().map(|&h| fs::beam_row(&chalk, material, held, h)).collect::<Result<_, _>>().map_err(bad)?;
+    let necks = fs::neck_rows(&chalk, material, held).map_err(bad)?;
+    let profile = fs::stress_profile(&chalk, material, held).map_err(bad)?;
+    let costs: Vec<fs::CostRow> = fs::SPACING_LADDER_M.iter().map(|&h| solve_cost(&chalk, material, held, h)).collect::<Result<_, _>>()?;
+    let md = fs::render_md(&chalk, material, held, &rows, &necks, &costs);
+    let mut csv =
+        format!("# {MARK} fracture: stress at 99 % of the breaking load, over the strength\ninterface_z_m,stress_over_strength\n");
+    for (z, st) in &profile {
+        csv.push_str(&format!("{z:e},{st:e}\n"));
+    }
+    write_reports(&a.out, &[("fracture.csv", csv), ("fracture.md", md.clone()), ("fracture.svg", fracture_plot(&profile))])?;
+    print!("{md}");
+    println!("reports: {}", a.out.join("fracture.{csv,md,svg}").display());
+    Ok(())
+}
+
+/// `[study.fracture]` time one network's sparse factorisation and re-solve and, when it is small
+/// enough, faer's dense Cholesky of the same matrix; the two solutions compared.
+fn solve_cost(
+    chalk: &chalk::model::Chalk,
+    material: chalk::model::Material,
+    held: f64,
+    spacing: f64,
+) -> Result<chalk::study::fracture::CostRow, Failure> {
+    use chalk::study::fracture as fs;
+    use faer::linalg::solvers::Solve;
+    let bad = |e: chalk::model::FractureError| Failure::input(format!("the fracture study: {e}"));
+    let s = fs::shape(chalk, spacing, held);
+    let loads = fs::tip_load(s.stations_z_m.len(), chalk::Vec3::new(1.0, 0.0, 0.0));
+    let mut net = chalk::model::Network::new(s.clone(), material).map_err(bad)?;
+    let t0 = Instant::now();
+    net.solve(&loads).map_err(bad)?;
+    let first = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let sol = net.solve(&loads).map_err(bad)?;
+    let sparse_solve_s = t1.elapsed().as_secs_f64();
+    let (n, lower) = net.lower_triangle();
+    let x_sparse: Vec<f64> = (0..s.stations_z_m.len()).filter(|&k| !net.clamped()[k]).flat_map(|k| sol.displacement[k]).collect();
+    let mut row = fs::CostRow {
+        stations: s.stations_z_m.len(),
+        unknowns: n,
+        nonzeros: lower.len(),
+        sparse_factor_s: (first - sparse_solve_s).max(0.0),
+        sparse_solve_s,
+        dense_factor_s: None,
+        dense_solve_s: None,
+        difference: None,
+    };
+    if n <= DENSE_MAX_UNKNOWNS {
+        let mut k = faer::Mat::<f64>::zeros(n, n);
+        for &(r, c, v) in &lower {
+            k[(r, c)] = v;
+            k[(c, r)] = v;
+        }
+        let mut rhs = faer::Mat::<f64>::zeros(n, 1);
+        rhs[(0, 0)] = 1.0;
+        let t2 = Instant::now();
+        let llt = k.llt(faer::Side::Lower).map_err(|e| Failure::input(format!("the fracture study's dense solve: {e:?}")))?;
+        row.dense_factor_s = Some(t2.elapsed().as_secs_f64());
+        let t3 = Instant::now();
+        let x = llt.solve(&rhs);
+        row.dense_solve_s = Some(t3.elapsed().as_secs_f64());
+        let big = x_sparse.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        let diff = x_sparse.iter().enumerate().fold(0.0f64, |a, (i, v)| a.max((v - x[(i, 0)]).abs()));
+        row.difference = Some(diff / big);
+    }
+    Ok(row)
+}
+
+/// `[study.fracture]` the stress along the stick before the break: each interface's largest bond
+/// stress over the strength, against z.
+fn fracture_plot(profile: &[(f64, f64)]) -> String {
+    use plotters::prelude::*;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (800, 400)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let x0 = profile.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+        let x1 = profile.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
+        if x0.is_finite() && x1 > x0 {
+            let chart = ChartBuilder::on(&root)
+                .caption(format!("{MARK} fracture: stress along the stick at 99 % of the breaking load"), ("sans-serif", 16))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x0..x1, 0.0..1.1);
+            if let Ok(mut chart) = chart {
+                let _ =
+                    chart.configure_mesh().x_desc("body z (m): held end left, tip right").y_desc("largest bond stress / strength").draw();
+                let _ = chart.draw_series(LineSeries::new(profile.to_vec(), BLUE.stroke_width(2)));
+                let _ = chart.draw_series(LineSeries::new(vec![(x0, 1.0), (x1, 1.0)], RED));
+            }
         }
         let _ = root.present();
     }
