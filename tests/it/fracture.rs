@@ -310,3 +310,26 @@ fn the_fracture_study_reports_its_rows() {
     let md = fs::render_md(&chalk, m, DEFAULT_HELD_M, &[row], &necks, &[]);
     assert!(md.contains("## Against beam theory") && md.contains("## A nearly cut stick") && md.contains("## Cost of the solve"));
 }
+
+/// `[fracture.break]` `[fracture.stress]` a load across in no sector's direction (0.3 rad from
+/// x) and with a press along the axis: the breaking load is still within 10 % of the closed form
+/// (the axial part adds `-F_z / A`, here 1 % of the bending stress), and the crack still runs
+/// through the one interface in front of the grip.
+#[test]
+fn an_oblique_press_snaps_the_stick_at_the_grip() {
+    let s = default_shape();
+    let m = Material::chalk();
+    let l = s.stations_z_m[0] - s.grip_edge_z_m;
+    let expected = m.strength_pa * PI * (2.0 * s.radius_m).powi(3) / (32.0 * l);
+    let stations = s.stations_z_m.len();
+    let dir = Vec3::new(0.3f64.cos(), 0.3f64.sin(), -0.5);
+    let unit = Network::new(s.clone(), m).unwrap().solve(&tip_load(stations, dir)).unwrap();
+    let breaking = m.strength_pa / unit.largest().unwrap().1;
+    assert!(relative(breaking, expected) < BREAK_TOLERANCE, "breaking load {breaking} N against {expected} N");
+    let mut net = Network::new(s.clone(), m).unwrap();
+    let snap = net.load(&tip_load(stations, dir * (1.01 * breaking))).unwrap();
+    let c = last_clamped(&net);
+    let n = s.sectors as usize;
+    assert_eq!(snap.pieces.len(), 2, "pieces {:?}", snap.pieces);
+    assert!(snap.broken.iter().all(|id| id / n == c - 1), "{:?}", snap.broken);
+}
