@@ -492,6 +492,16 @@ pub fn cmd_fracture(a: &FractureArgs) -> Outcome {
     Ok(())
 }
 
+/// `[study.fracture]` timings per network and solver, of which the median is reported: the
+/// machine is shared, and a single timing of a millisecond solve is noise.
+const TIMING_REPEATS: usize = 5;
+
+/// The median of `v` (sorted in place), s.
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
 /// `[study.fracture]` time one network's sparse factorisation and re-solve and, when it is small
 /// enough, faer's dense Cholesky of the same matrix; the two solutions compared.
 fn solve_cost(
@@ -505,13 +515,24 @@ fn solve_cost(
     let bad = |e: chalk::model::FractureError| Failure::input(format!("the fracture study: {e}"));
     let s = fs::shape(chalk, spacing, held);
     let loads = fs::tip_load(s.stations_z_m.len(), chalk::Vec3::new(1.0, 0.0, 0.0));
-    let mut net = chalk::model::Network::new(s.clone(), material).map_err(bad)?;
-    let t0 = Instant::now();
-    net.solve(&loads).map_err(bad)?;
-    let first = t0.elapsed().as_secs_f64();
-    let t1 = Instant::now();
-    let sol = net.solve(&loads).map_err(bad)?;
-    let sparse_solve_s = t1.elapsed().as_secs_f64();
+    // the median of TIMING_REPEATS fresh factorisations (a first solve: assembly, factor, condition
+    // estimate and one solve) and of as many re-solves, the factor's time the difference
+    let mut firsts = Vec::new();
+    let mut resolves = Vec::new();
+    let mut last = None;
+    for _ in 0..TIMING_REPEATS {
+        let mut net = chalk::model::Network::new(s.clone(), material).map_err(bad)?;
+        let t0 = Instant::now();
+        net.solve(&loads).map_err(bad)?;
+        firsts.push(t0.elapsed().as_secs_f64());
+        let t1 = Instant::now();
+        let sol = net.solve(&loads).map_err(bad)?;
+        resolves.push(t1.elapsed().as_secs_f64());
+        last = Some((net, sol));
+    }
+    let (net, sol) = last.expect("at least one repeat");
+    let sparse_solve_s = median(&mut resolves);
+    let first = median(&mut firsts);
     let (n, lower) = net.lower_triangle();
     let x_sparse: Vec<f64> = (0..s.stations_z_m.len()).filter(|&k| !net.clamped()[k]).flat_map(|k| sol.displacement[k]).collect();
     let mut row = fs::CostRow {
@@ -532,12 +553,18 @@ fn solve_cost(
         }
         let mut rhs = faer::Mat::<f64>::zeros(n, 1);
         rhs[(0, 0)] = 1.0;
-        let t2 = Instant::now();
-        let llt = k.llt(faer::Side::Lower).map_err(|e| Failure::input(format!("the fracture study's dense solve: {e:?}")))?;
-        row.dense_factor_s = Some(t2.elapsed().as_secs_f64());
-        let t3 = Instant::now();
-        let x = llt.solve(&rhs);
-        row.dense_solve_s = Some(t3.elapsed().as_secs_f64());
+        let (mut factors, mut solves) = (Vec::new(), Vec::new());
+        let mut x = faer::Mat::<f64>::zeros(n, 1);
+        for _ in 0..TIMING_REPEATS {
+            let t2 = Instant::now();
+            let llt = k.llt(faer::Side::Lower).map_err(|e| Failure::input(format!("the fracture study's dense solve: {e:?}")))?;
+            factors.push(t2.elapsed().as_secs_f64());
+            let t3 = Instant::now();
+            x = llt.solve(&rhs);
+            solves.push(t3.elapsed().as_secs_f64());
+        }
+        row.dense_factor_s = Some(median(&mut factors));
+        row.dense_solve_s = Some(median(&mut solves));
         let big = x_sparse.iter().fold(0.0f64, |a, b| a.max(b.abs()));
         let diff = x_sparse.iter().enumerate().fold(0.0f64, |a, (i, v)| a.max((v - x[(i, 0)]).abs()));
         row.difference = Some(diff / big);
