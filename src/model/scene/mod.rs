@@ -614,12 +614,7 @@ impl ValidScene {
             let message = "a lone [start] carries its whole state in start.receded ([conformance.batch])".to_string();
             return Err(SceneErrors(vec![SceneError { key: "start.receded_new".to_string(), line: None, column: None, message }]));
         }
-        let mut s = self.0.clone();
-        s.start = Some(start);
-        match s.start_contradictions() {
-            None => Ok(ValidScene(s)),
-            Some((key, message)) => Err(SceneErrors(vec![SceneError { key: key.to_string(), line: None, column: None, message }])),
-        }
+        self.with_batch_start(start)
     }
 
     /// `[conformance.batch]` as [`ValidScene::with_start`], for a start of a batch: one that
