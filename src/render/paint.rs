@@ -398,4 +398,81 @@ mod tests {
         assert_eq!(red(tri(true), 0, 5), 128);
         assert_eq!(red(tri(false), 0, 5), 255);
     }
+
+    /// `[render.raster]` blending by hand: an opacity above 1 counts as 1, one at or below 0
+    /// changes nothing (a negative one would push the pixel away from the colour), and a pixel
+    /// off the canvas (x = width would be the next row's first) is left alone.
+    #[test]
+    fn blending_clamps_its_opacity_and_stays_on_the_canvas() {
+        let mut c = Canvas::new(2, 2, [0, 0, 0]);
+        c.blend(0, 0, [1.0; 3], 2.0);
+        c.blend(1, 0, [1.0; 3], -1.0);
+        c.blend(2, 0, [1.0; 3], 1.0);
+        c.blend(0, 2, [1.0; 3], 1.0);
+        c.blend(1, 1, [1.0, 0.5, 0.0], 0.5);
+        assert_eq!(c.into_raster().rgb, vec![255, 255, 255, 0, 0, 0, 0, 0, 0, 128, 64, 0]);
+    }
+
+    /// `[render.raster]` a clip is taken to whole pixels, from floor(lo) to ceil(hi): clipped to
+    /// (2.5, 3.5)-(6.5, 7.25), a triangle over the whole canvas paints columns 2 to 6 and rows 3
+    /// to 7; a clip off the canvas paints nothing.
+    #[test]
+    fn clipping_keeps_whole_pixels() {
+        let big = [[-5.0, -5.0], [30.0, -5.0], [-5.0, 30.0]];
+        let mut c = Canvas::new(10, 10, [0, 0, 0]);
+        c.set_clip(Some([[2.5, 3.5], [6.5, 7.25]]));
+        c.triangle(big, WHITE, 1.0, [false; 3]);
+        let r = c.into_raster();
+        let lit = |x: usize, y: usize| r.rgb[(y * 10 + x) * 3] == 255;
+        for y in 0..10 {
+            for x in 0..10 {
+                assert_eq!(lit(x, y), (2..7).contains(&x) && (3..8).contains(&y), "({x}, {y})");
+            }
+        }
+        let mut c = Canvas::new(10, 10, [0, 0, 0]);
+        c.set_clip(Some([[20.0, 20.0], [30.0, 30.0]]));
+        c.triangle(big, WHITE, 1.0, [false; 3]);
+        c.set_clip(None);
+        c.disc([-10.0, 5.0], 2.0, WHITE, 1.0);
+        c.disc([25.0, 5.0], 2.0, WHITE, 1.0);
+        assert!(c.into_raster().rgb.iter().all(|&v| v == 0));
+    }
+
+    /// `[render.raster]` a triangle is the same whichever way round its corners go; one with
+    /// its corners on a line, or a corner not a number, paints nothing.
+    #[test]
+    fn triangles_either_way_round_and_degenerate_ones() {
+        let paint = |p: [Px; 3]| {
+            let mut c = Canvas::new(10, 10, [0, 0, 0]);
+            c.triangle(p, WHITE, 1.0, [true; 3]);
+            c.into_raster().rgb
+        };
+        let ccw = paint([[0.5, 0.0], [0.5, 10.0], [10.0, 10.0]]);
+        assert_eq!(ccw, paint([[0.5, 0.0], [10.0, 10.0], [0.5, 10.0]]));
+        assert!(ccw.iter().any(|&v| v == 255));
+        assert!(paint([[1.0, 1.0], [5.0, 5.0], [9.0, 9.0]]).iter().all(|&v| v == 0));
+        assert!(paint([[1.0, 1.0], [f64::NAN, 5.0], [9.0, 1.0]]).iter().all(|&v| v == 0));
+    }
+
+    /// `[render.raster]` a rectangle and the same square as a convex polygon, by hand: the square
+    /// from (2.25, 2.25) to (6.75, 6.75) covers the pixels whose centres lie 0.25 px inside its
+    /// sides by ramp(0.25) = 0.75 (191.25 -> 191) on all four sides (every outline edge smooth),
+    /// a pixel whose centre lies on its diagonal fully (the two halves' shared edge is hard), and
+    /// the pixels 0.75 px outside not at all; two corners are no polygon.
+    #[test]
+    fn rectangles_and_convex_polygons_by_hand() {
+        let (a, b) = ([2.25, 2.25], [6.75, 6.75]);
+        let rect = |c: &mut Canvas| c.rect(a, b, WHITE, 1.0);
+        let square = |c: &mut Canvas| c.convex(&[a, [6.75, 2.25], b, [2.25, 6.75]], WHITE, 1.0);
+        for x in 0..10 {
+            for y in 0..10 {
+                assert_eq!(red(rect, x, y), red(square, x, y), "({x}, {y})");
+            }
+        }
+        let at = |x, y| red(rect, x, y);
+        assert_eq!([at(4, 4), at(3, 3), at(5, 5)], [255, 255, 255], "the diagonal and inside");
+        assert_eq!([at(4, 2), at(6, 4), at(4, 6), at(2, 4)], [191, 191, 191, 191], "the four sides");
+        assert_eq!([at(4, 1), at(7, 4), at(4, 7), at(1, 4)], [0, 0, 0, 0], "outside");
+        assert!((0..100).all(|i| red(|c: &mut Canvas| c.convex(&[a, b], WHITE, 1.0), i % 10, i / 10) == 0));
+    }
 }

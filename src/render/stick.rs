@@ -145,3 +145,27 @@ fn marks_inset(canvas: &mut Canvas, plane: &BoardFrame, marks: &[Vec3], stick: V
     let label = format!("{} marks seen from above, {:.2} m away", marks.len(), nearest);
     text(&mut panel, &label, [10.0, 20.0], 12.0, LABEL_RGB, Anchor::Left);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn image(width: usize, height: usize, m_per_px: f64, origin_uv: [f64; 2]) -> Raster {
+        Raster { width, height, m_per_px, origin_uv, rgb: Vec::new() }
+    }
+
+    /// `[render.output]` the framed region by hand: an image 0.25 m x 0.125 m is framed whole;
+    /// one 0.5 m wide is cut to 0.3 m centred on the tip's u (1.5: 1.35 to 1.65), its height
+    /// (0.25 m) kept; an image exactly 0.3 m across is not "more than 0.3 m" and is framed whole.
+    #[test]
+    fn the_frame_is_the_image_or_a_square_round_the_tip() {
+        assert_eq!(board_region(&image(2, 1, 0.125, [1.0, -2.0]), [9.0, 9.0]), ([1.0, -2.0], [1.25, -1.875]));
+        let (lo, hi) = board_region(&image(4, 2, 0.125, [1.0, -2.0]), [1.5, 7.0]);
+        assert!((lo[0] - 1.35).abs() < 1e-12 && (hi[0] - 1.65).abs() < 1e-12, "{lo:?} {hi:?}");
+        assert_eq!((lo[1], hi[1]), (-2.0, -1.75));
+        let (lo, hi) = board_region(&image(2, 4, 0.125, [1.0, -2.0]), [9.0, -1.5]);
+        assert_eq!((lo[0], hi[0]), (1.0, 1.25));
+        assert!((lo[1] + 1.65).abs() < 1e-12 && (hi[1] + 1.35).abs() < 1e-12, "{lo:?} {hi:?}");
+        assert_eq!(board_region(&image(1, 1, 0.3, [0.0, 0.0]), [5.0, 5.0]), ([0.0, 0.0], [0.3, 0.3]));
+    }
+}
