@@ -43,6 +43,7 @@ mod model;
 mod pictures;
 mod properties;
 mod raster;
+mod render;
 mod robustness;
 mod scene;
 mod spec_coverage;
