@@ -224,7 +224,9 @@ pub(super) fn displaced() -> Result<Figure, FigureError> {
     let low = world.iter().map(|q| plane.height(q)).fold(f64::INFINITY, f64::min);
     let near: Vec<Vec3> = world.iter().copied().filter(|q| plane.height(q) < low + 12.0 * r).collect();
     let forward = view_from(&plane.u, &plane.v, &plane.n, -120.0, -35.0);
-    let camera = Camera::framing(forward, plane.n, &near, FIG7_SIZE.0, FIG7_SIZE.1 - 110, 30.0);
+    // the particles' panel below the title and the label, and the camera that frames it
+    let panel = (FIG7_SIZE.0, FIG7_SIZE.1 - 110);
+    let camera = Camera::framing(forward, plane.n, &near, panel.0, panel.1, 30.0);
     let r_px = (r * camera.px_per_m).clamp(1.5, 10.0);
     let lim = low + 14.0 * r;
     let dots: Vec<Dot> = world
@@ -253,7 +255,7 @@ pub(super) fn displaced() -> Result<Figure, FigureError> {
                 total, s.run.timestep_s, s.chalk.bond_force_n
             ),
         );
-        draw::particles(&mut Panel::new(pt, [0.0, 90.0], (FIG7_SIZE.0, FIG7_SIZE.1 - 110)), &camera, &dots);
+        draw::particles(&mut Panel::new(pt, [0.0, 90.0], panel), &camera, &dots);
         legend(
             pt,
             [20.0, FIG7_SIZE.1 as f64 - 16.0],

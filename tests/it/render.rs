@@ -296,9 +296,10 @@ fn view_data_of_two_traces_and_of_a_long_one() {
     lines[4] = serde_json::to_string(&r).unwrap();
     let b = lines.join("\n") + "\n";
     let div = view::FirstDivergence { step: 3, what: "centre x <differs> & more".to_string() };
-    let html = view::html_from_text(("a.jsonl", &a), Some(("b.jsonl", &b)), Some(&s), Some(&div)).unwrap();
+    let first = "<a&\"b>.jsonl";
+    let html = view::html_from_text((first, &a), Some(("b.jsonl", &b)), Some(&s), Some(&div)).unwrap();
     let d = page_data(&html);
-    for (k, (name, text)) in [("a.jsonl", &a), ("b.jsonl", &b)].into_iter().enumerate() {
+    for (k, (name, text)) in [(first, &a), ("b.jsonl", &b)].into_iter().enumerate() {
         let dec = chalk::trace::decode(text).unwrap();
         let tr = &d["traces"][k];
         assert_eq!(tr["name"], name);
@@ -306,7 +307,14 @@ fn view_data_of_two_traces_and_of_a_long_one() {
         check_events(tr["events"].as_array().unwrap(), &dec);
     }
     assert_eq!(d["divergence"], serde_json::json!({ "step": 3, "what": "centre x <differs> & more" }));
-    assert!(html.contains("<title>chalk view: a.jsonl vs b.jsonl</title>"), "the title names both");
+    // the title names both, HTML-escaped; the data holds no `<`, `>` or `&` (written \u003c,
+    // \u003e, \u0026), yet reads back to the names and the divergence as given
+    assert!(html.contains("<title>chalk view: &lt;a&amp;&quot;b&gt;.jsonl vs b.jsonl</title>"), "the title names both");
+    let tag = "<script id=\"chalk-data\" type=\"application/json\">";
+    let data = &html[html.find(tag).unwrap() + tag.len()..];
+    let data = &data[..data.find("</script>").unwrap()];
+    assert!(!data.contains('<') && !data.contains('>') && !data.contains('&'));
+    assert!(data.contains("\\u003ca\\u0026\\\"b\\u003e.jsonl"), "the first name, escaped");
     // the long trace: 1.4 s of 2 ms steps, without gravity (the stick stays where it is)
     let long = common::scene(
         &HOVER.replace("duration_s = 0.01", "duration_s = 1.4").replace("[motion]\n", "[motion]\ngravity_m_s2 = [0.0, 0.0, 0.0]\n"),
@@ -320,4 +328,24 @@ fn view_data_of_two_traces_and_of_a_long_one() {
     check_events(d["traces"][0]["events"].as_array().unwrap(), &dec);
     assert_eq!(d["scene"], serde_json::Value::Null);
     assert_eq!(d["notes"].as_array().unwrap().len(), 1);
+}
+
+/// `[render.output]` the inset that shows the marks from above is drawn only when some mark falls
+/// outside the picture: at the step of the shortened writing scene's first marks they lie under
+/// the tip, inside the picture (which frames the stick), so where the inset's border would run (its top-left
+/// corner, pixel (1280 - 16 - 440, 16), in the labels' colour (214, 222, 214)) there is none;
+/// the paper's writing scene, whose stick slides metres from its marks, has it.
+#[test]
+fn the_marks_inset_only_when_a_mark_falls_outside() {
+    let corner = |r: &Raster| {
+        let i = (16 * r.width + (1280 - 16 - 440)) * 3;
+        [r.rgb[i], r.rgb[i + 1], r.rgb[i + 2]]
+    };
+    // the shortened writing scene stopped at the step of its first marks, made under the tip
+    let mut sim = chalk::Simulation::new(&common::scene(WRITING)).unwrap();
+    while sim.marks().marks.is_empty() {
+        sim.step().expect("the scene marks before its end");
+    }
+    assert_ne!(corner(&chalk::render::stick_on_board(&sim).unwrap()), [214, 222, 214], "no inset");
+    assert_eq!(corner(&render_of(&render_scenes()[1].1)), [214, 222, 214], "the inset's border");
 }
