@@ -449,7 +449,7 @@ mod tests {
         };
         let ccw = paint([[0.5, 0.0], [0.5, 10.0], [10.0, 10.0]]);
         assert_eq!(ccw, paint([[0.5, 0.0], [10.0, 10.0], [0.5, 10.0]]));
-        assert!(ccw.iter().any(|&v| v == 255));
+        assert!(ccw.contains(&255));
         assert!(paint([[1.0, 1.0], [5.0, 5.0], [9.0, 9.0]]).iter().all(|&v| v == 0));
         assert!(paint([[1.0, 1.0], [f64::NAN, 5.0], [9.0, 1.0]]).iter().all(|&v| v == 0));
     }

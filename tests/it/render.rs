@@ -322,7 +322,7 @@ fn view_data_of_two_traces_and_of_a_long_one() {
     let t = chalk::verify::conformance::trace_text(&long).unwrap();
     let dec = chalk::trace::decode(&t).unwrap();
     assert_eq!(dec.records.len(), 700);
-    assert!(701 * 76 > view::CHUNK_BYTES && view::CHUNK_BYTES % 3 == 0);
+    const { assert!(701 * 76 > view::CHUNK_BYTES && view::CHUNK_BYTES.is_multiple_of(3)) };
     let d = page_data(&view::html_from_text(("long.jsonl", &t), None, None, None).unwrap());
     check_table(d["traces"][0]["table"].as_str().unwrap(), &dec);
     check_events(d["traces"][0]["events"].as_array().unwrap(), &dec);
