@@ -41,8 +41,35 @@ def _no_constant(name):
     raise ValueError(f"{name} is not JSON")
 
 
+def _float(token):
+    """A JSON number with a fraction or exponent, as serde_json reads it: out of range is an error."""
+    x = float(token)
+    if not math.isfinite(x):
+        raise ValueError(f"number out of range: {token[:40]}")
+    return x
+
+
+def _int(token):
+    """A JSON integer as serde_json reads it: an integer within u64 or i64, else a float (out of
+    range an error); `-0` is the float -0.0."""
+    v = int(token)
+    if v == 0 and token.startswith("-"):
+        return -0.0
+    if -(2**63) <= v < 2**64:
+        return v
+    return _float(token)
+
+
 def _json(text):
-    return json.loads(text, parse_constant=_no_constant)
+    return json.loads(text, parse_constant=_no_constant, parse_int=_int, parse_float=_float)
+
+
+# the characters Rust's str::trim takes off (Unicode White_Space)
+RUST_SPACE = set("\t\n\x0b\x0c\r \x85\xa0\u1680\u2028\u2029\u202f\u205f\u3000") | {chr(c) for c in range(0x2000, 0x200B)}
+
+
+def _blank(line):
+    return all(c in RUST_SPACE for c in line)
 
 
 def _is_int(v):
@@ -61,7 +88,7 @@ def _need(ok, line, what):
 def _header(v, line):
     """The header with every field of [trace.schema] checked and put in its typed form."""
     _need(isinstance(v, dict), line, "not an object")
-    u64 = lambda x: _is_int(x) and x >= 0
+    u64 = lambda x: _is_int(x) and 0 <= x < 2**64
     vec = lambda x: isinstance(x, list) and len(x) == 3 and all(_is_num(c) for c in x)
     ids = lambda x: isinstance(x, list) and all(u64(c) and c < 2**32 for c in x)
     for k, ok in [("format", lambda x: isinstance(x, str)), ("version", lambda x: u64(x) and x < 2**32),
@@ -79,7 +106,7 @@ def _header(v, line):
     for k in ["flagged", "receded"]:
         _need(ids(ini.get(k, [])), line, f"initial.{k} is not a list of ids")
     work = ini.get("work", [])
-    _need(isinstance(work, list) and all(isinstance(p, list) and len(p) == 2 and u64(p[0]) and _is_num(p[1]) for p in work),
+    _need(isinstance(work, list) and all(isinstance(p, list) and len(p) == 2 and u64(p[0]) and p[0] < 2**32 and _is_num(p[1]) for p in work),
           line, "initial.work is not a list of [id, J] pairs")
     frame = ini.get("frame")
     _need(frame is None or (isinstance(frame, list) and len(frame) == 3 and all(vec(r) for r in frame)), line, "initial.frame")
@@ -110,9 +137,21 @@ def _header(v, line):
 def read_trace(text):
     """(header, records) of a trace's text; NotATrace names the line and what is wrong."""
     header, records, last = None, [], None
-    for n, line in enumerate(text.split("\n"), start=1):
-        line = line.rstrip("\r")
-        if not line.strip():
+    front = False
+    lines = text.split("\n")
+    if lines and lines[-1] == "":
+        lines.pop()
+    for n, line in enumerate(lines, start=1):
+        if line.endswith("\r"):
+            line = line[:-1]
+        # an insta snapshot's front matter: a first line "---" up to the next "---"
+        if n == 1 and line == "---":
+            front = True
+            continue
+        if front:
+            front = line != "---"
+            continue
+        if _blank(line):
             continue
         if header is None:
             try:
@@ -289,16 +328,31 @@ def run(cmd, scene_text, limit, work):
     with os.fdopen(fd, "w") as f:
         f.write(scene_text)
     try:
-        p = subprocess.run(cmd + [path], capture_output=True, timeout=limit)
-    except subprocess.TimeoutExpired:
-        raise RunFailed("TIMEOUT", f"no result within {limit} s")
+        # in a group of its own, so that a timeout ends what it started too
+        p = subprocess.Popen(cmd + [path], stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             start_new_session=True)
     except OSError as e:
+        os.unlink(path)
         raise RunFailed("ERROR", f"cannot start {cmd[0]!r}: {e}")
+    try:
+        out, err = p.communicate(timeout=limit)
+    except subprocess.TimeoutExpired:
+        _end_group(p)
+        p.communicate()
+        raise RunFailed("TIMEOUT", f"no result within {limit} s")
     finally:
         os.unlink(path)
+    _end_group(p)
     if p.returncode != 0:
-        raise RunFailed("EXIT", (p.returncode, p.stderr.decode("utf-8", "replace")))
-    return p.stdout.decode("utf-8", "replace")
+        raise RunFailed("EXIT", (p.returncode, err.decode("utf-8", "replace")))
+    return out.decode("utf-8", "replace")
+
+
+def _end_group(p):
+    try:
+        os.killpg(p.pid, 9)
+    except (ProcessLookupError, PermissionError):
+        pass
 
 
 def tail(s):
@@ -323,35 +377,81 @@ START_KEYS = ["step", "center_m", "velocity_m_s", "contacts", "flagged", "recede
               "e1", "e2", "axis", "omega_rad_s", "tip_offset_m"]
 
 
-def whole_starts(batch_text):
-    """The scene and each start of a batch of changes ([conformance.batch]) as a whole start."""
-    scene = batch_text.split("\n[[start]]\n", 1)[0]
+CHANGE_KEYS = ["receded_new", "work_new_ids", "work_new_j"]
+
+# [conformance.batch] the most ids a batch file holds, each start counted as written in the
+# changes form (the first of a batch is then written whole, but counted by its changes)
+BATCH_IDS = 1_000_000
+
+
+def replayed(batch_text):
+    """Each start of a batch file of changes, with a function giving its whole state; call it
+    before taking the next start."""
     receded, work = [], {}
     for st in tomllib.loads(batch_text)["start"]:
         if "receded_new" in st:
-            receded = receded + st["receded_new"]
+            receded.extend(st["receded_new"])
             for i, j in zip(st.get("work_new_ids", []), st.get("work_new_j", [])):
                 work[i] = j
         else:
             receded = list(st.get("receded", []))
             work = dict(zip(st.get("work_ids", []), st.get("work_j", [])))
-        whole = dict(st, receded=receded)
-        for k in ["receded_new", "work_new_ids", "work_new_j"]:
-            whole.pop(k, None)
-        ids = sorted(i for i, j in work.items() if j != 0.0)
-        whole["work_ids"], whole["work_j"] = ids, [work[i] for i in ids]
-        lines = [f"{k} = {toml_value(whole[k])}" for k in START_KEYS if k in whole and (whole[k] != [] or k in ("flagged", "receded"))]
-        yield st, scene + "\n[start]\n" + "\n".join(lines) + "\n"
+
+        def whole(st=st):
+            w = {k: v for k, v in st.items() if k not in CHANGE_KEYS}
+            w["receded"] = list(receded)
+            ids = sorted(i for i, j in work.items() if j != 0.0)
+            w["work_ids"], w["work_j"] = ids, [work[i] for i in ids]
+            return w
+
+        yield st, whole
+
+
+def start_lines(st):
+    keys = START_KEYS + CHANGE_KEYS
+    keep = ("flagged", "receded", "receded_new")
+    return "".join(f"{k} = {toml_value(st[k])}\n" for k in keys if k in st and (st[k] != [] or k in keep))
+
+
+def start_ids(st):
+    return sum(len(st.get(k, [])) for k in ["receded", "flagged", "work_ids", "receded_new", "work_new_ids"])
+
+
+def whole_starts(batch_text):
+    """Each start of a batch of changes ([conformance.batch]) as a scene with a whole `[start]`."""
+    scene = batch_text.split("\n[[start]]\n", 1)[0]
+    for _, whole in replayed(batch_text):
+        yield scene + "\n[start]\n" + start_lines(whole())
+
+
+def batches(batch_text):
+    """The batch files `chalk conformance --batch` hands out for these starts: consecutive starts
+    up to BATCH_IDS ids, each batch's first start whole; the file itself when it is one batch."""
+    scene = batch_text.split("\n[[start]]\n", 1)[0]
+    groups, group, ids = [], [], 0
+    for st, whole in replayed(batch_text):
+        n = start_ids(st)
+        if group and ids + n > BATCH_IDS:
+            groups.append(group)
+            group, ids = [], 0
+        group.append(whole() if not group and "receded_new" in st else st)
+        ids += n
+    if group:
+        groups.append(group)
+    if len(groups) <= 1:
+        return [batch_text]
+    return [scene + "".join("\n[[start]]\n" + start_lines(st) for st in g) for g in groups]
 
 
 def forced(cmd, starts_text, limit, batch, work):
     """The teacher-forced trace: one run per start, or one for the whole batch file."""
     outs = []
     if batch:
-        n = starts_text.count("\n[[start]]\n")
-        outs.append(run(cmd, starts_text, limit * max(n, 1), work))
+        for text in batches(starts_text):
+            n = text.count("\n[[start]]\n")
+            outs.append(run(cmd, text, limit * max(n, 1), work))
     else:
-        for _, text in whole_starts(starts_text):
+        for text in whole_starts(starts_text):
             outs.append(run(cmd, text, limit, work))
     header, body = None, []
     for out in outs:
@@ -384,7 +484,7 @@ def judge(case, reading, reference, other, rules):
 
 def row_of(case, reading, a, rules, work):
     cmd, kind = a.impl.split(), case["expect"]
-    base = os.path.join(KIT, "cases", case["name"])
+    base = "cases/" + case["name"]
     if kind in ("hull", "run"):
         why = {"hull": "the trace carries no mesh: the hull is checked for this crate only",
                "run": "chalk run's files are checked for this crate only"}[kind]
@@ -392,7 +492,7 @@ def row_of(case, reading, a, rules, work):
     try:
         if kind == "reject":
             try:
-                run(cmd, read(os.path.join(base, "scene.toml")), a.timeout, work)
+                run(cmd, kit_text(f"{base}/scene.toml"), a.timeout, work)
                 return "FAIL", "the implementation accepted an invalid scene (exit 0)", None
             except RunFailed as f:
                 if f.status != "EXIT":
@@ -403,11 +503,11 @@ def row_of(case, reading, a, rules, work):
                 if code == 2:
                     return "FAIL", "exit 2 but no message on stderr: a refusal names what is wrong", None
                 return "FAIL", f"{exit_text(code)}, not exit 2: a crash or another failure is not a refusal ([conformance.impl]): {tail(err)}", None
-        reference = read(os.path.join(base, f"{reading}.trace.jsonl"))
+        reference = kit_text(f"{base}/{reading}.trace.jsonl")
         if a.mode == "trajectory":
-            other = run(cmd, read(os.path.join(base, f"{reading}.scene.toml")), a.timeout, work)
+            other = run(cmd, kit_text(f"{base}/{reading}.scene.toml"), a.timeout, work)
         else:
-            other = forced(cmd, read(os.path.join(base, f"{reading}.starts.toml")), a.timeout, a.batch, work)
+            other = forced(cmd, kit_text(f"{base}/{reading}.starts.toml"), a.timeout, a.batch, work)
     except RunFailed as f:
         if f.status == "EXIT":
             code, err = f.reason
@@ -421,13 +521,32 @@ def read(path):
         return f.read()
 
 
+FILES = {}
+
+
+def kit_text(rel):
+    """A file of the kit, read only if the manifest lists it and it has the manifest's SHA-256
+    as it is read (a kit edited by hand is refused)."""
+    want = FILES.get(rel)
+    if want is None:
+        sys.exit(f"run.py: {rel}: not in the kit's manifest")
+    with open(os.path.join(KIT, rel), "rb") as f:
+        data = f.read()
+    got = hashlib.sha256(data).hexdigest()
+    if got != want:
+        sys.exit(f"run.py: {rel}: SHA-256 {got} is not the manifest's {want}: the kit was changed")
+    return data.decode("utf-8")
+
+
 def check_manifest(manifest):
-    """Every file of the kit as the manifest's SHA-256 says (a kit edited by hand is refused)."""
-    for rel, want in manifest["files"].items():
-        with open(os.path.join(KIT, rel), "rb") as f:
-            got = hashlib.sha256(f.read()).hexdigest()
-        if got != want:
-            sys.exit(f"run.py: {rel}: SHA-256 {got} is not the manifest's {want}: the kit was changed")
+    """Every file of the kit as the manifest says, every case name a plain file name."""
+    FILES.update(manifest["files"])
+    for rel in manifest["files"]:
+        kit_text(rel)
+    for case in manifest["cases"]:
+        name = case["name"]
+        if not name or "/" in name or "\\" in name or name.startswith("."):
+            sys.exit(f"run.py: case name {name!r} is not a plain file name")
 
 
 def main():
@@ -443,7 +562,7 @@ def main():
         sys.exit("run.py: --impl is empty")
     manifest = json.loads(read(os.path.join(KIT, "manifest.json")))
     check_manifest(manifest)
-    rules = json.loads(read(os.path.join(KIT, "rules.json")))
+    rules = json.loads(kit_text("rules.json"))
     rows = []
     with tempfile.TemporaryDirectory(prefix="chalk-kit-") as work:
         for case in manifest["cases"]:

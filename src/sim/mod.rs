@@ -167,14 +167,26 @@ impl Batch {
 
     /// Set up the run of the next start of the batch, `scene` (a scene with a `[start]`; without
     /// one, an ordinary run). The error names the `[start]` key that does not fit. The header of
-    /// a run from a start that carries its changes lists, as `initial.receded` and
-    /// `initial.work`, only those changes (a batch prints its first start's header alone).
+    /// a run from a start that carries its changes lists no recessions and no work as
+    /// `initial.receded` and `initial.work` (a batch prints its first start's header alone).
     pub fn next(&mut self, scene: &ValidScene) -> Result<Simulation, RunError> {
         let Some(st) = &scene.start else { return Simulation::new(scene) };
-        let same = |s: &ValidScene| s.chalk == scene.chalk && s.run.reading == scene.run.reading && s.run.seed == scene.run.seed;
+        // the field depends on the chalk, reading and seed ([particles.order]); a kept stick on
+        // every key but the start (its constants, board, hand and run)
+        let field_of = |s: &ValidScene| s.chalk == scene.chalk && s.run.reading == scene.run.reading && s.run.seed == scene.run.seed;
+        let same = |s: &ValidScene| {
+            field_of(s)
+                && s.board == scene.board
+                && s.motion == scene.motion
+                && s.hand == scene.hand
+                && s.run == scene.run
+                && s.output == scene.output
+        };
         if st.receded_new.is_some() {
             let Some((_, field, base)) = self.kept.as_mut().filter(|(s, _, _)| same(s)) else {
-                let message = "start.receded_new: the changes of a [[start]] need the previous [[start]] of the same chalk, reading and seed ([conformance.batch])".to_string();
+                let message =
+                    "start.receded_new: the changes of a [[start]] need the previous [[start]] of the same scene ([conformance.batch])"
+                        .to_string();
                 return Err(StartError { key: "start.receded_new", message }.into());
             };
             if let Err(e) = base.replay_changes(st) {
@@ -187,7 +199,7 @@ impl Batch {
             return Ok(Simulation::assemble(scene, field.clone(), stick));
         }
         let field = match self.kept.take() {
-            Some((s, f, _)) if same(&s) => f,
+            Some((s, f, _)) if field_of(&s) => f,
             _ => generate(&scene.chalk, scene.run.reading, scene.run.seed),
         };
         let mut base = Stick::new(scene, &field);

@@ -215,14 +215,26 @@ impl Iterator for ReferenceStarts<'_> {
         if !self.changes || i == 0 {
             return Some(Ok(self.whole()));
         }
+        // field by field: the whole `receded` so far is not copied for a start that leaves it out
+        let st = &self.st;
         Some(Ok(Start {
+            step: st.step,
+            center_m: st.center_m,
+            velocity_m_s: st.velocity_m_s,
+            contacts: st.contacts,
+            flagged: st.flagged.clone(),
             receded: Vec::new(),
+            steps: st.steps,
             work_ids: Vec::new(),
             work_j: Vec::new(),
             receded_new: Some(self.new_receded.clone()),
             work_new_ids: self.new_work.keys().copied().collect(),
             work_new_j: self.new_work.values().copied().collect(),
-            ..self.st.clone()
+            e1: st.e1,
+            e2: st.e2,
+            axis: st.axis,
+            omega_rad_s: st.omega_rad_s,
+            tip_offset_m: st.tip_offset_m,
         }))
     }
 }

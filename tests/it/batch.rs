@@ -194,5 +194,5 @@ fn the_changes_form_is_refused_where_it_cannot_hold() {
     assert!(e.1.to_string().contains(&format!("start.receded_new: particle {inner} recedes")), "{}", e.1);
     let mut b = chalk::Batch::new();
     let e = b.next(&batch[1]).unwrap_err();
-    assert!(e.to_string().contains("need the previous [[start]]"), "{e}");
+    assert!(e.to_string().contains("need the previous [[start]] of the same scene"), "{e}");
 }

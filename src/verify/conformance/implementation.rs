@@ -147,8 +147,9 @@ pub const STARTS_IN_FLIGHT_PER_JOB: usize = 8;
 /// through its runs: each step from a `[start]` scene holding `reference`'s state before that
 /// step (`start.steps = 1`), one run per step, `jobs` at a time, each within `limit`; or, when
 /// it [reads batches](Implementation::reads_batches), one run per batch of consecutive starts
-/// (at most [`BATCH_IDS`] ids each; a start after the first of a batch as its changes when the
-/// implementation [takes them](Implementation::batch_changes)), one after another, each within
+/// (at most [`BATCH_IDS`] ids each, a start counted as its changes when the implementation
+/// [takes them](Implementation::batch_changes), and whole otherwise; a batch's first start is
+/// written whole), one after another, each within
 /// `limit` for every start it holds. The starts are made as they are handed out (at most
 /// [`STARTS_IN_FLIGHT_PER_JOB`] per job at once, or one batch), so memory stays bounded by one
 /// batch, not by the square of the run. The first run's header stands for the run (the forced
@@ -191,7 +192,11 @@ pub fn forced_by_runs<I: Implementation + ?Sized>(
         };
         while let Some(st) = starts.next() {
             let mut st = st.map_err(no_run)?;
-            if !group.is_empty() && ids + start_ids(&st) > BATCH_IDS {
+            // a start counts as handed out (its changes, or whole in the whole form), so that a
+            // batch's first start, written whole, does not make every batch after a million
+            // recessions a batch of one
+            let n = start_ids(&st);
+            if !group.is_empty() && ids + n > BATCH_IDS {
                 take(run(&group)?);
                 group.clear();
                 ids = 0;
@@ -200,7 +205,7 @@ pub fn forced_by_runs<I: Implementation + ?Sized>(
                 // a batch's first start carries its whole state
                 st = starts.whole();
             }
-            ids += start_ids(&st);
+            ids += n;
             group.push(st);
         }
         if !group.is_empty() {
