@@ -96,12 +96,27 @@ pub struct Plane {
     pub perm: Vec3,
 }
 
-/// Safety factor of the float filter: the float value of `n . (d - a)` (all of `b - a`, `c - a`,
-/// `d - a` and `n` rounded in binary64) differs from the exact determinant by at most
-/// `gamma_8 P`, `gamma_8 = 8u / (1 - 8u)` (u = 2^-53, about 8.9e-16), with `P` the permanent
-/// `sum_i (|e1_j e2_k| + |e1_k e2_j|) |d_i|`; the factor 2e-15 covers that and the rounding of
-/// `P` itself with room to spare. Needs no overflow or underflow (`[hull.input.range]`).
-pub const FILTER: f64 = 2e-15;
+/// Safety factor of the float filter (dimensionless), Shewchuk's orient3d stage-A bound rounded
+/// up to a power of two: `8u = 2^-50` (about 8.9e-16; u = 2^-53).
+///
+/// Why it is enough: `n . (d - a)` with `e1 = b - a`, `e2 = c - a`, `dd = d - a` rounded, `n`'s
+/// components `e1_j e2_k - e1_k e2_j` and the dot product in binary64 is the expression of
+/// Shewchuk's `orient3d` (the triple product of three rounded differences from one of the four
+/// points, 2x2 minors first; here `a` is that point rather than `d`, which changes none of the
+/// operations the bound counts). J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and
+/// Fast Robust Geometric Predicates", Discrete Comput. Geom. 18 (1997), section 4.3 (and
+/// `o3derrboundA` in his `predicates.c`, `O3DERRBOUND_A` in the `robust` crate): its float value
+/// differs from the exact `det[b - a, c - a, d - a]` by at most `(7u + 56u^2) P`, with `P` the
+/// permanent `sum_i (|e1_j e2_k| + |e1_k e2_j|) |dd_i|` of the same rounded products and
+/// differences, summed in floats. [`Plane::error_bound`] computes `FILTER P` with at most five
+/// roundings (`|p1| + |p2|`, the product by FILTER, which is exact for a power of two, the
+/// product by `|dd_i|` and two additions), so it is at least `8u (1 - u)^5 P`, above
+/// `(7u + 56u^2)(1 + u)^3 P` (Shewchuk's bound with his own float permanent's roundings) by about
+/// `u P`. A float `|n . dd|` above it therefore has the exact sign. Needs no overflow or underflow
+/// (`[hull.input.range]`). Warning: below `7u + 56u^2` the filter is unsound (it may decide a sign
+/// wrongly); above, it only sends more tests to exact arithmetic (it was 2e-15 before: about 2.25
+/// times looser, the same decisions, more of them exact).
+pub const FILTER: f64 = 8.881784197001252e-16; // 2^-50
 
 impl Plane {
     /// The plane of `(a, b, c)`.

@@ -123,3 +123,79 @@ fn the_filter_bound_is_the_permanent() {
     assert_eq!(p.error_bound(&Vec3::new(3.0, -2.0, 0.5)), 81.0 * FILTER + 36.0 * FILTER + 6.5 * FILTER);
     assert_eq!(p.height(&a, &Vec3::new(2.0, -1.0, 1.5)), p.n[0] - 2.0 * p.n[1] + 0.5 * p.n[2]);
 }
+
+/// The sign of `det[b - a, c - a, d - a]` by `robust`'s orient3d alone (no filter, no frame), in
+/// the kernels' convention.
+fn robust_sign(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3) -> Orientation {
+    let c3 = |p: &Vec3| robust::Coord3D { x: p[0], y: p[1], z: p[2] };
+    let det = robust::orient3d(c3(a), c3(b), c3(c), c3(d));
+    if det < 0.0 {
+        Orientation::Above
+    } else if det > 0.0 {
+        Orientation::Below
+    } else {
+        Orientation::On
+    }
+}
+
+/// `[hull.kernel.exact]` the float filter (`FILTER = 2^-50`, Shewchuk's stage-A bound rounded
+/// up) never decides a sign the exact predicate does not give, on input biased toward what makes
+/// it fail: triangles of a tilted plane through coordinates near 0.03 (the chalk stick's tip disc)
+/// and near 1000, with the fourth point on the plane up to rounding, nudged by 0 to 3 units in
+/// the last place per coordinate, and exactly coplanar integer combinations. Many tests must fall
+/// through (the filter is unsure), many must be decided, and many decided within 2.25 times the
+/// bound (the ones the earlier 2e-15 left to exact arithmetic), so the bound's edge is exercised.
+#[test]
+fn the_filter_agrees_with_the_exact_sign_on_nearly_coplanar_points() {
+    use chalk::geom::FILTER;
+    assert_eq!(FILTER, 2f64.powi(-50));
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let (mut decided, mut undecided, mut near_edge) = (0, 0, 0);
+    for k in 0..60_000 {
+        let (centre, spread) = [(0.03, 0.005), (1000.0, 1.0), (0.0, 1.0)][k % 3];
+        // a tilted plane z = x/3 + y/7 (in floats), then each point nudged off it by rounding
+        let on_plane = |rng: &mut Rng| {
+            let (x, y) = (centre + spread * (rng.next() * 2.0 - 1.0), centre + spread * (rng.next() * 2.0 - 1.0));
+            Vec3::new(x, y, x / 3.0 + y / 7.0)
+        };
+        let (a, b, c) = (on_plane(&mut rng), on_plane(&mut rng), on_plane(&mut rng));
+        let mut d = if k % 5 == 4 {
+            // an exactly coplanar integer combination of lattice points (small integers)
+            let q = |rng: &mut Rng| Vec3::from_fn(|_, _| (rng.next() * 9.0).floor() - 4.0);
+            let (a2, b2, c2) = (q(&mut rng), q(&mut rng), q(&mut rng));
+            let (s, t) = ((rng.next() * 7.0).floor() - 3.0, (rng.next() * 7.0).floor() - 3.0);
+            let d2 = Vec3::from_fn(|i, _| a2[i] + s * (b2[i] - a2[i]) + t * (c2[i] - a2[i]));
+            check(&a2, &b2, &c2, &d2, &mut decided, &mut undecided, &mut near_edge);
+            on_plane(&mut rng)
+        } else {
+            let (s, t) = (rng.next() * 8.0 - 4.0, rng.next() * 8.0 - 4.0);
+            Vec3::from_fn(|i, _| a[i] + s * (b[i] - a[i]) + t * (c[i] - a[i]))
+        };
+        for i in 0..3 {
+            for _ in 0..(rng.next() * 4.0) as usize {
+                d[i] = if rng.next() < 0.5 { d[i].next_up() } else { d[i].next_down() };
+            }
+        }
+        check(&a, &b, &c, &d, &mut decided, &mut undecided, &mut near_edge);
+    }
+    assert!(decided > 5_000 && undecided > 5_000 && near_edge > 200, "{decided} decided, {undecided} not, {near_edge} near the bound");
+}
+
+/// One test of [`the_filter_agrees_with_the_exact_sign_on_nearly_coplanar_points`]: the filter's
+/// decision, if any, is the exact sign, and the kernel's answer is too.
+fn check(a: &Vec3, b: &Vec3, c: &Vec3, d: &Vec3, decided: &mut usize, undecided: &mut usize, near_edge: &mut usize) {
+    let plane = Plane::new(a, b, c);
+    let exact = robust_sign(a, b, c, d);
+    assert_eq!(Exact::orient_plane(&plane, a, b, c, d), exact, "{a:?} {b:?} {c:?} {d:?}");
+    match Exact::orient_filtered(&plane, a, d) {
+        Some(o) => {
+            assert_eq!(o, exact, "the filter decided wrongly: {a:?} {b:?} {c:?} {d:?}");
+            *decided += 1;
+            let dd = Vec3::new(d[0] - a[0], d[1] - a[1], d[2] - a[2]);
+            if plane.height(a, d).abs() <= 2.25 * plane.error_bound(&dd) {
+                *near_edge += 1;
+            }
+        }
+        None => *undecided += 1,
+    }
+}

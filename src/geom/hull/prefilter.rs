@@ -32,7 +32,7 @@ pub const DIAMETER_SAFETY: f64 = 1.01;
 ///
 /// Why that is exact: the binary64 value of `n . (q - a)` (all of `e1`, `e2`, `q - a`, `n` and
 /// the dot product rounded) differs from the exact `det[b - a, c - a, q - a]` by at most
-/// `gamma_8 P` (see [`FILTER`](crate::geom::predicates::FILTER)), `gamma_8 = 8u / (1 - 8u)`,
+/// `gamma_8 P` (looser than the bound behind [`FILTER`](crate::geom::predicates::FILTER)), `gamma_8 = 8u / (1 - 8u)`,
 /// with `P = sum_i (|e1_j e2_k| + |e1_k e2_j|) |q_i - a_i|`. Each weight
 /// `|e1_j e2_k| + |e1_k e2_j|` is at most `|e1| |e2|` (Cauchy-Schwarz), so
 /// `P <= sqrt(3) |e1| |e2| |q - a|` and the error is below `1.6e-15 |e1| |e2| |q - a|`, that is
