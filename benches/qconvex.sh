@@ -6,7 +6,8 @@
 #     (this thread's CPU time around the library call, parse and write excluded); Qhull's:
 #     `CPU seconds to compute hull (after input)` of `qconvex Qt Ts`. CPU, not wall, time, so
 #     that a busy machine charges neither side for the other programs it runs.
-#   whole process: wall time of `chalk hull FILE --vertices hull -o OUT` against
+#   whole process: wall time of `chalk hull FILE --vertices hull -o OUT --force` (the OUT of
+#     the run before replaced) against
 #     `qconvex Qt i <FILE >OUT` (parse, hull, write).
 #   memory: maximum resident set size of those two commands (`/usr/bin/time -v`).
 # Ratios below 1 mean chalk is faster or smaller. Each output is checked by `chalk check-hull`
@@ -50,7 +51,7 @@ for f in "$work"/*.txt; do
     sed -n 's/.*Maximum resident set size (kbytes): //p' "$work/tq" >>"$work/q_rss"
     # ours: one command gives all three
     s=$(date +%s%N)
-    /usr/bin/time -v -o "$work/te" "$chalk" hull "$f" --vertices hull -o "$work/e.obj" 2>"$work/e.err"
+    /usr/bin/time -v -o "$work/te" "$chalk" hull "$f" --vertices hull -o "$work/e.obj" --force 2>"$work/e.err"
     e=$(date +%s%N)
     echo $(((e - s) / 1000000)) >>"$work/e_wall"
     sed -n 's/.*(cpu \([0-9.]*\) ms).*/\1/p' "$work/e.err" >>"$work/e_cpu"
