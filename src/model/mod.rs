@@ -46,8 +46,8 @@ pub use limits::{
 pub use particles::{MAX_REJECTION_TRIES, ParticleField, ParticleKind, generate, hull_surface, inset, past_the_back, z_back};
 pub use scene::{
     Absent, Board, Chalk, DEFAULT_GRIP_HZ, DEFAULT_LAYER_STIFFNESS_PA_M, DEFAULT_ROUGHNESS_LENGTH_M, DEFAULT_ROUGHNESS_M,
-    DEFAULT_TORSION_N_M_RAD, DEFAULT_WEAR_ENERGY_J_M3, Direction, DirectionError, FieldInfo, FloatRange, Hand, IntRange, Kind, MaxAbs,
-    MeshKernel, Motion, Output, Reading, Representation, Run, SECTIONS, Scene, SceneError, SceneErrors, Start, ValidScene, fields,
+    DEFAULT_TORSION_N_M_RAD, DEFAULT_WEAR_ENERGY_J_M3, Direction, DirectionError, FieldInfo, FloatRange, Fracture, Hand, IntRange, Kind,
+    MaxAbs, MeshKernel, Motion, Output, Reading, Representation, Run, SECTIONS, Scene, SceneError, SceneErrors, Start, ValidScene, fields,
     tip_rings_upper_bound,
 };
 pub use stability::{

@@ -5,6 +5,7 @@
 
 use serde::Serialize;
 
+use crate::model::fracture::station_loads;
 use crate::model::hand::{HandMode, Target};
 use crate::model::scene::Reading;
 use crate::model::stick::Driver;
@@ -117,6 +118,14 @@ pub struct StepRecord {
     /// (world).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tip_offset: Option<[f64; 3]>,
+    /// `[fracture.record]` fracture runs only: the bonds that broke this step (ids `k n + m` of
+    /// `[fracture.bond]`), in the order they broke.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub snapped: Option<Vec<u32>>,
+    /// `[fracture.record]` fracture runs only: the pieces the stick is in after the step
+    /// (`[fracture.pieces]`; 1 while it is whole).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pieces: Option<usize>,
     /// What the step did that the trace does not record (board deposits, slip, work).
     #[serde(skip)]
     pub extra: StepExtra,
@@ -157,6 +166,9 @@ pub struct Integration {
     pub extra: StepExtra,
     /// `[wear.bond]` the particles that carried work, with their work after the step.
     pub work: Option<Vec<(u32, f64)>>,
+    /// `[fracture.load]` fracture runs: each patch particle's share of the contact force, body
+    /// frame, N, in id order (empty otherwise).
+    pub contact: Vec<(u32, Vec3)>,
 }
 
 /// `[motion.applied]` the hand's force at time t: piecewise linear between keyframes, held
@@ -401,8 +413,12 @@ impl Stick {
             let tip = self.tip_at(&before);
             norm(&Vec3::new(h.position[0] - tip[0], h.position[1] - tip[1], 0.0))
         });
+        let mut contact = Vec::new();
         let work = if self.reading == Reading::Wear {
             let patch = self.patch_before(&before);
+            if self.snap.is_some() {
+                contact = self.contact_shares(&patch, &(forces.f_normal + f_friction));
+            }
             let starts: Vec<[f64; 2]> = patch.iter().map(|&(id, _)| self.c.board.uv(&(before + self.offset_of(id as usize)))).collect();
             self.follow_pressure(&patch);
             if self.c.turns {
@@ -420,7 +436,60 @@ impl Stick {
         } else {
             self.strips(&touching, &before, &mut extra)
         };
-        Integration { f_applied, f_friction, f_net, extra, work }
+        Integration { f_applied, f_friction, f_net, extra, work, contact }
+    }
+
+    /// `[fracture.load]` the contact force `f` (normal and friction, world) shared over the patch
+    /// as the wear reading shares the load (`[wear.patch]`: particle i's share `f w_i / S`, `S`
+    /// the weights' sum in id order), each turned into the body frame now.
+    fn contact_shares(&self, patch: &[(u32, f64)], f: &Vec3) -> Vec<(u32, Vec3)> {
+        let total: f64 = patch.iter().map(|p| p.1).sum();
+        let [e1, e2, a] = self.frame;
+        patch
+            .iter()
+            .map(|&(id, w)| {
+                let share = *f * (w / total);
+                (id, Vec3::new(dot(&share, &e1), dot(&share, &e2), dot(&share, &a)))
+            })
+            .collect()
+    }
+
+    /// `[fracture.run]` load the network with the step's contact (`contact`, body frame), break
+    /// bonds by `[fracture.break]`, and cut off what the grip no longer holds: the particles of
+    /// the stations outside the held piece leave the run. Returns the bonds broken this step and
+    /// the pieces after it; None when fracture is off.
+    fn snap_step(&mut self, contact: &[(u32, Vec3)]) -> Option<(Vec<u32>, usize)> {
+        let mut net = self.snap.take()?;
+        let mut snapped = Vec::new();
+        if !contact.is_empty() && self.fracture_error.is_none() {
+            let points: Vec<Vec3> = contact.iter().map(|&(id, _)| self.body()[id as usize]).collect();
+            let shares: Vec<Vec3> = contact.iter().map(|c| c.1).collect();
+            let loads = station_loads(net.shape(), &points, &shares);
+            match net.load(&loads) {
+                Err(e) => self.fracture_error = Some(e),
+                Ok(loaded) if !loaded.broken.is_empty() => {
+                    snapped = loaded.broken.iter().map(|&b| b as u32).collect();
+                    let held = *loaded.pieces.iter().find(|p| p.held).expect("the grip holds a piece");
+                    let shape = net.shape();
+                    let gone: Vec<u32> = (0..self.body().len())
+                        .filter(|&i| {
+                            !self.is_cut(i) && {
+                                let k = shape.station_of(self.body()[i].z);
+                                k < held.first_station || k > held.last_station
+                            }
+                        })
+                        .map(|i| i as u32)
+                        .collect();
+                    if !gone.is_empty() {
+                        self.cut_off(&gone);
+                    }
+                }
+                Ok(_) => {}
+            }
+        }
+        let pieces = net.pieces().len();
+        self.snap = Some(net);
+        Some((snapped, pieces))
     }
 
     /// The board strips the touching particles swept this step (from the centre `before` to
@@ -625,6 +694,7 @@ impl Stick {
         self.flagged = ev.broken.clone();
         self.prev_collisions = ev.collisions_after;
         let mut integration = self.phase4_integrate(&forces, &ev);
+        let snap = self.snap_step(&integration.contact);
         if last {
             integration.extra.deposits.extend(self.flush_pending());
         }
@@ -661,6 +731,8 @@ impl Stick {
             axis: self.c.turns.then(|| self.frame[2].into()),
             omega: self.c.turns.then(|| self.omega.into()),
             tip_offset: self.c.turns.then(|| self.tip_offset.into()),
+            pieces: snap.as_ref().map(|s| s.1),
+            snapped: snap.map(|s| s.0),
             extra: integration.extra,
         }
     }

@@ -4,6 +4,7 @@
 //! caches derived from it (offsets, heights, the height order) change together, only here.
 
 use crate::model::board::BoardFrame;
+use crate::model::fracture::{FractureError, Network, Shape};
 use crate::model::hand::{HandInput, HandPlan};
 use crate::model::particles::{self, ParticleField, hull_surface};
 use crate::model::scene::{Reading, Representation, Scene, Start};
@@ -123,6 +124,14 @@ pub struct Stick {
     /// tilt within the bound can take off them beyond the shift, so a query reads only the prefix
     /// whose floor lies within its limit.
     floor: Vec<f64>,
+    /// `[fracture.run]` the elastic stick of a fracture run (the wear reading with `[fracture]`;
+    /// None otherwise).
+    pub(super) snap: Option<Box<Network>>,
+    /// `[fracture.run]` whether each particle left the run with a piece cut off (empty unless
+    /// fracture is on).
+    cut: Vec<bool>,
+    /// `[fracture.conditioning]` why the network could not be solved: the run stops.
+    pub(super) fracture_error: Option<FractureError>,
 }
 
 /// `[hand.turn]` when the stick has tilted by more than this (`|m - m_ref|`, about the angle in
@@ -321,6 +330,9 @@ impl Stick {
             height: Vec::new(),
             by_height: Vec::new(),
             floor: Vec::new(),
+            snap: None,
+            cut: Vec::new(),
+            fracture_error: None,
         };
         s.frame = [s.c.e1, s.c.e2, s.c.axis];
         s.rho = lever(&s.body, s.c.z_back);
@@ -330,6 +342,14 @@ impl Stick {
         s.c.inertia = cylinder_inertia(s.mass, c.radius_m, c.length_m);
         if let Some(h) = &scene.hand {
             s.c.torsion = (h.torsion_n_m_rad, 2.0 * h.torsion_damping_ratio * (h.torsion_n_m_rad * s.c.inertia[0]).sqrt());
+        }
+        if let (Reading::Wear, Some(f)) = (scene.run.reading, &scene.fracture) {
+            // [fracture.run] the network of the intact field's rings, checked when the scene was
+            // validated ([scene.contradictions])
+            let z_tip = c.length_m / 2.0 - particles::inset(c, Reading::Wear);
+            let shape = Shape::rings(c.radius_m, c.length_m, z_tip, s.c.z_back, c.ring_spacing_m, c.sides, f.held_length_m);
+            s.snap = Some(Box::new(Network::new(shape, f.material()).expect("a valid scene's network")));
+            s.cut = vec![false; s.body.len()];
         }
         s.derive_all();
         s.prev_collisions = s.touching(s.base());
@@ -488,7 +508,7 @@ impl Stick {
         if !self.c.hull_surface {
             return false;
         }
-        let live: Vec<bool> = (0..self.body.len()).map(|k| !self.worn_away(k)).collect();
+        let live: Vec<bool> = (0..self.body.len()).map(|k| !self.worn_away(k) && !self.is_cut(k)).collect();
         self.active = hull_surface(&self.body, &live);
         self.sort_by_height();
         true
@@ -518,6 +538,12 @@ impl Stick {
     /// World positions of all particles, m.
     pub fn world_positions(&self) -> Vec<Vec3> {
         (0..self.body.len()).map(|i| self.center + self.offset_now(i)).collect()
+    }
+
+    /// `[fracture.run]` world positions of the particles the hand holds, m, in id order: every
+    /// particle but those of a cut-off piece (all of them unless the stick snapped).
+    pub fn held_world_positions(&self) -> Vec<Vec3> {
+        (0..self.body.len()).filter(|&i| !self.is_cut(i)).map(|i| self.center + self.offset_now(i)).collect()
     }
 
     /// World position of particle `i`, m.
@@ -830,9 +856,36 @@ impl Stick {
         Ok(())
     }
 
-    /// `[run.finite]` whether the state is finite.
+    /// `[run.finite]` whether the state is finite (and, in a fracture run, the network solved:
+    /// `[fracture.conditioning]`).
     pub fn is_finite(&self) -> bool {
-        is_finite(&self.center) && is_finite(&self.velocity)
+        is_finite(&self.center) && is_finite(&self.velocity) && self.fracture_error.is_none()
+    }
+
+    /// `[fracture.conditioning]` why a fracture run's network could not be solved, if it could not.
+    pub fn fracture_error(&self) -> Option<&FractureError> {
+        self.fracture_error.as_ref()
+    }
+
+    /// `[fracture.run]` whether particle `i` left the run with a cut-off piece.
+    pub fn is_cut(&self, i: usize) -> bool {
+        self.cut.get(i).copied().unwrap_or(false)
+    }
+
+    /// `[fracture.run]` the particles of a cut-off piece leave the run: inactive (no contact,
+    /// no marks), out of the flagged ids (they recede no more), and the caches derived again in
+    /// the frame now; the tip's reference point becomes the lowest particles' centroid of what
+    /// the hand holds (`[hand.coupling]`).
+    pub(super) fn cut_off(&mut self, ids: &[u32]) {
+        for &id in ids {
+            self.active[id as usize] = false;
+            self.cut[id as usize] = true;
+        }
+        self.flagged.retain(|&id| !self.cut[id as usize]);
+        self.derive_all();
+        if !self.by_height.is_empty() {
+            self.tip_offset = self.lowest_centroid();
+        }
     }
 }
 

@@ -288,7 +288,7 @@ impl Simulation {
 
     /// `[output.mesh]` the convex hull of the stick as it is now.
     pub fn mesh(&self) -> Result<StickMesh, crate::geom::HullError> {
-        mesh::stick_mesh(self.stick.world_positions(), self.scene.output.mesh_kernel)
+        mesh::stick_mesh(self.stick.held_world_positions(), self.scene.output.mesh_kernel)
     }
 
     /// The plan of this run.

@@ -16,6 +16,8 @@ pub enum StageId {
     Step,
     /// The contact broad phase (`[step.evaluate]`).
     StepContactBroadphase,
+    /// Load, solve and break the stick's elastic network (`[fracture.run]`).
+    StepFracture,
     /// Accumulate the marks on the board (`[board.mark]`).
     BoardMarks,
     /// Lay the chalk on the board and track the swept area (`[wear.deposit]`, `[board.coverage]`).
@@ -36,6 +38,7 @@ impl StageId {
             StageId::ParticlesSurface => "particles.surface",
             StageId::Step => "step",
             StageId::StepContactBroadphase => "step.contact.broadphase",
+            StageId::StepFracture => "step.fracture",
             StageId::BoardMarks => "board.marks",
             StageId::BoardDeposits => "board.deposits",
             StageId::BoardRaster => "board.raster",
@@ -79,6 +82,7 @@ pub fn plan(scene: &Scene) -> Plan {
     let steps = scene.steps();
     let uniform_physical = scene.chalk.representation == Representation::Uniform && scene.run.reading.physical();
     let deposits = scene.lays_chalk();
+    let fracture = steps > 0 && scene.fracture.is_some() && scene.run.reading == crate::model::Reading::Wear;
     let stage = |id: StageId, kept, why: &str| Stage { id, name: id.as_str(), kept, why: why.to_string() };
     let stages = vec![
         stage(StageId::ParticlesGenerate, true, "every later stage needs the particles"),
@@ -100,6 +104,15 @@ pub fn plan(scene: &Scene) -> Plan {
             StageId::StepContactBroadphase,
             steps > 0,
             "particles are kept sorted by height above the board; each pass tests only the prefix that can touch it, never the rest",
+        ),
+        stage(
+            StageId::StepFracture,
+            fracture,
+            if fracture {
+                "[fracture] in the wear reading: the stick is an elastic network, loaded by each step's contact, that snaps ([fracture.run])"
+            } else {
+                "no [fracture] table: the stick cannot break (a rigid body, as the paper's)"
+            },
         ),
         stage(StageId::BoardMarks, true, "the trace and summary report marks"),
         stage(

@@ -118,6 +118,8 @@ pub const RECORD_FIELDS: &[(&str, Rule)] = &[
     ("axis", Rule::Vector),
     ("omega", Rule::Vector),
     ("tip_offset", Rule::Vector),
+    ("snapped", Rule::Ids),
+    ("pieces", Rule::Exact),
 ];
 
 /// `[compare.tolerance]` the header's plain fields (field, the quantity a divergence in it is
@@ -207,6 +209,8 @@ pub const QUANTITY_CLAUSES: &[(&str, &[&str])] = &[
     ("axis", &["hand.turn"]),
     ("omega", &["hand.turn"]),
     ("tip_offset", &["wear.patch", "hand.coupling"]),
+    ("snapped", &["fracture.break", "fracture.stress", "fracture.load", "fracture.run", "fracture.record"]),
+    ("pieces", &["fracture.pieces", "fracture.run", "fracture.record"]),
     ("contacts", &["contact.touching", "step.recount"]),
     ("particles", &["particles.uniform", "particles.frame"]),
     ("surface_particles", &["particles.surface"]),

@@ -240,9 +240,9 @@ fn every_trace_field_is_compared_and_charged() {
     let mut sim = chalk::Simulation::new(&scene).unwrap();
     let record = serde_json::to_value(sim.step().unwrap()).unwrap();
     let mut fields = keys(&record);
-    // the optional fields: a hand's target, the wear reading's work
+    // the optional fields: a hand's target, the wear reading's work, a fracture run's break
     let writing = chalk::Scene::from_toml_str(
-        "[chalk]\ncenter_m = [0.0, 0.0, 0.03724]\naxis = [0.5, 0.0, -0.8660254037844386]\n[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\n[run]\ntimestep_s = 0.0005\nreading = \"wear\"\n",
+        "[chalk]\ncenter_m = [0.0, 0.0, 0.03724]\naxis = [0.5, 0.0, -0.8660254037844386]\n[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\n[fracture]\n[run]\ntimestep_s = 0.0005\nreading = \"wear\"\n",
     )
     .unwrap();
     let mut w = chalk::Simulation::new(&writing).unwrap();

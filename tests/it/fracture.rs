@@ -333,3 +333,143 @@ fn an_oblique_press_snaps_the_stick_at_the_grip() {
     assert_eq!(snap.pieces.len(), 2, "pieces {:?}", snap.pieces);
     assert!(snap.broken.iter().all(|id| id / n == c - 1), "{:?}", snap.broken);
 }
+
+// ---- fracture in a run: `[fracture.run]`, `[fracture.record]`, `[fracture.keys]` in a scene
+
+/// A small stick that snaps (`scenes/snap.toml` coarsened: 40 mm, 8 sides, rings every 2 mm):
+/// held over 15 mm of its 40, tilted 45 degrees, pressed along the board's normal from 0 to 20 N.
+const SNAP: &str = "[chalk]\nradius_m = 0.004\nlength_m = 0.04\nparticle_radius_m = 0.0005\nsides = 8\ntip_spacing_m = 0.002\nring_spacing_m = 0.002\ncenter_m = [0.0, 0.0, 0.01707]\naxis = [0.7071067811865476, 0.0, -0.7071067811865476]\n[motion]\napplied_force = [[0.0, 0.0, 0.0, 0.0], [0.2, 0.0, 0.0, -20.0]]\n[fracture]\nheld_length_m = 0.015\n[run]\ntimestep_s = 0.01\nduration_s = 0.2\nreading = \"wear\"\n";
+
+/// [`SNAP`] as a scene.
+fn snap_scene() -> chalk::ValidScene {
+    chalk::Scene::from_toml_str(SNAP).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Every record of a run.
+fn records(scene: &chalk::ValidScene) -> Vec<chalk::model::StepRecord> {
+    let mut sim = chalk::Simulation::new(scene).unwrap();
+    let mut out = Vec::new();
+    while let Some(r) = sim.step() {
+        out.push(r);
+    }
+    assert!(sim.summary().finite, "the run is finite");
+    out
+}
+
+/// `[fracture.keys]` `[scene.contradictions]` the table is the wear reading's: elsewhere it is an
+/// error naming `fracture` and the reading; a held length that clamps nothing names its key.
+#[test]
+fn a_fracture_table_is_refused_outside_the_wear_reading() {
+    for reading in ["literal", "physical"] {
+        let e = chalk::Scene::from_toml_str(&format!("[fracture]\n[run]\nreading = \"{reading}\"\n")).expect_err("refused").to_string();
+        assert!(e.contains("fracture") && e.contains("wear") && e.contains(reading), "{e}");
+    }
+    let e =
+        chalk::Scene::from_toml_str("[fracture]\nheld_length_m = 0.0001\n[run]\nreading = \"wear\"\n").expect_err("refused").to_string();
+    assert!(e.contains("fracture.held_length_m"), "{e}");
+    let e = chalk::Scene::from_toml_str("[fracture]\nheld_length_m = 0.2\n[run]\nreading = \"wear\"\n").expect_err("refused").to_string();
+    assert!(e.contains("fracture.held_length_m") && e.contains("chalk.length_m"), "{e}");
+    assert!(chalk::Scene::from_toml_str("[fracture]\n[run]\nreading = \"wear\"\n").is_ok());
+}
+
+/// `[trace.scene_hash]` `[fracture.record]` a scene without `[fracture]` hashes and records as
+/// before: no `fracture` in the hashed bytes, no `snapped` or `pieces` in a record.
+#[test]
+fn a_scene_without_fracture_has_no_fracture_fields() {
+    let mut s = snap_scene().to_scene();
+    s.fracture = None;
+    let s = s.validate().unwrap();
+    assert!(!s.hash_input().contains("fracture"));
+    let text = chalk::verify::conformance::trace_text(&s).unwrap();
+    assert!(!text.contains("snapped") && !text.contains("pieces"));
+    assert!(snap_scene().hash_input().contains("\"fracture\":{"));
+}
+
+/// `[fracture.run]` `[fracture.break]` `[fracture.cantilever]` a stick held over 15 mm, tilted
+/// 45 degrees and pressed ever harder along the board's normal snaps when the bending stress in
+/// front of the grip passes the strength. Expected, from beam theory (not from the run): the
+/// contact force `N` along the normal acts at the tip's lowest rim point, at `L` along the axis
+/// from the interface in front of the grip; its bending moment there is `N (L sin t - R cos t)`
+/// (the rim offset's moment of the axial part opposes the transverse part's) and its axial part
+/// `N cos t` compresses, so the largest fibre stress is `N (32 (L sin t - R cos t) / (pi d^3) -
+/// cos t / A)`, and the break load is the strength over that.
+#[test]
+fn the_pressed_stick_snaps_at_the_beam_theory_load() {
+    let scene = snap_scene().edit(|s| s.run.timestep_s = 0.001).unwrap();
+    let c = &scene.chalk;
+    let f = scene.fracture.clone().unwrap();
+    let (r, s, rp) = (c.radius_m, c.ring_spacing_m, c.particle_radius_m);
+    // the rings' stations (wear inset rp) and the grip's edge; the first clamped station and the
+    // interface in front of it
+    let z_tip = c.length_m / 2.0 - rp;
+    let edge = -c.length_m / 2.0 + f.held_length_m;
+    let first_clamped = ((z_tip - edge) / s).ceil() as usize;
+    let interface = first_clamped - 1;
+    let z_interface = z_tip - (interface as f64 + 0.5) * s;
+    // the lowest rim particle: at radius R - rp, on the tip's station
+    let lever = z_tip - z_interface;
+    let t = std::f64::consts::FRAC_PI_4;
+    let d = 2.0 * r;
+    let per_newton = 32.0 * (lever * t.sin() - (r - rp) * t.cos()) / (PI * d * d * d) - t.cos() / (PI * r * r);
+    let breaking_n = f.strength_pa / per_newton;
+    let recs = records(&scene);
+    let k = recs.iter().position(|r| !r.snapped.as_ref().unwrap().is_empty()).expect("the stick snaps");
+    let load = |r: &chalk::model::StepRecord| r.f_normal[2];
+    assert!(load(&recs[k]) >= breaking_n * (1.0 - BREAK_TOLERANCE), "snapped at {} N, expected {breaking_n} N", load(&recs[k]));
+    assert!(load(&recs[k - 1]) <= breaking_n * (1.0 + BREAK_TOLERANCE), "held at {} N, expected {breaking_n} N", load(&recs[k - 1]));
+    // the bonds that broke are of the interface in front of the grip, and it is cut through
+    let bonds = recs[k].snapped.clone().unwrap();
+    assert!(bonds.iter().all(|&b| b as usize / c.sides as usize == interface), "{bonds:?} not all of interface {interface}");
+    assert_eq!(bonds.len(), c.sides as usize, "the interface is cut through in the step: {bonds:?}");
+    assert!(recs[..k].iter().all(|r| r.pieces == Some(1)));
+    assert!(recs[k..].iter().all(|r| r.pieces == Some(2)));
+    assert!(recs[k + 1..].iter().all(|r| r.snapped.as_ref().unwrap().is_empty()), "the held piece, short, does not break again");
+}
+
+/// `[fracture.run]` the tip piece leaves the run: after the snap no particle of its stations
+/// carries work or recedes; the held piece comes down on its broken end and touches again.
+#[test]
+fn the_cut_off_piece_leaves_the_run() {
+    let scene = snap_scene();
+    let c = &scene.chalk;
+    let field = chalk::model::generate(c, Reading::Wear, scene.run.seed);
+    let f = scene.fracture.clone().unwrap();
+    let z_tip = c.length_m / 2.0 - c.particle_radius_m;
+    let edge = -c.length_m / 2.0 + f.held_length_m;
+    let first_clamped = ((z_tip - edge) / c.ring_spacing_m).ceil() as usize;
+    // the cut runs through the interface in front of the grip: the tip piece is what lies beyond it
+    let z_cut = z_tip - (first_clamped as f64 - 0.5) * c.ring_spacing_m;
+    let recs = records(&scene);
+    let k = recs.iter().position(|r| !r.snapped.as_ref().unwrap().is_empty()).expect("the stick snaps");
+    for r in &recs[k + 1..] {
+        let ids = r.work.iter().flatten().map(|w| w.0).chain(r.receded.iter().copied());
+        for id in ids {
+            assert!(field.body[id as usize].z < z_cut, "step {}: particle {id} of the cut-off piece is in the run", r.step);
+        }
+    }
+    assert!(recs[k + 1..].iter().any(|r| r.contacts > 0), "the held piece comes down on its broken end");
+}
+
+/// `[fracture.cantilever]` pressed along its axis by more than the tilted stick's breaking load,
+/// the stick does not break: its stress is compressive.
+#[test]
+fn a_run_pressing_along_the_axis_does_not_snap() {
+    let scene = snap_scene()
+        .edit(|s| {
+            s.chalk.axis = chalk::model::Direction::new([0.0, 0.0, -1.0]).unwrap();
+            s.chalk.center_m = [0.0, 0.0, s.chalk.length_m / 2.0 + 0.0001];
+        })
+        .unwrap();
+    let recs = records(&scene);
+    assert!(recs.iter().any(|r| r.f_normal[2] > 15.0), "pressed hard");
+    assert!(recs.iter().all(|r| r.snapped.as_ref().unwrap().is_empty() && r.pieces == Some(1)));
+}
+
+/// `[trace.determinism]` `[fracture.run]` the same scene gives the same bytes.
+#[test]
+fn a_fracture_run_is_deterministic() {
+    let a = chalk::verify::conformance::trace_text(&snap_scene()).unwrap();
+    let b = chalk::verify::conformance::trace_text(&snap_scene()).unwrap();
+    assert_eq!(a, b);
+    assert!(a.contains("\"pieces\":2"));
+}

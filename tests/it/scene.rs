@@ -229,6 +229,11 @@ const TURNING: &str = "[hand]\nstrokes = [[[0.0, 0.0], [0.01, 0.0]]]\n[run]\nrea
 /// round trip reads the batch and writes its second start back as a batch.
 const CHANGES: &str = "[run]\nreading = \"wear\"\n[[start]]\nstep = 3\ncenter_m = [0.0, 0.0, 0.04]\nvelocity_m_s = [0.0, 0.0, -0.1]\ncontacts = 5\n[[start]]\nstep = 4\ncenter_m = [0.0, 0.0, 0.04]\nvelocity_m_s = [0.0, 0.0, -0.1]\ncontacts = 5\nreceded_new = [4, 4]\nwork_new_ids = [2, 7]\nwork_new_j = [0.0, 0.003]\n";
 
+/// The keys [`EVERY_KEY`] cannot hold in the physical reading: the elastic stick that snaps,
+/// the wear reading's (`[fracture.keys]`).
+const FRACTURE: &str =
+    "[run]\nreading = \"wear\"\n[fracture]\nyoung_modulus_pa = 4.5e9\nstrength_pa = 3.0e6\npoisson_ratio = 0.2\nheld_length_m = 0.02\n";
+
 /// The keys [`EVERY_KEY`] cannot hold together with a hand: the applied force.
 const APPLIED: &str = "[motion]\napplied_force = [[0.0, 0.25, 0.0, -0.5], [0.5, 0.3, 0.1, -0.6]]\n";
 
@@ -255,7 +260,7 @@ fn value_of(toml: &str, key: &str) -> Option<String> {
 fn every_key_round_trips_with_a_non_default_value() {
     let defaults = Scene::paper().to_toml();
     let mut texts = Vec::new();
-    for src in [EVERY_KEY, APPLIED, TURNING] {
+    for src in [EVERY_KEY, APPLIED, TURNING, FRACTURE] {
         let s = Scene::from_toml_str(src).unwrap_or_else(|e| panic!("{e}"));
         let text = s.to_toml();
         let back = Scene::from_toml_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
@@ -667,6 +672,7 @@ fn every_range_holds_at_its_ends() {
         }
         checked += 1;
     }
-    // spec/scene-keys.md lists 36 keys with a number range or a bounded 3-vector
-    assert_eq!(checked, 36, "keys with number ranges");
+    // spec/scene-keys.md lists 40 keys with a number range or a bounded 3-vector (the four of
+    // [fracture] among them)
+    assert_eq!(checked, 40, "keys with number ranges");
 }

@@ -384,7 +384,8 @@ fn write_board(sim: &Simulation, set: &mut OutputSet) -> Result<serde_json::Valu
 
 /// `chalk.ply`, `chalk.obj` and the mesh's entry in the summary (`[output.mesh]`).
 fn write_mesh(sim: &Simulation, set: &mut OutputSet) -> Result<serde_json::Value, Failure> {
-    let pts = sim.stick().world_positions();
+    // [fracture.run] the piece in the hand; a cut-off piece left the run and is not written
+    let pts = sim.stick().held_world_positions();
     set.write("chalk.ply", export::ply_points(&pts).as_bytes())?;
     match sim.mesh() {
         Ok(m) => {

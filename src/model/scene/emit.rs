@@ -28,6 +28,9 @@ pub(super) fn to_toml(s: &Scene) -> String {
     if let Some(h) = &s.hand {
         section(super::Hand::SECTION, &|o| h.emit(o));
     }
+    if let Some(f) = &s.fracture {
+        section(super::Fracture::SECTION, &|o| f.emit(o));
+    }
     section(super::Run::SECTION, &|o| s.run.emit(o));
     section(super::Output::SECTION, &|o| s.output.emit(o));
     if let Some(st) = &s.start {

@@ -220,6 +220,32 @@ section! {
     }
 }
 
+section! {
+    /// `[fracture.keys]` the stick as an elastic body that snaps (`spec/fracture.md`): the wear
+    /// reading only, and only when the scene has a `[fracture]` table.
+    pub struct Fracture in "fracture" {
+        /// Young's modulus E of the chalk ([fracture.bond]; an estimate, set gypsum plaster's few GPa)
+        pub young_modulus_pa: f64 = default { 3.0e9 }, range FloatRange::open(0.0, 1.0e13), unit "Pa";
+        /// tensile (flexural) strength sigma_t: a bond whose stress exceeds it breaks ([fracture.break]; an estimate)
+        pub strength_pa: f64 = default { 2.0e6 }, range FloatRange::open(0.0, 1.0e12), unit "Pa";
+        /// Poisson's ratio nu: G = E / (2 (1 + nu)) ([fracture.bond])
+        pub poisson_ratio: f64 = default { 0.25 }, range FloatRange::closed(0.0, 0.499), unit "";
+        /// length of the stick the hand holds, from its held end; held stations are clamped ([fracture.grip])
+        pub held_length_m: f64 = default { 0.03 }, range FloatRange::open(0.0, 10.0), unit "m";
+    }
+}
+
+impl Fracture {
+    /// `[fracture.keys]` the material the keys give.
+    pub fn material(&self) -> crate::model::fracture::Material {
+        crate::model::fracture::Material {
+            young_modulus_pa: self.young_modulus_pa,
+            strength_pa: self.strength_pa,
+            poisson_ratio: self.poisson_ratio,
+        }
+    }
+}
+
 /// `[hand.turn]` the default stiffness of the grip in rotation, N m/rad: an estimate, two finger
 /// pads about 15 mm apart (`d`), each about 2 N/mm stiff under a load of a newton (`k_p`; Pawluk
 /// and Howe 1999, Serina et al. 1997 measure 1 to 4 N/mm), `k_p d^2 / 2` = 0.2 N m/rad: a held
@@ -362,6 +388,9 @@ pub struct Scene {
     /// The hand that writes (`[hand.strokes]`); left out of the canonical scene when absent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hand: Option<Hand>,
+    /// The elastic stick that snaps (`[fracture.keys]`); left out of the canonical scene when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fracture: Option<Fracture>,
     /// Timestep, duration, seed, reading.
     pub run: Run,
     /// Outputs.
@@ -387,7 +416,7 @@ impl std::ops::Deref for ValidScene {
 
 /// The sections of the scene file, in file order.
 pub const SECTIONS: &[&str] =
-    &[Chalk::SECTION, Board::SECTION, Motion::SECTION, Hand::SECTION, Run::SECTION, Output::SECTION, Start::SECTION];
+    &[Chalk::SECTION, Board::SECTION, Motion::SECTION, Hand::SECTION, Fracture::SECTION, Run::SECTION, Output::SECTION, Start::SECTION];
 
 /// Every key of the scene file, in file order: the one table `chalk schema`, the parser, the
 /// checks and `spec/scene-keys.md` come from.
@@ -396,6 +425,7 @@ pub fn fields() -> Vec<FieldInfo> {
     out.extend(Board::fields());
     out.extend(Motion::fields());
     out.extend(Hand::fields());
+    out.extend(Fracture::fields());
     out.extend(Run::fields());
     out.extend(Output::fields());
     out.extend(Start::fields());
@@ -417,6 +447,9 @@ impl Scene {
         self.motion.check_ranges(&mut errors);
         if let Some(h) = &self.hand {
             h.check_ranges(&mut errors);
+        }
+        if let Some(f) = &self.fracture {
+            f.check_ranges(&mut errors);
         }
         self.run.check_ranges(&mut errors);
         self.output.check_ranges(&mut errors);
@@ -488,8 +521,60 @@ impl Scene {
                 format!("run.duration_s / run.timestep_s must round to at most {MAX_STEPS} steps; got {steps:.3e}"),
             ));
         }
+        out.extend(self.fracture_contradictions());
         out.extend(self.start_contradictions());
         out
+    }
+
+    /// `[fracture.keys]` a `[fracture]` table belongs to the wear reading, holds less than the
+    /// whole stick, and starts from the intact stick (a `[start]` carries no broken bonds).
+    fn fracture_contradictions(&self) -> Option<(&'static str, String)> {
+        let f = self.fracture.as_ref()?;
+        if self.run.reading != Reading::Wear {
+            return Some((
+                "fracture",
+                format!(
+                    "[fracture] is the wear reading's elastic stick ([fracture.keys]); run.reading is \"{}\": set run.reading = \"wear\" or remove [fracture]",
+                    self.run.reading.as_str()
+                ),
+            ));
+        }
+        if f.held_length_m >= self.chalk.length_m {
+            return Some((
+                "fracture.held_length_m",
+                format!(
+                    "must be less than chalk.length_m = {} m: the hand holds part of the stick ([fracture.grip]); got {} m",
+                    self.chalk.length_m, f.held_length_m
+                ),
+            ));
+        }
+        // [fracture.grip] [fracture.stations] the network must have a station free of the grip's
+        // hold and one in it: the wear reading's rings (inset r, [particles.inset])
+        let c = &self.chalk;
+        let r = c.particle_radius_m;
+        let shape = crate::model::fracture::Shape::rings(
+            c.radius_m,
+            c.length_m,
+            c.length_m / 2.0 - r,
+            -c.length_m / 2.0 + r,
+            c.ring_spacing_m,
+            c.sides,
+            f.held_length_m,
+        );
+        if let Err(e) = crate::model::fracture::Network::new(shape, f.material()) {
+            let key = match e {
+                crate::model::fracture::FractureError::NoClampedStation { .. } => "fracture.held_length_m",
+                _ => "chalk.ring_spacing_m",
+            };
+            return Some((key, e.to_string()));
+        }
+        if self.start.is_some() {
+            return Some((
+                "fracture",
+                "a fracture run starts from the intact stick: a [start] carries no broken bonds ([fracture.keys])".to_string(),
+            ));
+        }
+        None
     }
 
     fn start_contradictions(&self) -> Option<(&'static str, String)> {

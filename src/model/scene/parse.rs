@@ -5,7 +5,7 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use super::fields::{Parser, name_of};
-use super::{Board, Chalk, Hand, Motion, Output, Run, SECTIONS, Scene, SceneErrors, Start, ValidScene, fields};
+use super::{Board, Chalk, Fracture, Hand, Motion, Output, Run, SECTIONS, Scene, SceneErrors, Start, ValidScene, fields};
 
 impl Parser<'_> {
     /// Unknown sections and keys, and sections that are not tables (`[[start]]`, an array of
@@ -131,6 +131,7 @@ fn parse_doc(src: &str, batch: bool) -> Result<Vec<ValidScene>, SceneErrors> {
         board: Board::parse(&mut p, section(doc, Board::SECTION)),
         motion: Motion::parse(&mut p, section(doc, Motion::SECTION)),
         hand: section(doc, Hand::SECTION).map(|t| Hand::parse(&mut p, Some(t))),
+        fracture: section(doc, Fracture::SECTION).map(|t| Fracture::parse(&mut p, Some(t))),
         run: Run::parse(&mut p, section(doc, Run::SECTION)),
         output: Output::parse(&mut p, section(doc, Output::SECTION)),
         start: section(doc, Start::SECTION).map(|t| Start::parse(&mut p, Some(t))),
