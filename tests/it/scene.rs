@@ -676,3 +676,20 @@ fn every_range_holds_at_its_ends() {
     // [fracture] among them)
     assert_eq!(checked, 40, "keys with number ranges");
 }
+
+/// `[fracture.keys]` `[compare.modes]` a fracture scene cannot be resumed from a start, however
+/// the start comes (a `[start]` carries no broken bonds): parsing refuses it, and so does
+/// `with_start`, which teacher forcing uses, so a step-mode check of such a scene is an error,
+/// never a run from an intact network.
+#[test]
+fn a_fracture_scene_takes_no_start() {
+    let snap = Scene::from_toml_str(&std::fs::read_to_string("scenes/snap.toml").unwrap()).unwrap();
+    let start = chalk::model::Start { step: 0, ..with_start_work(&[]) };
+    let e = snap.with_start(start.clone()).unwrap_err().0;
+    assert!(e.len() == 1 && e[0].key == "fracture" && e[0].message.contains("no broken bonds"), "{e:?}");
+    assert!(snap.with_batch_start(start.clone()).is_err());
+    let mut s = snap.to_scene();
+    s.start = Some(start);
+    let e = Scene::from_toml_str(&s.to_toml()).unwrap_err().0;
+    assert!(e.iter().any(|e| e.key == "fracture" && e.message.contains("no broken bonds")), "{e:?}");
+}

@@ -705,6 +705,11 @@ impl ValidScene {
     /// `[conformance.batch]` as [`ValidScene::with_start`], for a start of a batch: one that
     /// carries its changes since the previous start (`start.receded_new`) is accepted too.
     pub fn with_batch_start(&self, start: Start) -> Result<ValidScene, SceneErrors> {
+        if self.0.fracture.is_some() {
+            // [fracture.keys] as parsing refuses it: a start carries no broken bonds
+            let message = "a fracture run starts from the intact stick: a [start] carries no broken bonds ([fracture.keys])".to_string();
+            return Err(SceneErrors(vec![SceneError { key: "fracture".to_string(), line: None, column: None, message }]));
+        }
         let mut s = self.0.clone();
         s.start = Some(start);
         match s.start_contradictions() {
