@@ -133,6 +133,10 @@ pub struct Simulation {
     field_hash: String,
     summary: Summary,
     crossing_sum: f64,
+    /// `[run.finite]` with a hand, the farthest the stick may be from its start: the reach of
+    /// `[num.stability]` plus the push-out of a stick that starts through the board
+    /// (`[step.pushout]`), which can move it by its own size (its length and diameter, twice).
+    hand_reach: Option<f64>,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -174,14 +178,7 @@ impl Batch {
         // the field depends on the chalk, reading and seed ([particles.order]); a kept stick on
         // every key but the start (its constants, board, hand and run)
         let field_of = |s: &ValidScene| s.chalk == scene.chalk && s.run.reading == scene.run.reading && s.run.seed == scene.run.seed;
-        let same = |s: &ValidScene| {
-            field_of(s)
-                && s.board == scene.board
-                && s.motion == scene.motion
-                && s.hand == scene.hand
-                && s.run == scene.run
-                && s.output == scene.output
-        };
+        let same = |s: &ValidScene| s.same_but_start(scene);
         if st.receded_new.is_some() {
             let Some((_, field, base)) = self.kept.as_mut().filter(|(s, _, _)| same(s)) else {
                 let message =
@@ -253,6 +250,8 @@ impl Simulation {
             _ => scene.steps(),
         };
         let surface = field.surface.iter().filter(|&&s| s).count();
+        let c = &scene.chalk;
+        let hand_reach = scene.hand.as_ref().map(|_| reach_m(scene, stick.mass()) + 2.0 * (c.length_m + 2.0 * c.radius_m));
         let summary = Summary {
             steps: 0,
             marks: 0,
@@ -288,6 +287,7 @@ impl Simulation {
             initial,
             summary,
             crossing_sum: 0.0,
+            hand_reach,
         }
     }
 
@@ -377,11 +377,9 @@ impl Simulation {
         // within the run (`[num.stability]`'s reach) has left every bound the model keeps: a
         // grip whose explicit integration is unstable runs off towards overflow, and a result
         // on its way there is not a success even while its numbers are finite
-        if self.scene.hand.is_some() && s.finite {
-            // (and the push-out of a stick that starts through the board, `[step.pushout]`,
-            // which can move it by its own size: its length and diameter, twice)
-            let c = &self.scene.chalk;
-            let reach = reach_m(&self.scene, self.stick.mass()) + 2.0 * (c.length_m + 2.0 * c.radius_m);
+        if let Some(reach) = self.hand_reach
+            && s.finite
+        {
             let d = crate::num::vec::norm(&(self.stick.center - Vec3::from(self.initial.center)));
             if d > reach {
                 s.finite = false;

@@ -151,16 +151,13 @@ impl<'a> ReferenceStarts<'a> {
         self.work.values().copied().filter(|j| *j != 0.0).collect()
     }
 
-    /// Advance the whole state past record `i` (0-based), keeping its changes.
+    /// Advance the whole state past record `i` (0-based), keeping its changes. Its step was
+    /// checked to follow when its start was made ([`Iterator::next`]).
     fn advance(&mut self, i: usize) -> Result<(), TeacherError> {
         let r = &self.reference.records[i];
         let record = i + 1;
         let st = &mut self.st;
-        let step = r.get("step").and_then(Value::as_u64).ok_or_else(|| record_error(record, "no step".to_string()))?;
-        if st.step.checked_add(1) != Some(step) {
-            return Err(record_error(record, format!("step {step} does not follow step {}", st.step)));
-        }
-        st.step = step;
+        st.step += 1;
         self.new_work.clear();
         for (id, j) in work_of(r, record)? {
             self.work.insert(id, j);

@@ -400,6 +400,22 @@ pub struct Scene {
     pub start: Option<Start>,
 }
 
+impl Scene {
+    /// Whether `other` is this scene but for its `[start]` (every other section equal): the
+    /// starts of one batch file (`[conformance.batch]`).
+    pub fn same_but_start(&self, other: &Scene) -> bool {
+        // every field named, so that a new section cannot be left out of the comparison
+        let Scene { chalk, board, motion, hand, fracture, run, output, start: _ } = self;
+        *chalk == other.chalk
+            && *board == other.board
+            && *motion == other.motion
+            && *hand == other.hand
+            && *fracture == other.fracture
+            && *run == other.run
+            && *output == other.output
+    }
+}
+
 /// A scene that passed every check of `[scene.ranges]` and `[scene.contradictions]`: the only
 /// kind [`crate::Simulation`] runs. Read it through `Deref`; change it with
 /// [`ValidScene::to_scene`] and [`Scene::validate`].
