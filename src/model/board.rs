@@ -193,8 +193,13 @@ const TILE: i64 = 32;
 /// tiles. Nothing depends on the hash order: every reader visits the cells sorted.
 #[derive(Debug, Clone, Default)]
 struct Grid {
-    tiles: crate::num::hash::FxMap<(i64, i64), Box<Tile>>,
+    /// Each tile's place in `tiles`, by tile.
+    index: crate::num::hash::FxMap<(i64, i64), u32>,
+    tiles: Vec<Box<Tile>>,
     present: usize,
+    /// The tile last found (its key and place): a strip's cells lie in one or two tiles, so
+    /// most lookups end here without hashing.
+    last: std::cell::Cell<Option<((i64, i64), u32)>>,
 }
 
 #[derive(Debug, Clone)]
@@ -208,13 +213,32 @@ impl Grid {
         ((i.div_euclid(TILE), j.div_euclid(TILE)), (j.rem_euclid(TILE) * TILE + i.rem_euclid(TILE)) as usize)
     }
 
+    /// The place of tile `key` in `tiles`, if it has one.
+    fn find(&self, key: (i64, i64)) -> Option<u32> {
+        if let Some((k, at)) = self.last.get()
+            && k == key
+        {
+            return Some(at);
+        }
+        let at = *self.index.get(&key)?;
+        self.last.set(Some((key, at)));
+        Some(at)
+    }
+
     /// The cell's value, made present (0 at first).
     fn cell(&mut self, i: i64, j: i64) -> &mut f64 {
         let (key, at) = Grid::locate(i, j);
-        let tile = self
-            .tiles
-            .entry(key)
-            .or_insert_with(|| Box::new(Tile { value: [0.0; (TILE * TILE) as usize], present: [false; (TILE * TILE) as usize] }));
+        let t = match self.find(key) {
+            Some(t) => t,
+            None => {
+                let t = self.tiles.len() as u32;
+                self.tiles.push(Box::new(Tile { value: [0.0; (TILE * TILE) as usize], present: [false; (TILE * TILE) as usize] }));
+                self.index.insert(key, t);
+                self.last.set(Some((key, t)));
+                t
+            }
+        };
+        let tile = &mut self.tiles[t as usize];
         if !tile.present[at] {
             tile.present[at] = true;
             self.present += 1;
@@ -224,13 +248,15 @@ impl Grid {
 
     fn get(&self, i: i64, j: i64) -> Option<f64> {
         let (key, at) = Grid::locate(i, j);
-        self.tiles.get(&key).and_then(|t| t.present[at].then_some(t.value[at]))
+        let t = &self.tiles[self.find(key)? as usize];
+        t.present[at].then_some(t.value[at])
     }
 
     /// The present cells with their values, sorted by `(i, j)`.
     fn sorted(&self) -> Vec<((i64, i64), f64)> {
         let mut out = Vec::with_capacity(self.present);
-        for (&(ti, tj), t) in &self.tiles {
+        for (&(ti, tj), &k) in &self.index {
+            let t = &self.tiles[k as usize];
             for (at, &p) in t.present.iter().enumerate() {
                 if p {
                     let (di, dj) = (at as i64 % TILE, at as i64 / TILE);
@@ -287,7 +313,9 @@ fn strip_cells(a: [f64; 2], b: [f64; 2], w: f64) -> Vec<((i64, i64), f64)> {
     if ![a[0], a[1], b[0], b[1]].iter().all(|x| x.abs() <= MAX_STRIP_COORD_M) {
         return Vec::new();
     }
-    let a = if (b[0] - a[0]).hypot(b[1] - a[1]) > MAX_STRIP_M { b } else { a };
+    // (|du| + |dv| bounds the length: a strip within half of it needs no hypot to say so)
+    let short = (b[0] - a[0]).abs() + (b[1] - a[1]).abs() <= MAX_STRIP_M / 2.0;
+    let a = if !short && (b[0] - a[0]).hypot(b[1] - a[1]) > MAX_STRIP_M { b } else { a };
     let (du, dv) = (b[0] - a[0], b[1] - a[1]);
     let len = du.hypot(dv);
     // a strip longer than MAX_STRIP_M was laid at its end above: a longer one here is a bug,
@@ -299,12 +327,10 @@ fn strip_cells(a: [f64; 2], b: [f64; 2], w: f64) -> Vec<((i64, i64), f64)> {
     let start = if len > 0.0 { 0.0 } else { -w / 2.0 };
     // the rectangle grown by a cell on every side: its corners, for the rows' extents
     let (h, lo_t, hi_t) = (w / 2.0 + c, start - c, start + along + c);
-    let corners: Vec<[f64; 2]> = [(lo_t, -h), (hi_t, -h), (hi_t, h), (lo_t, h)]
-        .iter()
-        .map(|&(t, q)| [a[0] + t * e[0] + q * p[0], a[1] + t * e[1] + q * p[1]])
-        .collect();
+    let corners: [[f64; 2]; 4] =
+        [(lo_t, -h), (hi_t, -h), (hi_t, h), (lo_t, h)].map(|(t, q)| [a[0] + t * e[0] + q * p[0], a[1] + t * e[1] + q * p[1]]);
     let ramp = |x: f64| (0.5 + x / c).clamp(0.0, 1.0);
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(64);
     let j0 = (corners.iter().map(|q| q[1]).fold(f64::INFINITY, f64::min) / c).floor() as i64;
     let j1 = (corners.iter().map(|q| q[1]).fold(f64::NEG_INFINITY, f64::max) / c).floor() as i64;
     let u_min = corners.iter().map(|q| q[0]).fold(f64::INFINITY, f64::min);
@@ -462,15 +488,17 @@ impl Deposits {
             // [board.contact] only where the face reaches, in proportion to the local pressure:
             // the coverage times the cell's height above the level (its overlap with the pressed
             // layer), unless the face reaches no cell of the strip
-            let reached: Vec<((i64, i64), f64)> = cells
+            let reached: Vec<f64> = cells
                 .iter()
-                .map(|&((i, j), cover)| {
-                    let z = Deposits::cell_height(texture, heights, nodes, i, j);
-                    ((i, j), cover * (z - d.level).max(0.0))
-                })
+                .map(|&((i, j), cover)| cover * (Deposits::cell_height(texture, heights, nodes, i, j) - d.level).max(0.0))
                 .collect();
-            if reached.iter().any(|c| c.1 > 0.0) {
-                cells = reached.into_iter().filter(|c| c.1 > 0.0).collect();
+            if reached.iter().any(|&r| r > 0.0) {
+                let mut k = 0;
+                cells.retain_mut(|c| {
+                    c.1 = reached[k];
+                    k += 1;
+                    c.1 > 0.0
+                });
             }
         }
         self.spread(&cells, d.volume_m3);

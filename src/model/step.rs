@@ -627,7 +627,7 @@ impl Stick {
             p.volume_m3 += volume;
             p.level_sum += volume * level;
             p.steps += 1;
-            if flagged.binary_search(&id).is_ok() || core_math::hypot(p.to[0] - p.from[0], p.to[1] - p.from[1]) >= STRIP_M {
+            if flagged.binary_search(&id).is_ok() || strip_done(p.from, p.to) {
                 extra.deposits.push(strip_of(&p, width));
                 if flagged.binary_search(&id).is_err() {
                     next.push(Pending { from: p.to, volume_m3: 0.0, level_sum: 0.0, steps: 0, ..p });
@@ -684,6 +684,7 @@ impl Stick {
     /// One whole step. When `last` is true the run ends after it, and bonds broken in it are
     /// completed at once (`[run.end.flush]`).
     pub fn step(&mut self, last: bool) -> StepRecord {
+        self.widen_if_needed();
         let forces = self.phase1_forces();
         let collisions = self.prev_collisions;
         let (mut receded, mut marks) = self.phase2_recede();
@@ -778,13 +779,52 @@ fn without_inward(v: Vec3, n: Vec3) -> Vec3 {
     if vn < 0.0 { v - n * vn } else { v }
 }
 
+/// `[wear.deposit]` whether a strip from `from` to `to` is [`STRIP_M`] long: CORE-MATH's hypot
+/// of the two differences at least `STRIP_M`. The sum of squares decides first when it lies
+/// more than a thousandth of `STRIP_M` from it (its rounding is some 1e-16 of it), so the
+/// correctly rounded hypot is taken only near the boundary; the answer is the hypot's.
+fn strip_done(from: [f64; 2], to: [f64; 2]) -> bool {
+    let (du, dv) = (to[0] - from[0], to[1] - from[1]);
+    let d2 = du * du + dv * dv;
+    if d2 < (STRIP_M * 0.999) * (STRIP_M * 0.999) {
+        return false;
+    }
+    if d2 > (STRIP_M * 1.001) * (STRIP_M * 1.001) {
+        return true;
+    }
+    core_math::hypot(du, dv) >= STRIP_M
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{Forces, StepExtra, nearest_end};
+    use super::{Forces, STRIP_M, StepExtra, nearest_end, strip_done};
     use crate::model::particles::generate;
     use crate::model::scene::{Reading, Scene};
     use crate::model::stick::Stick;
     use crate::num::vec::Vec3;
+
+    /// `[wear.deposit]` the sum-of-squares shortcut decides every strip as CORE-MATH's hypot
+    /// does: lengths drawn around `STRIP_M` (within a few thousandths, where both shortcuts end,
+    /// and exactly on it), at random angles and places, and the non-finite ones.
+    #[test]
+    fn a_strip_is_done_exactly_when_its_hypot_says() {
+        let mut g = crate::num::rng::SplitMix64::new(31);
+        let mut near = 0;
+        for k in 0..200_000 {
+            let len = STRIP_M * (1.0 + (g.next_unit() - 0.5) * if k % 2 == 0 { 0.004 } else { 1e-12 });
+            let t = std::f64::consts::TAU * g.next_unit();
+            let from = [g.next_unit() - 0.5, g.next_unit() - 0.5];
+            let to = [from[0] + len * t.cos(), from[1] + len * t.sin()];
+            let (du, dv) = (to[0] - from[0], to[1] - from[1]);
+            let want = core_math::hypot(du, dv) >= STRIP_M;
+            assert_eq!(strip_done(from, to), want, "{from:?} -> {to:?}");
+            near += usize::from((core_math::hypot(du, dv) / STRIP_M - 1.0).abs() < 1e-3);
+        }
+        assert!(near > 50_000, "only {near} lengths near the boundary");
+        for to in [[f64::NAN, 0.0], [f64::INFINITY, 0.0], [1e300, 1e300], [1e-300, 0.0], [STRIP_M, 0.0], [0.0, -STRIP_M]] {
+            assert_eq!(strip_done([0.0, 0.0], to), core_math::hypot(to[0], to[1]) >= STRIP_M, "{to:?}");
+        }
+    }
 
     /// `[wear.trail]` `[wear.deposit]` in the wear reading a contact that carried no work (the
     /// step it lands) lays nothing and the trail goes on; one that carried work becomes the

@@ -25,6 +25,11 @@ pub const CONTACT_SLACK_PER_PARTICLE_RADIUS: f64 = 1.0e-6;
 /// insertion moves O(n) ids; a sort costs O(n log n) once).
 const RESORT_FULL_FRACTION: usize = 32;
 
+/// How far above `REDERIVE_TILT` times the longest lever the height order reaches past the lowest
+/// cached height, m: beyond the deepest press and the contact slack, so a query of a stick in
+/// contact reads only the sorted prefix.
+const WINDOW_MARGIN_M: f64 = 3.0e-3;
+
 /// `[wear.patch]` the depth of the contact patch below the board's contact level, in particle
 /// diameters (2r): the model's resolution across the board's normal. A particle recedes by one
 /// diameter along the axis, so one that just receded from a facet parallel to the board lies
@@ -119,11 +124,29 @@ pub struct Stick {
     offset: Vec<Vec3>,
     height: Vec<f64>,
     by_height: Vec<u32>,
-    /// For position k of `by_height`, the least over positions k.. of
-    /// `height - REDERIVE_TILT |body - tip_point|`: a floor under the cached heights minus what a
-    /// tilt within the bound can take off them beyond the shift, so a query reads only the prefix
-    /// whose floor lies within its limit.
-    floor: Vec<f64>,
+    /// For each tilt level j and position k of `by_height`, the least over positions k.. of
+    /// `height - tilt_level(j) |body - tip_point|`: a floor under the cached heights minus what a
+    /// tilt within that bound can take off them beyond the shift, so a query reads only the
+    /// prefix whose floor (at the least level at or above the drift) lies within its limit.
+    floor: [Vec<f64>; TILT_LEVELS],
+    /// `|body - tip_point|` per particle, m (the lever of the drift's bound).
+    lever: Vec<f64>,
+    /// The active particles left out of `by_height` (cached height above `sorted_to`), in no order:
+    /// the height order is kept for the particles a query can reach (those near the board), and a
+    /// query that could reach one of these reads them too (a speed choice, never a result).
+    rest: Vec<u32>,
+    /// Whether each particle is in `rest`.
+    in_rest: Vec<bool>,
+    /// The cached height up to which every active particle is in `by_height`, m.
+    sorted_to: f64,
+    /// At most the least cached height in `rest` (infinite when it is empty), m.
+    rest_height: f64,
+    /// Per tilt level, at most the least `height - tilt_level(j) |body - tip_point|` in `rest`, m.
+    rest_floor: [f64; TILT_LEVELS],
+    /// How far above the lowest cached height `sorted_to` lies, m (widened when a query read `rest`).
+    window: f64,
+    /// Whether a query has read `rest` since the height order was last built.
+    widen: std::cell::Cell<bool>,
     /// `[fracture.run]` the elastic stick of a fracture run (the wear reading with `[fracture]`;
     /// None otherwise).
     pub(super) snap: Option<Box<Network>>,
@@ -144,6 +167,16 @@ pub struct Stick {
 /// unrebuilt five times longer than with a bound about the centre (0.01 rad at a diameter of
 /// drift over a 40 mm lever), which cost 22 % of a writing run.
 pub const REDERIVE_TILT: f64 = 0.05;
+
+/// How many drift bounds the floors are kept for: `REDERIVE_TILT / 2^(TILT_LEVELS - 1 - j)` for
+/// level j, so a query takes the tightest bound at or above the drift now and reads a prefix
+/// about as long as the drift needs, not as the rederive bound allows.
+const TILT_LEVELS: usize = 4;
+
+/// The drift bound of tilt level `j` (the last is [`REDERIVE_TILT`]).
+fn tilt_level(j: usize) -> f64 {
+    REDERIVE_TILT / f64::from(1u32 << (TILT_LEVELS - 1 - j))
+}
 
 /// `[hand.turn]` the rounding allowance of the drift bound, as a fraction of the lever: far above
 /// the rounding of a height (a few ulps of the lever), so no particle the bound should admit is
@@ -329,7 +362,15 @@ impl Stick {
             offset: Vec::new(),
             height: Vec::new(),
             by_height: Vec::new(),
-            floor: Vec::new(),
+            floor: Default::default(),
+            lever: Vec::new(),
+            rest: Vec::new(),
+            in_rest: Vec::new(),
+            sorted_to: f64::INFINITY,
+            rest_height: f64::INFINITY,
+            rest_floor: [f64::INFINITY; TILT_LEVELS],
+            window: f64::INFINITY,
+            widen: std::cell::Cell::new(false),
             snap: None,
             cut: Vec::new(),
             fracture_error: None,
@@ -338,6 +379,10 @@ impl Stick {
         s.rho = lever(&s.body, s.c.z_back);
         // the tip end: particles recede toward -z, the held end ([step.recede])
         s.tip_point = Vec3::new(0.0, 0.0, s.body.iter().map(|b| b.z).fold(f64::NEG_INFINITY, f64::max).max(0.0));
+        let tp = s.tip_point;
+        s.lever = s.body.iter().map(|b| norm(&(b - tp))).collect();
+        s.window = REDERIVE_TILT * s.lever.iter().copied().fold(0.0, f64::max) + WINDOW_MARGIN_M;
+        s.in_rest = vec![false; s.body.len()];
         let c = &scene.chalk;
         s.c.inertia = cylinder_inertia(s.mass, c.radius_m, c.length_m);
         if let Some(h) = &scene.hand {
@@ -368,6 +413,7 @@ impl Stick {
         let Some(&low) = self.by_height.first() else { return Vec3::zeros() };
         let lim = self.height[low as usize] + self.c.slack;
         let mut ids: Vec<u32> = self.by_height.iter().copied().take_while(|&i| self.height[i as usize] <= lim).collect();
+        ids.extend(self.rest_if(self.rest_height <= lim).iter().copied().filter(|&i| self.height[i as usize] <= lim));
         ids.sort_unstable();
         let mut sum = Vec3::zeros();
         for &i in &ids {
@@ -407,9 +453,14 @@ impl Stick {
         self.drift = 0.0;
         self.shift = 0.0;
         let f = self.frame;
-        self.offset = self.body.iter().map(|b| combine(&f[0], &f[1], &f[2], b)).collect();
         let n = self.c.board.n;
-        self.height = self.offset.iter().map(|q| dot(q, &n)).collect();
+        // in place: the buffers are the field's size, and fresh ones cost page faults
+        self.offset.resize(self.body.len(), Vec3::zeros());
+        self.height.resize(self.body.len(), 0.0);
+        for ((o, h), b) in self.offset.iter_mut().zip(self.height.iter_mut()).zip(&self.body) {
+            *o = combine(&f[0], &f[1], &f[2], b);
+            *h = dot(o, &n);
+        }
         self.sort_by_height();
     }
 
@@ -461,19 +512,55 @@ impl Stick {
     /// the rounding allowance exceeds it).
     fn admitted(&self, x: f64) -> usize {
         let (shift, round) = (self.shift, self.rounding());
-        self.floor.partition_point(|&f| (f + shift) - round <= x)
+        self.floor[self.level()].partition_point(|&f| (f + shift) - round <= x)
+    }
+
+    /// The particles of `rest` a query must read besides the sorted prefix: none unless one of
+    /// them could pass it (`reach`, from the rest's bounds).
+    fn rest_if(&self, reach: bool) -> &[u32] {
+        if reach {
+            self.widen.set(true);
+            &self.rest
+        } else {
+            &[]
+        }
+    }
+
+    /// Build the height order again with a wider window if a query had to read `rest`.
+    pub(super) fn widen_if_needed(&mut self) {
+        if self.widen.get() {
+            self.window *= 4.0;
+            self.sort_by_height();
+        }
     }
 
     /// Refresh [`Stick::floor`] after the height order or the cached heights changed.
     fn refresh_floor(&mut self) {
-        let mut floor = vec![0.0; self.by_height.len()];
-        let mut run = f64::INFINITY;
-        for k in (0..self.by_height.len()).rev() {
-            let i = self.by_height[k] as usize;
-            run = run.min(self.height[i] - REDERIVE_TILT * norm(&(self.body[i] - self.tip_point)));
-            floor[k] = run;
+        let n = self.by_height.len();
+        let mut run = [f64::INFINITY; TILT_LEVELS];
+        for f in self.floor.iter_mut() {
+            f.resize(n, 0.0);
         }
-        self.floor = floor;
+        for k in (0..n).rev() {
+            let i = self.by_height[k] as usize;
+            for (j, r) in run.iter_mut().enumerate() {
+                *r = r.min(self.height[i] - tilt_level(j) * self.lever[i]);
+                self.floor[j][k] = *r;
+            }
+        }
+    }
+
+    /// The least tilt level at or above the drift now (the last while the stick is not turned:
+    /// then no query reads the floors).
+    fn level(&self) -> usize {
+        (0..TILT_LEVELS).find(|&j| self.drift <= tilt_level(j)).unwrap_or(TILT_LEVELS - 1)
+    }
+
+    /// Lower the rest's floor bounds to take particle `i` (cached height `h`).
+    fn lower_rest_floor(&mut self, i: usize, h: f64) {
+        for (j, r) in self.rest_floor.iter_mut().enumerate() {
+            *r = r.min(h - tilt_level(j) * self.lever[i]);
+        }
     }
 
     /// `[step.recede.consumed]` whether a body z is past the held end ([`particles::past_the_back`]).
@@ -491,6 +578,7 @@ impl Stick {
     /// height order is refreshed by the caller once all recessions of a step are done.
     pub(super) fn recede_one(&mut self, i: usize) {
         self.body[i].z -= 2.0 * self.c.r;
+        self.lever[i] = norm(&(self.body[i] - self.tip_point));
         let f = &self.ref_frame;
         self.offset[i] = combine(&f[0], &f[1], &f[2], &self.body[i]);
         self.height[i] = dot(&self.offset[i], &self.c.board.n);
@@ -627,7 +715,7 @@ impl Stick {
     /// taken out and put back by binary search when they are few, a full sort otherwise. Both
     /// give the one order of (height, id), so the choice never changes a result.
     pub(super) fn resort(&mut self, moved: &[u32]) {
-        if moved.len() * RESORT_FULL_FRACTION > self.by_height.len() {
+        if moved.len() * RESORT_FULL_FRACTION > self.by_height.len() + self.rest.len() {
             self.sort_by_height();
             return;
         }
@@ -635,18 +723,55 @@ impl Stick {
         m.sort_unstable();
         m.dedup();
         self.by_height.retain(|id| m.binary_search(id).is_err());
+        if m.iter().any(|&id| self.in_rest[id as usize]) {
+            self.rest.retain(|id| m.binary_search(id).is_err());
+        }
         for &id in &m {
-            if self.active[id as usize] {
-                let h = self.height[id as usize];
+            let i = id as usize;
+            self.in_rest[i] = false;
+            if !self.active[i] {
+                continue;
+            }
+            let h = self.height[i];
+            if h <= self.sorted_to {
                 let pos = self.by_height.partition_point(|&j| self.height[j as usize].total_cmp(&h).then(j.cmp(&id)).is_lt());
                 self.by_height.insert(pos, id);
+            } else {
+                // the rest's bounds stay lower bounds: one that left it only raises its least
+                self.in_rest[i] = true;
+                self.rest.push(id);
+                self.rest_height = self.rest_height.min(h);
+                self.lower_rest_floor(i, h);
             }
         }
         self.refresh_floor();
     }
 
     pub(super) fn sort_by_height(&mut self) {
-        let ids: Vec<u32> = (0..self.body.len() as u32).filter(|&i| self.active[i as usize]).collect();
+        self.widen.set(false);
+        let low = (0..self.body.len()).filter(|&i| self.active[i]).map(|i| self.height[i]).fold(f64::INFINITY, f64::min);
+        self.sorted_to = low + self.window;
+        let mut ids = Vec::with_capacity(self.by_height.len() + 64);
+        let mut rest = std::mem::take(&mut self.rest);
+        rest.clear();
+        self.rest_height = f64::INFINITY;
+        self.rest_floor = [f64::INFINITY; TILT_LEVELS];
+        for i in 0..self.body.len() {
+            self.in_rest[i] = false;
+            if !self.active[i] {
+                continue;
+            }
+            let h = self.height[i];
+            if h <= self.sorted_to {
+                ids.push(i as u32);
+            } else {
+                self.in_rest[i] = true;
+                rest.push(i as u32);
+                self.rest_height = self.rest_height.min(h);
+                self.lower_rest_floor(i, h);
+            }
+        }
+        self.rest = rest;
         // the order of (height, id), in linear time (crate::num::order)
         self.by_height = crate::num::order::by_key(ids, |i| self.height[i as usize]);
         self.refresh_floor();
@@ -657,21 +782,28 @@ impl Stick {
     pub(super) fn touching(&self, base: f64) -> usize {
         let lim = self.c.level + self.c.slack;
         if self.drift == 0.0 {
-            return self.by_height.partition_point(|&i| base + self.height[i as usize] <= lim);
+            let far = self.rest_if(base + self.rest_height <= lim);
+            return self.by_height.partition_point(|&i| base + self.height[i as usize] <= lim)
+                + far.iter().filter(|&&i| base + self.height[i as usize] <= lim).count();
         }
         self.count_near(base, lim, false)
     }
 
+    /// Whether a turned query of cached-frame limit `x` ([`Stick::admitted`]) could reach a
+    /// particle of `rest`.
+    fn admits_rest(&self, x: f64) -> bool {
+        (self.rest_floor[self.level()] + self.shift) - self.rounding() <= x
+    }
+
     /// `[hand.turn]` how many particles [`Stick::near`] would return, without listing them.
     fn count_near(&self, base: f64, lim: f64, strict: bool) -> usize {
-        let count = self.admitted(lim - base + self.rounding());
-        self.by_height[..count]
-            .iter()
-            .filter(|&&i| {
-                let s = self.distance(base, i as usize);
-                if strict { s < lim } else { s <= lim }
-            })
-            .count()
+        let x = lim - base + self.rounding();
+        let count = self.admitted(x);
+        let pass = |&&i: &&u32| {
+            let s = self.distance(base, i as usize);
+            if strict { s < lim } else { s <= lim }
+        };
+        self.by_height[..count].iter().filter(pass).count() + self.rest_if(self.admits_rest(x)).iter().filter(pass).count()
     }
 
     /// `[hand.turn]` the active particles whose signed distance now is at most `lim` (below it,
@@ -682,11 +814,14 @@ impl Stick {
         let within = |s: f64| if strict { s < lim } else { s <= lim };
         let mut ids: Vec<u32> = if self.drift == 0.0 {
             let count = self.by_height.partition_point(|&i| base + self.height[i as usize] <= lim);
-            self.by_height[..count].iter().copied().filter(|&i| within(base + self.height[i as usize])).collect()
+            let far = self.rest_if(base + self.rest_height <= lim);
+            self.by_height[..count].iter().chain(far).copied().filter(|&i| within(base + self.height[i as usize])).collect()
         } else {
             // base + floor + shift - round > lim, with a rounding allowance for the sum's order
-            let count = self.admitted(lim - base + self.rounding());
-            self.by_height[..count].iter().copied().filter(|&i| within(self.distance(base, i as usize))).collect()
+            let x = lim - base + self.rounding();
+            let count = self.admitted(x);
+            let far = self.rest_if(self.admits_rest(x));
+            self.by_height[..count].iter().chain(far).copied().filter(|&i| within(self.distance(base, i as usize))).collect()
         };
         ids.sort_unstable();
         ids
@@ -699,9 +834,12 @@ impl Stick {
             return Some(first);
         }
         // every particle past the admitted prefix is above the first's height now
-        let count = self.admitted(self.height_now(first as usize)).max(1);
+        let x = self.height_now(first as usize);
+        let count = self.admitted(x).max(1);
+        let far = self.rest_if(self.admits_rest(x));
         self.by_height[..count]
             .iter()
+            .chain(far)
             .copied()
             .min_by(|&a, &b| self.height_now(a as usize).total_cmp(&self.height_now(b as usize)).then(a.cmp(&b)))
     }
@@ -709,9 +847,8 @@ impl Stick {
     /// The ids of the active particles touching at `base`, in id order.
     pub(super) fn touching_ids(&self, base: f64) -> Vec<u32> {
         if self.drift == 0.0 {
-            let mut ids = self.by_height[..self.touching(base)].to_vec();
-            ids.sort_unstable();
-            return ids;
+            let lim = self.c.level + self.c.slack;
+            return self.near(base, lim, false);
         }
         self.near(base, self.c.level + self.c.slack, false)
     }
@@ -747,7 +884,9 @@ impl Stick {
     pub(super) fn through(&self, base: f64) -> usize {
         let lim = self.c.level - self.c.slack;
         if self.drift == 0.0 {
-            return self.by_height.partition_point(|&i| base + self.height[i as usize] < lim);
+            let far = self.rest_if(base + self.rest_height <= lim);
+            return self.by_height.partition_point(|&i| base + self.height[i as usize] < lim)
+                + far.iter().filter(|&&i| base + self.height[i as usize] < lim).count();
         }
         self.count_near(base, lim, true)
     }
