@@ -18,6 +18,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import threading
 import tomllib
 
 KIT = os.path.dirname(os.path.abspath(__file__))
@@ -60,8 +61,43 @@ def _int(token):
     return _float(token)
 
 
-def _json(text):
-    return json.loads(text, parse_constant=_no_constant, parse_int=_int, parse_float=_float)
+def _json(text, hook=None):
+    return json.loads(text, parse_constant=_no_constant, parse_int=_int, parse_float=_float, object_pairs_hook=hook)
+
+
+class _Obj(dict):
+    """A JSON object that remembers the keys it held more than once (the last value kept)."""
+    repeated = ()
+
+
+def _pairs(pairs):
+    d, repeated = _Obj(), []
+    for k, v in pairs:
+        if k in d:
+            repeated.append(k)
+        d[k] = v
+    d.repeated = repeated
+    return d
+
+
+# the header's typed fields ([trace.schema]) by object: the oracle reads the header into typed
+# structs, which refuse a field given twice (and ignore a field they do not know, however often);
+# a record is read as a plain JSON object, where the last of a repeated key holds, as here
+HEADER_FIELDS = {"format", "version", "units", "scene_hash", "seed", "reading", "steps", "timestep_s", "mass_kg",
+                 "particles", "surface_particles", "field_hash", "initial"}
+UNITS_FIELDS = {"length", "time", "force", "velocity", "mass"}
+INITIAL_FIELDS = {"step", "t", "center", "velocity", "contacts", "flagged", "receded", "work", "frame", "omega",
+                  "tip_offset"}
+
+
+def _repeated_field(v):
+    """The first typed header field given twice, with its object's name, if any."""
+    for obj, fields, name in [(v, HEADER_FIELDS, ""), (v.get("units"), UNITS_FIELDS, "units."),
+                              (v.get("initial"), INITIAL_FIELDS, "initial.")]:
+        for k in getattr(obj, "repeated", ()):
+            if k in fields:
+                return name + k
+    return None
 
 
 # the characters Rust's str::trim takes off (Unicode White_Space)
@@ -155,9 +191,11 @@ def read_trace(text):
             continue
         if header is None:
             try:
-                v = _json(line)
+                v = _json(line, _pairs)
             except ValueError as e:
                 raise NotATrace(f"line {n}: not a trace header: {e}")
+            if isinstance(v, dict) and _repeated_field(v):
+                raise NotATrace(f"line {n}: not a trace header: duplicate field {_repeated_field(v)}")
             header = _header(v, n)
             last = header["initial"]["step"]
             continue
@@ -322,6 +360,28 @@ class Compare:
 
 # ---------------------------------------------------------------- running the implementation
 
+# [conformance.impl] the most a run may print, as the oracle keeps it: 256 MiB of stdout, 1 MiB of
+# stderr; a run that prints more is ended with its group and is an ERROR (a flood)
+MAX_STDOUT_BYTES = 256 << 20
+MAX_STDERR_BYTES = 1 << 20
+
+
+def _read_capped(pipe, cap, p, kept, name):
+    """Read `pipe` until its end or `cap` bytes: past them the run's group is ended."""
+    buf, flooded = bytearray(), False
+    while True:
+        chunk = pipe.read1(1 << 16)
+        if not chunk:
+            break
+        if len(buf) + len(chunk) > cap:
+            buf += chunk[:cap - len(buf)]
+            flooded = True
+            _end_group(p)
+            break
+        buf += chunk
+    kept[name] = (bytes(buf), flooded)
+
+
 def run(cmd, scene_text, limit, work):
     """Run the implementation on a scene file holding `scene_text`: its stdout, or RunFailed."""
     fd, path = tempfile.mkstemp(suffix=".toml", dir=work)
@@ -334,15 +394,29 @@ def run(cmd, scene_text, limit, work):
     except OSError as e:
         os.unlink(path)
         raise RunFailed("ERROR", f"cannot start {cmd[0]!r}: {e}")
+    kept = {}
+    readers = [threading.Thread(target=_read_capped, args=(pipe, cap, p, kept, name), daemon=True)
+               for pipe, cap, name in [(p.stdout, MAX_STDOUT_BYTES, "stdout"), (p.stderr, MAX_STDERR_BYTES, "stderr")]]
+    for t in readers:
+        t.start()
     try:
-        out, err = p.communicate(timeout=limit)
+        p.wait(timeout=limit)
     except subprocess.TimeoutExpired:
         _end_group(p)
-        p.communicate()
+        p.wait()
         raise RunFailed("TIMEOUT", f"no result within {limit} s")
     finally:
         os.unlink(path)
     _end_group(p)
+    for t in readers:
+        # a pipe still held open by a process that left the group is not waited for
+        t.join(timeout=5)
+    for name, cap in [("stdout", MAX_STDOUT_BYTES), ("stderr", MAX_STDERR_BYTES)]:
+        data, flooded = kept.get(name, (b"", False))
+        if flooded:
+            head = data[:200].decode("utf-8", "replace")
+            raise RunFailed("ERROR", f"printed more than {cap} bytes on {name} (a flood; the run was ended); it began {head!r}")
+    out, err = kept.get("stdout", (b"", False))[0], kept.get("stderr", (b"", False))[0]
     if p.returncode != 0:
         raise RunFailed("EXIT", (p.returncode, err.decode("utf-8", "replace")))
     return out.decode("utf-8", "replace")

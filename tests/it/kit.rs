@@ -61,7 +61,9 @@ const SCENES: &[&str] = &[
 /// writes a kit whose manifest holds the SHA-256 of every other file; `python3 run.py` over it
 /// gives, row for row, the status and the first divergence (step, quantity, entity) that `chalk
 /// conformance` gives: against `chalk trace`, against a wrapper that drops a trace's last line
-/// (and so passes refusals on as exit 0), and against one that crashes on uniform sticks; in
+/// (and so passes refusals on as exit 0), against one that crashes on uniform sticks, one that
+/// floods its stdout and one that repeats a header field (refused) or a record key (the last
+/// holds); in
 /// trajectory mode and in step mode with batches. A kit changed by hand is refused; an
 /// existing directory is not written into.
 #[cfg(unix)]
@@ -85,10 +87,30 @@ fn the_kit_runner_gives_the_verdicts_of_chalk_conformance() {
     let honest = format!("{exe} trace");
     let short = script(&dir, "short.sh", &format!("\"{exe}\" trace \"$1\" | sed '$d'"));
     let crash = script(&dir, "crash.sh", &format!("grep -q 'representation = \"uniform\"' \"$1\" && exit 1\nexec \"{exe}\" trace \"$1\""));
-    let runs: [(&str, &str, &[&str]); 5] = [
+    // a flood on uniform sticks: the trace, then 300 MB of blank lines (which a reader skips:
+    // past the 256 MiB either harness keeps, an ERROR, not a pass); a header with a typed field
+    // twice on uniform sticks (refused by both), a record with a key twice elsewhere (the last
+    // holds in both: it passes)
+    let flood = script(
+        &dir,
+        "flood.sh",
+        &format!(
+            "\"{exe}\" trace \"$1\"\ngrep -q 'representation = \"uniform\"' \"$1\" && head -c 300000000 /dev/zero | tr '\\0' '\\n'\nexit 0"
+        ),
+    );
+    let dup = script(
+        &dir,
+        "dup.sh",
+        &format!(
+            "if grep -q 'representation = \"uniform\"' \"$1\"; then \"{exe}\" trace \"$1\" | sed '1s/\"seed\":/\"seed\":7,\"seed\":/'; else \"{exe}\" trace \"$1\" | sed '2s/\"corrections\":/\"corrections\":5,\"corrections\":/'; fi"
+        ),
+    );
+    let runs: [(&str, &str, &[&str]); 7] = [
         ("honest", &honest, &[]),
         ("short", &short, &[]),
         ("crash", &crash, &[]),
+        ("flood", &flood, &[]),
+        ("dup", &dup, &[]),
         ("honest-step", &honest, &["--mode", "step", "--batch"]),
         ("short-step", &short, &["--mode", "step", "--batch"]),
     ];
@@ -115,6 +137,7 @@ fn the_kit_runner_gives_the_verdicts_of_chalk_conformance() {
         match name {
             "honest" | "honest-step" => assert!(statuses.iter().all(|s| *s == "PASS" || *s == "SKIP"), "{name}: {want:?}"),
             "short" | "short-step" => assert!(want.iter().any(|v| v.3.contains(" records record")), "{name}: {want:?}"),
+            "dup" => assert!(statuses.contains(&"PASS"), "{name}: {want:?}"),
             _ => assert!(statuses.contains(&"ERROR") && statuses.contains(&"PASS"), "{name}: {want:?}"),
         }
         if name != "honest" && name != "honest-step" {
