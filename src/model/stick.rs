@@ -526,6 +526,11 @@ impl Stick {
         }
     }
 
+    /// `[plan.records-only]` lay no strips (a run that keeps its records only): no record reads them.
+    pub fn leave_out_strips(&mut self) {
+        self.c.strips = false;
+    }
+
     /// Build the height order again with a wider window if a query had to read `rest`.
     pub(super) fn widen_if_needed(&mut self) {
         if self.widen.get() {

@@ -308,6 +308,22 @@ impl Simulation {
         &self.plan
     }
 
+    /// `[plan.records-only]` a run whose caller keeps its records only (`chalk trace`): the board's
+    /// deposits and image are left out (no strips are laid, no contact level is found), which no
+    /// record reads, so the records are the same; the summary then has no `coverage`. Call it
+    /// before the first step.
+    pub fn records_only(mut self) -> Simulation {
+        for st in &mut self.plan.stages {
+            if matches!(st.id, StageId::BoardDeposits | StageId::BoardRaster) && st.kept {
+                st.kept = false;
+                st.why = "the caller keeps the records only (chalk trace): no deposit map, no image".to_string();
+            }
+        }
+        self.stick.leave_out_strips();
+        self.deposits = Deposits::default();
+        self
+    }
+
     /// The trace header.
     pub fn header(&self) -> Header {
         Header {

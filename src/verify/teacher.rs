@@ -248,7 +248,8 @@ pub fn teacher_forced(scene: &ValidScene, reference: &Decoded) -> Result<Vec<Ste
         // the step this state comes before (every error names it)
         let step = st.step + 1;
         let s = scene.with_batch_start(st).map_err(|e| TeacherError::Scene { step, message: e.to_string() })?;
-        let mut sim = batch.next(&s).map_err(|source| TeacherError::Start { step, source })?;
+        // [plan.records-only] a forced step keeps its record only
+        let mut sim = batch.next(&s).map_err(|source| TeacherError::Start { step, source })?.records_only();
         // a start the scene accepts lies within the run, so its one step is always taken;
         // the arm keeps that an error value rather than a panic
         match sim.step() {

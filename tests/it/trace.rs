@@ -18,6 +18,35 @@ fn encoded(s: &chalk::model::ValidScene) -> String {
     out
 }
 
+/// `[plan.records-only]` a run that keeps its records only (`chalk trace`, the harness's
+/// reference traces, batches and teacher forcing) prints the trace of a run that lays the
+/// board's chalk, byte for byte, and its plan leaves the deposits out: every conformance scene
+/// with a trace, in each of its readings, and the built-in writing scene in each reading
+/// (the wear reading's strips, contact levels and textured board among them).
+#[test]
+fn a_records_only_run_prints_the_full_runs_trace() {
+    use chalk::verify::conformance::{self, Expect, scene_for};
+    let mut scenes = Vec::new();
+    for case in conformance::cases().unwrap() {
+        if matches!(case.expect, Expect::Trace | Expect::Warn) {
+            for &reading in &case.readings {
+                scenes.push((format!("{} {}", case.name, reading.as_str()), scene_for(&case, reading).unwrap()));
+            }
+        }
+    }
+    for r in [chalk::Reading::Literal, chalk::Reading::Physical, chalk::Reading::Wear] {
+        scenes.push((format!("built-in {}", r.as_str()), chalk::write::builtin().with_reading(r)));
+    }
+    let mut laid = 0;
+    for (name, scene) in &scenes {
+        let Ok(sim) = Simulation::new(scene) else { continue };
+        laid += usize::from(sim.plan().keeps(StageId::BoardDeposits));
+        assert!(!sim.records_only().plan().keeps(StageId::BoardDeposits), "{name}");
+        assert_eq!(conformance::trace_run(scene).unwrap().0, encoded(scene), "{name}");
+    }
+    assert!(laid >= 4, "only {laid} of the scenes lay chalk in a full run");
+}
+
 const WRITING: &str = "[chalk]\ncenter_m = [0.0, 0.0, 0.03724]\naxis = [0.5, 0.0, -0.8660254037844386]\n";
 
 /// `[trace.determinism]` `[trace.hash]` `[num.arith]`: the same scene twice gives the same bytes

@@ -43,7 +43,8 @@ pub fn scene_for(case: &Case, reading: Reading) -> Result<ValidScene, SceneError
 
 /// A whole trace of `scene`, as `chalk trace` prints it, and the run's totals, from one run.
 pub fn trace_run(scene: &ValidScene) -> Result<(String, Summary), RunError> {
-    let mut sim = Simulation::new(scene)?;
+    // [plan.records-only] the records and the totals only: no deposit map
+    let mut sim = Simulation::new(scene)?.records_only();
     let mut out = trace::encode_header(&sim.header()) + "\n";
     while let Some(r) = sim.step() {
         out += &trace::encode_record(&r);
@@ -60,7 +61,7 @@ pub fn batch_text(scenes: &[ValidScene]) -> Result<String, (usize, RunError)> {
     let mut out = String::new();
     let mut batch = Batch::new();
     for (k, scene) in scenes.iter().enumerate() {
-        let mut sim = batch.next(scene).map_err(|e| (k + 1, e))?;
+        let mut sim = batch.next(scene).map_err(|e| (k + 1, e))?.records_only();
         if k == 0 {
             out += &trace::encode_header(&sim.header());
             out.push('\n');
