@@ -749,6 +749,12 @@ impl Stick {
                 self.lower_rest_floor(i, h);
             }
         }
+        if self.by_height.is_empty() && !self.rest.is_empty() {
+            // every sorted particle left the window: the lowest is in the rest, so the order is
+            // built again about it (the first of `by_height` must be the lowest)
+            self.sort_by_height();
+            return;
+        }
         self.refresh_floor();
     }
 
@@ -1086,5 +1092,74 @@ mod tests {
             assert_eq!(st.lowest_id(), lowest, "turn {k}");
         }
         assert!((2..40).contains(&derived), "the caches were rebuilt {derived} times");
+    }
+
+    /// The height order holds only the particles within its window of the lowest; a query that
+    /// could reach past it reads the rest too, so every query is what a scan of every particle
+    /// gives: at limits from the tip to past the whole stick, unturned and turned, with a narrow
+    /// window (most particles in the rest), through recessions (which move particles between the
+    /// two) and after the window widens.
+    #[test]
+    fn queries_past_the_sorted_window_are_exact() {
+        let s = crate::write::builtin().to_scene();
+        let mut st = Stick::new(&s, &generate(&s.chalk, s.run.reading, s.run.seed));
+        st.window = 3e-4;
+        st.sort_by_height();
+        assert!(st.rest.len() > st.by_height.len() * 4, "{} sorted, {} in the rest", st.by_height.len(), st.rest.len());
+        let scan = |st: &Stick, base: f64, lim: f64, strict: bool| -> Vec<u32> {
+            (0..st.body.len() as u32)
+                .filter(|&i| st.active[i as usize])
+                .filter(|&i| {
+                    let d = st.distance(base, i as usize);
+                    if strict { d < lim } else { d <= lim }
+                })
+                .collect()
+        };
+        let mut reached = 0;
+        for k in 0..24 {
+            if k % 4 == 1 {
+                // recede the lowest few particles (as phase 2 does) and refresh the order
+                let mut ids: Vec<u32> = (0..st.body.len() as u32).filter(|&i| st.active[i as usize]).collect();
+                ids.sort_by(|&a, &b| st.height[a as usize].total_cmp(&st.height[b as usize]).then(a.cmp(&b)));
+                let moved: Vec<u32> = ids.into_iter().take(3 + k).collect();
+                for &i in &moved {
+                    st.recede_one(i as usize);
+                }
+                st.resort(&moved);
+            }
+            if k >= 12 {
+                let phi = Vec3::new(0.003, -0.002, 0.001 * k as f64);
+                let frame = turned_frame(&st.frame, &phi);
+                st.turn_to(frame, &phi);
+            }
+            if k == 18 {
+                st.widen_if_needed();
+            }
+            let base = st.base();
+            let low = (0..st.body.len()).filter(|&i| st.active[i]).map(|i| st.distance(base, i)).fold(f64::INFINITY, f64::min);
+            for depth in [0.0, 2e-4, 1e-3, 5e-3, 2e-2, 0.2] {
+                let lim = low + depth;
+                st.widen.set(false);
+                let near = st.near(base, lim, false);
+                reached += usize::from(st.widen.get());
+                assert_eq!(near, scan(&st, base, lim, false), "step {k}, depth {depth}");
+                assert_eq!(st.near(base, lim, true), scan(&st, base, lim, true), "step {k}, depth {depth}");
+                assert_eq!(st.count_near(base, lim, false), scan(&st, base, lim, false).len(), "step {k}, depth {depth}");
+                if st.drift == 0.0 {
+                    let (level, slack) = (st.c.level, st.c.slack);
+                    let b = base + (level + slack - lim);
+                    assert_eq!(st.touching(b), scan(&st, b, level + slack, false).len(), "step {k}, depth {depth}");
+                    assert_eq!(st.touching_ids(b), scan(&st, b, level + slack, false), "step {k}, depth {depth}");
+                    let b = base + (level - slack - lim);
+                    assert_eq!(st.through(b), scan(&st, b, level - slack, true).len(), "step {k}, depth {depth}");
+                }
+            }
+            let lowest = (0..st.body.len() as u32)
+                .filter(|&i| st.active[i as usize])
+                .min_by(|&a, &b| st.height_now(a as usize).total_cmp(&st.height_now(b as usize)).then(a.cmp(&b)));
+            assert_eq!(st.lowest_id(), lowest, "step {k}");
+        }
+        assert!(reached > 20, "only {reached} queries read the rest");
+        assert!(st.window > 3e-4, "the window widened: {}", st.window);
     }
 }
