@@ -252,19 +252,30 @@ impl Grid {
         t.present[at].then_some(t.value[at])
     }
 
-    /// The present cells with their values, sorted by `(i, j)`.
+    /// The present cells with their values, sorted by `(i, j)`: the tiles sorted by their key,
+    /// then for each tile column `ti` and each cell column `di` in it, the tiles of that column in
+    /// `tj` order and their cells in `dj` order (no sort of the cells themselves).
     fn sorted(&self) -> Vec<((i64, i64), f64)> {
+        let mut keys: Vec<((i64, i64), u32)> = self.index.iter().map(|(&k, &t)| (k, t)).collect();
+        keys.sort_unstable_by_key(|e| e.0);
         let mut out = Vec::with_capacity(self.present);
-        for (&(ti, tj), &k) in &self.index {
-            let t = &self.tiles[k as usize];
-            for (at, &p) in t.present.iter().enumerate() {
-                if p {
-                    let (di, dj) = (at as i64 % TILE, at as i64 / TILE);
-                    out.push(((ti * TILE + di, tj * TILE + dj), t.value[at]));
+        let mut g = 0;
+        while g < keys.len() {
+            let ti = keys[g].0.0;
+            let end = g + keys[g..].partition_point(|e| e.0.0 == ti);
+            for di in 0..TILE {
+                for &((_, tj), t) in &keys[g..end] {
+                    let tile = &self.tiles[t as usize];
+                    for dj in 0..TILE {
+                        let at = (dj * TILE + di) as usize;
+                        if tile.present[at] {
+                            out.push(((ti * TILE + di, tj * TILE + dj), tile.value[at]));
+                        }
+                    }
                 }
             }
+            g = end;
         }
-        out.sort_unstable_by_key(|c| c.0);
         out
     }
 }
@@ -569,6 +580,26 @@ impl Deposits {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The grid's cells come out sorted by `(i, j)`, each once with its sum: cells drawn at
+    /// random over several tiles either side of 0 (negative indices, tile edges), some twice,
+    /// against a sort of the same cells.
+    #[test]
+    fn a_grid_lists_its_cells_in_order() {
+        let mut g = crate::num::rng::SplitMix64::new(5);
+        let mut grid = Grid::default();
+        let mut want: std::collections::BTreeMap<(i64, i64), f64> = std::collections::BTreeMap::new();
+        for k in 0..20_000 {
+            let pick = |g: &mut crate::num::rng::SplitMix64| ((g.next_unit() - 0.5) * 5.0 * TILE as f64).floor() as i64;
+            let (i, j) = if k % 7 == 0 { (TILE * (k % 3) - 1, -TILE) } else { (pick(&mut g), pick(&mut g)) };
+            let v = g.next_unit();
+            *grid.cell(i, j) += v;
+            *want.entry((i, j)).or_insert(0.0) += v;
+        }
+        let got = grid.sorted();
+        assert_eq!(got.len(), grid.present);
+        assert_eq!(got, want.into_iter().collect::<Vec<_>>());
+    }
 
     /// `[board.deposit]` a cell takes chalk from a coverage above [`MIN_COVER`], not at it.
     #[test]
