@@ -23,6 +23,12 @@ pub trait Kernel {
     /// decisions (and hull-compare's float rows) stay those of the 14 directions.
     const SECOND_PREFILTER_PASS: bool = false;
 
+    /// Whether the prefilter first tests a sample of the points and keeps them all, running no
+    /// pass, when the sample shows the small hull holds almost none (`[hull.prefilter]`: points
+    /// on a sphere, or a chalk stick's surface): the exact kernel only, a speed choice that
+    /// cannot change its hull; the float kernel's decisions stay those of its one pass.
+    const PREFILTER_BY_SAMPLE: bool = false;
+
     /// Whether every face the hull builds spans a triangle (no three collinear corners): true of
     /// the exact kernel, whose new face `(u, v, eye)` has its eye strictly above a face through
     /// `u` and `v`, so off their line. `[hull.canonical]` then takes a one-face facet's three
@@ -169,6 +175,7 @@ fn sign(det: f64) -> Orientation {
 impl Kernel for Exact {
     const NAME: &'static str = "exact";
     const SECOND_PREFILTER_PASS: bool = true;
+    const PREFILTER_BY_SAMPLE: bool = true;
     const FACES_SPAN_TRIANGLES: bool = true;
     const LOCATE_BY_CONES: bool = true;
     const RANK_BY_OFFSET: bool = true;

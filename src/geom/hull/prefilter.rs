@@ -119,8 +119,9 @@ impl Quick {
 }
 
 /// `[hull.prefilter]` the indices of the points kept, ascending: all of them with fewer than
-/// [`PREFILTER_MIN_POINTS`] points, a degenerate small hull or a sliver face
-/// ([`SLIVER_MIN_SINE`]); else those not strictly inside the small hull as kernel `K` decides
+/// [`PREFILTER_MIN_POINTS`] points, a degenerate small hull, a sliver face
+/// ([`SLIVER_MIN_SINE`]) or (with [`Kernel::PREFILTER_BY_SAMPLE`]) a sample of which the small
+/// hull holds almost none ([`SAMPLE_SKIP_BELOW`]); else those not strictly inside the small hull as kernel `K` decides
 /// (the exact kernel: below every face by [`PREFILTER_MARGIN`]; the float kernel: the plain
 /// determinant negative on every face), the small hull itself built with `K`.
 pub(super) fn prefilter<K: Kernel>(p: &[Vec3]) -> Vec<u32> {
@@ -139,6 +140,9 @@ pub(super) fn prefilter<K: Kernel>(p: &[Vec3]) -> Vec<u32> {
     }
     let Some(planes) = inner_planes(&small, &sub_pts, diam) else { return all() };
     let quick = Quick::new(&planes, &sub_pts);
+    if K::PREFILTER_BY_SAMPLE && few_inside::<K>(p, &planes, &quick) {
+        return all();
+    }
     let kept: Vec<u32> = (0..p.len() as u32).filter(|&i| !inside::<K>(&planes, &quick, &p[i as usize])).collect();
     if K::SECOND_PREFILTER_PASS && kept.len() >= SECOND_PASS_MIN_POINTS {
         return second_pass::<K>(p, &kept, diam).unwrap_or(kept);
@@ -150,6 +154,28 @@ pub(super) fn prefilter<K: Kernel>(p: &[Vec3]) -> Vec<u32> {
 /// (the quick ball first: the same decision for the points it holds).
 fn inside<K: Kernel>(planes: &[InnerPlane], quick: &Quick, q: &Vec3) -> bool {
     quick.holds(q) || planes.iter().all(|pl| K::below_by_margin(dot(&pl.n, &(q - pl.a)), pl.margin))
+}
+
+/// The sample of [`Kernel::PREFILTER_BY_SAMPLE`] is every this-many-th point (a count; a speed
+/// choice only: which points the build visits never decides the exact kernel's hull). With at
+/// least [`PREFILTER_MIN_POINTS`] points the sample has at least one.
+pub(super) const SAMPLE_STRIDE: usize = 64;
+
+/// The prefilter runs no pass when fewer than one sampled point in this many is inside the
+/// small hull (a count; a speed choice only, like [`SAMPLE_STRIDE`]): its passes would cost a
+/// test of every point (every face of the small hull, for a point on the surface) to drop
+/// almost none. On a sphere, an rbox shell and the chalk sticks' surfaces it drops none.
+pub(super) const SAMPLE_SKIP_BELOW: usize = 16;
+
+/// Whether fewer than one in [`SAMPLE_SKIP_BELOW`] of every [`SAMPLE_STRIDE`]-th point of `p`
+/// is strictly inside the small hull (`planes`, `quick`), as kernel `K` decides.
+fn few_inside<K: Kernel>(p: &[Vec3], planes: &[InnerPlane], quick: &Quick) -> bool {
+    let (mut sampled, mut held) = (0, 0);
+    for q in p.iter().step_by(SAMPLE_STRIDE) {
+        sampled += 1;
+        held += inside::<K>(planes, quick, q) as usize;
+    }
+    held * SAMPLE_SKIP_BELOW < sampled
 }
 
 /// Fewest points left after the first pass for which the exact kernel runs a second one (a
@@ -289,6 +315,30 @@ mod tests {
         got.sort_unstable();
         want.sort_unstable();
         assert_eq!(got, want);
+    }
+
+    /// `[hull.prefilter]` with the exact kernel a set of which the sample is all on the surface
+    /// (a sphere) keeps every point, running no pass, and a ball (most of its points inside the
+    /// small hull) is still filtered; the float kernel's one pass runs on the sphere as before
+    /// (and drops none of it). The exact hulls are the same either way (`tests/it/hull.rs`).
+    #[test]
+    fn a_sample_mostly_outside_the_small_hull_skips_the_passes() {
+        let mut rng = SplitMix64::new(3);
+        let ball: Vec<Vec3> = std::iter::repeat_with(|| Vec3::from_fn(|_, _| rng.uniform(-1.0, 1.0)))
+            .filter(|q| dot(q, q) < 1.0 && dot(q, q) > 1e-6)
+            .take(5000)
+            .collect();
+        let sphere: Vec<Vec3> = ball.iter().map(|q| q / norm(q)).collect();
+        let n = |p: &[Vec3]| p.len();
+        assert_eq!(prefilter::<Exact>(&sphere).len(), n(&sphere));
+        assert_eq!(prefilter::<Float>(&sphere).len(), n(&sphere));
+        let (ext, _, _) = extremes(&sphere);
+        let sub: Vec<Vec3> = ext.iter().map(|&i| sphere[i as usize]).collect();
+        let (planes, _) = small_hull_planes(&sphere);
+        assert!(few_inside::<Exact>(&sphere, &planes, &Quick::new(&planes, &sub)));
+        assert!(prefilter::<Exact>(&ball).len() < n(&ball) / 4, "{}", prefilter::<Exact>(&ball).len());
+        let (planes, sub) = small_hull_planes(&ball);
+        assert!(!few_inside::<Exact>(&ball, &planes, &Quick::new(&planes, &sub)));
     }
 
     fn small_hull_planes(p: &[Vec3]) -> (Vec<InnerPlane>, Vec<Vec3>) {
