@@ -120,7 +120,7 @@ impl Quick {
 
 /// `[hull.prefilter]` the indices of the points kept, ascending: all of them with fewer than
 /// [`PREFILTER_MIN_POINTS`] points, a degenerate small hull, a sliver face
-/// ([`SLIVER_MIN_SINE`]) or (with [`Kernel::PREFILTER_BY_SAMPLE`]) a sample of which the small
+/// ([`SLIVER_MIN_SINE`]) or (with [`Kernel::PREFILTER_BY_SAMPLE`], from [`SAMPLE_MIN_POINTS`]) a sample of which the small
 /// hull holds almost none ([`SAMPLE_SKIP_BELOW`]); else those not strictly inside the small hull as kernel `K` decides
 /// (the exact kernel: below every face by [`PREFILTER_MARGIN`]; the float kernel: the plain
 /// determinant negative on every face), the small hull itself built with `K`.
@@ -140,7 +140,7 @@ pub(super) fn prefilter<K: Kernel>(p: &[Vec3]) -> Vec<u32> {
     }
     let Some(planes) = inner_planes(&small, &sub_pts, diam) else { return all() };
     let quick = Quick::new(&planes, &sub_pts);
-    if K::PREFILTER_BY_SAMPLE && few_inside::<K>(p, &planes, &quick) {
+    if K::PREFILTER_BY_SAMPLE && p.len() >= SAMPLE_MIN_POINTS && few_inside::<K>(p, &planes, &quick) {
         return all();
     }
     let kept: Vec<u32> = (0..p.len() as u32).filter(|&i| !inside::<K>(&planes, &quick, &p[i as usize])).collect();
@@ -157,9 +157,13 @@ fn inside<K: Kernel>(planes: &[InnerPlane], quick: &Quick, q: &Vec3) -> bool {
 }
 
 /// The sample of [`Kernel::PREFILTER_BY_SAMPLE`] is every this-many-th point (a count; a speed
-/// choice only: which points the build visits never decides the exact kernel's hull). With at
-/// least [`PREFILTER_MIN_POINTS`] points the sample has at least one.
+/// choice only: which points the build visits never decides the exact kernel's hull).
 pub(super) const SAMPLE_STRIDE: usize = 64;
+
+/// Fewest points for which the prefilter samples them first (a count): a sample of at least 64
+/// points. Fewer points are filtered whatever a sample would say (a few points in a small
+/// sample, the extremes among them, would decide for all).
+pub(super) const SAMPLE_MIN_POINTS: usize = 64 * SAMPLE_STRIDE;
 
 /// The prefilter runs no pass when fewer than one sampled point in this many is inside the
 /// small hull (a count; a speed choice only, like [`SAMPLE_STRIDE`]): its passes would cost a
@@ -336,7 +340,8 @@ mod tests {
         let sub: Vec<Vec3> = ext.iter().map(|&i| sphere[i as usize]).collect();
         let (planes, _) = small_hull_planes(&sphere);
         assert!(few_inside::<Exact>(&sphere, &planes, &Quick::new(&planes, &sub)));
-        assert!(prefilter::<Exact>(&ball).len() < n(&ball) / 4, "{}", prefilter::<Exact>(&ball).len());
+        assert!(n(&sphere) >= SAMPLE_MIN_POINTS);
+        assert!(prefilter::<Exact>(&ball).len() < n(&ball) / 2, "{}", prefilter::<Exact>(&ball).len());
         let (planes, sub) = small_hull_planes(&ball);
         assert!(!few_inside::<Exact>(&ball, &planes, &Quick::new(&planes, &sub)));
     }
