@@ -555,8 +555,9 @@ impl Stick {
         }
     }
 
-    /// The least tilt level at or above the drift now (the last while the stick is not turned:
-    /// then no query reads the floors).
+    /// The least tilt level at or above the drift now (the first while the stick is not turned,
+    /// when no query reads the floors; the last past [`REDERIVE_TILT`], which a turn never
+    /// leaves standing).
     fn level(&self) -> usize {
         (0..TILT_LEVELS).find(|&j| self.drift <= tilt_level(j)).unwrap_or(TILT_LEVELS - 1)
     }
