@@ -208,6 +208,20 @@ pub enum FractureError {
         /// The thinnest neck.
         neck: Neck,
     },
+    /// `[fracture.conditioning]` the solve went through, but a displacement or a bond's stress
+    /// overflowed (a load near `f64::MAX`): not a number the break rule can compare.
+    #[error(
+        "fracture: the load overflows: a displacement or a stress is not a finite number (largest load component {load_n:e}); thinnest neck: interface {} with {} of {} sectors",
+        neck.interface,
+        neck.sectors_left,
+        neck.sectors
+    )]
+    Overflow {
+        /// The largest absolute load component, N or N m.
+        load_n: f64,
+        /// The thinnest neck.
+        neck: Neck,
+    },
 }
 
 /// `[fracture.pieces]` one run of connected stations.
@@ -663,6 +677,15 @@ impl Network {
             }
         }
         let stress_pa = self.stresses(&displacement, &f.dof_of);
+        // [fracture.conditioning] a residual within its limit does not rule out an overflow: a
+        // load near f64::MAX gives infinite displacements or stresses (and inf - inf a NaN)
+        if displacement.iter().flatten().chain(&stress_pa).any(|v| !v.is_finite()) {
+            let load_n = loads
+                .iter()
+                .flat_map(|l| [l.force_n.x, l.force_n.y, l.force_n.z, l.moment_n_m.x, l.moment_n_m.y, l.moment_n_m.z])
+                .fold(0.0f64, |a, v| a.max(v.abs()));
+            return Err(FractureError::Overflow { load_n, neck });
+        }
         Ok(Solution { displacement, stress_pa, residual, condition: f.condition, neck })
     }
 

@@ -415,9 +415,304 @@ pub fn render_md(rows: &[CaseRow], grids: &[&str]) -> String {
     md
 }
 
-/// `stability.json`.
-pub fn render_json(rows: &[CaseRow]) -> serde_json::Value {
-    serde_json::json!({ "generator": super::convergence::MARK, "summary": summary(rows), "ke_slack": KE_SLACK, "ke_runaway": KE_RUNAWAY, "cases": rows })
+/// `stability.json`: the matrix's cases and the fracture cases (`[fracture.stability]`).
+pub fn render_json(rows: &[CaseRow], fracture: &[FractureRow]) -> serde_json::Value {
+    serde_json::json!({
+        "generator": super::convergence::MARK,
+        "summary": summary(rows),
+        "ke_slack": KE_SLACK,
+        "ke_runaway": KE_RUNAWAY,
+        "cases": rows,
+        "fracture_summary": fracture_summary(fracture),
+        "fracture": fracture
+    })
+}
+
+/// `[fracture.stability]` the grid name the fracture cases report under (and `--grid` selects).
+pub const FRACTURE_GRID: &str = "fracture";
+
+/// `[fracture.stability]` the tip load across of the network cases, N: small enough that no
+/// bond of the default stick breaks (its breaking load is about 3.9 N), so a case measures the
+/// solve alone.
+pub const FRACTURE_PROBE_N: f64 = 1.0e-3;
+
+/// What a fracture case does (`[fracture.stability]`).
+#[derive(Debug, Clone)]
+pub enum FractureKind {
+    /// Build the network of `shape` in `material`, break the bonds `cut` by hand, and load it
+    /// with `loads` under the break rule (`[fracture.break]`).
+    Network {
+        /// The network's geometry.
+        shape: crate::model::Shape,
+        /// Its material (unchecked: the network checks it).
+        material: crate::model::Material,
+        /// Bonds broken before the load (a notch, a neck).
+        cut: Vec<usize>,
+        /// One load per station (a station count that does not match is the case's mistake).
+        loads: Vec<crate::model::StationLoad>,
+    },
+    /// Run a scene with `[fracture]` in the wear reading to its end (`[fracture.run]`).
+    Run(Scene),
+}
+
+/// One fracture case of the stability study.
+#[derive(Debug, Clone)]
+pub struct FractureCase {
+    /// Its name: what is extreme about it.
+    pub name: String,
+    /// What it does.
+    pub kind: FractureKind,
+}
+
+/// `[fracture.stability]` one fracture case's outcome: solved (with the solve's residual and
+/// condition estimate), or refused with the error; every number in it finite or the row says so.
+#[derive(Debug, Clone, Serialize)]
+pub struct FractureRow {
+    /// Case name.
+    pub case: String,
+    /// `network` or `run`.
+    pub kind: &'static str,
+    /// `solved` (a network's load went through), `finished` (a run took every step), `refused`
+    /// (an error value, named below), `stopped` (a run stopped on a refused solve).
+    pub outcome: &'static str,
+    /// The last solve's relative residual (networks that solved).
+    pub residual: Option<f64>,
+    /// The last factorisation's condition estimate (networks that solved).
+    pub condition: Option<f64>,
+    /// The thinnest neck of the held piece, `left/of` sectors (networks that solved).
+    pub neck: Option<String>,
+    /// Bonds broken (by the load; a run's over all its steps).
+    pub broken: usize,
+    /// Pieces after.
+    pub pieces: usize,
+    /// Steps taken of the steps asked for (runs).
+    pub steps: Option<(u64, u64)>,
+    /// The first step in which a bond broke (runs).
+    pub snapped_step: Option<u64>,
+    /// The error, when refused or stopped.
+    pub error: Option<String>,
+    /// Every number the case produced (displacements, stresses, residual, condition, the run's
+    /// state) is finite: the claim the study checks.
+    pub finite: bool,
+}
+
+/// The default stick (`chalk.*` defaults: R = 5 mm, 80 mm, 75 sides, 0.4 mm rings).
+fn default_chalk() -> crate::model::Chalk {
+    Scene::from_toml_str("").expect("the empty scene is valid").into_scene().chalk
+}
+
+/// `[fracture.stability]` the network of the default stick at `spacing_m` with `sides` sectors,
+/// held over 30 mm.
+fn fracture_shape(sides: u32, spacing_m: f64, held_length_m: f64) -> crate::model::Shape {
+    let mut c = default_chalk();
+    c.sides = sides;
+    super::fracture::shape(&c, spacing_m, held_length_m)
+}
+
+/// `[fracture.stability]` the fracture cases: necks of fewer and fewer sectors (reported with
+/// their condition estimate, then refused above [`crate::model::FRACTURE_CONDITION_LIMIT`]),
+/// extreme moduli, strengths and spacings, huge and non-finite loads, and runs of a snapping
+/// scene at the extremes its keys allow.
+pub fn fracture_cases() -> Vec<FractureCase> {
+    use crate::model::{Material, StationLoad};
+    let mut out = Vec::new();
+    let across = |stations: usize, f: f64| super::fracture::tip_load(stations, crate::num::vec::Vec3::new(f, f, 0.0));
+    let mut network = |name: String, shape: crate::model::Shape, material: Material, cut: Vec<usize>, loads: Vec<StationLoad>| {
+        out.push(FractureCase { name, kind: FractureKind::Network { shape, material, cut, loads } })
+    };
+    // necks: an interface in the middle of the free length cut down to `left` sectors, in a
+    // chalk too strong to break (the case measures the solve, not the break rule)
+    let unbreakable = Material { strength_pa: 1.0e300, ..Material::chalk() };
+    for (sides, left) in [(75, 75), (75, 37), (75, 8), (75, 2), (75, 1), (75, 0), (300, 1), (1000, 1), (2000, 1), (4000, 1)] {
+        let s = fracture_shape(sides, 0.0004, 0.03);
+        let held_from = s.stations_z_m.iter().position(|&z| z <= s.grip_edge_z_m).expect("the grip clamps a station");
+        let k = held_from / 2;
+        let cut = (left..sides).map(|m| k * sides as usize + m as usize).collect();
+        let n = s.stations_z_m.len();
+        network(format!("neck {left} of {sides} sectors"), s, unbreakable, cut, across(n, FRACTURE_PROBE_N));
+    }
+    let chalk = Material::chalk();
+    // the material at its extremes, past what a scene allows
+    for (name, m) in [
+        ("E = 1 Pa", Material { young_modulus_pa: 1.0, ..chalk }),
+        ("E = 1e20 Pa", Material { young_modulus_pa: 1.0e20, ..chalk }),
+        ("nu = 0", Material { poisson_ratio: 0.0, ..chalk }),
+        ("nu = 0.4999999", Material { poisson_ratio: 0.4999999, ..chalk }),
+        ("sigma_t = 1e-300 Pa", Material { strength_pa: 1.0e-300, ..chalk }),
+        ("sigma_t = 1e300 Pa", Material { strength_pa: 1.0e300, ..chalk }),
+        ("E = 0", Material { young_modulus_pa: 0.0, ..chalk }),
+        ("E = NaN", Material { young_modulus_pa: f64::NAN, ..chalk }),
+    ] {
+        let s = fracture_shape(75, 0.0004, 0.03);
+        let n = s.stations_z_m.len();
+        network(format!("{name}, 1 N across"), s, m, Vec::new(), across(n, 1.0));
+    }
+    // spacings: ever finer rings (more stations, a larger condition), and too coarse a one
+    for spacing in [1.0e-5, 2.0e-6, 0.07] {
+        let s = fracture_shape(75, spacing, 0.03);
+        let n = s.stations_z_m.len();
+        network(format!("spacing {spacing:e} m ({n} stations)"), s, chalk, Vec::new(), across(n, FRACTURE_PROBE_N));
+    }
+    let s = fracture_shape(75, 0.0004, 1.0e-5);
+    let n = s.stations_z_m.len();
+    network("held over 1e-5 m (clamps no station)".to_string(), s, chalk, Vec::new(), across(n, FRACTURE_PROBE_N));
+    // loads: huge across, huge along the axis (pressed: no tension), past overflow, not a number
+    let s = fracture_shape(75, 0.0004, 0.03);
+    let n = s.stations_z_m.len();
+    for f in [1.0e6, 1.0e200, 1.0e308] {
+        network(format!("{f:e} N across"), s.clone(), chalk, Vec::new(), across(n, f));
+    }
+    network(
+        "1e6 N along the axis".to_string(),
+        s.clone(),
+        chalk,
+        Vec::new(),
+        super::fracture::tip_load(n, crate::num::vec::Vec3::new(0.0, 0.0, -1.0e6)),
+    );
+    network("NaN N across".to_string(), s, chalk, Vec::new(), across(n, f64::NAN));
+    // runs: the snapping scene of scenes/snap.toml (a 45 degree press, 0 to 10 N over 0.5 s,
+    // here 0.35 s of it: it snaps at 0.3125 s) at the extremes of its keys, and pressed far harder
+    for (name, keys, force) in [
+        ("run: snap.toml's stick", "", 10.0),
+        ("run: E = 1 Pa", "young_modulus_pa = 1.0\n", 10.0),
+        ("run: E = 1e-300 Pa", "young_modulus_pa = 1.0e-300\n", 10.0),
+        ("run: E = 9e12 Pa", "young_modulus_pa = 9.0e12\n", 10.0),
+        ("run: sigma_t = 1e-6 Pa", "strength_pa = 1.0e-6\n", 10.0),
+        ("run: sigma_t = 9e11 Pa", "strength_pa = 9.0e11\n", 10.0),
+        ("run: nu = 0.499", "poisson_ratio = 0.499\n", 10.0),
+        ("run: held over 79 of 80 mm", "held_length_m = 0.079\n", 10.0),
+        ("run: pressed with 1e6 N", "", 1.0e6),
+    ] {
+        let text = format!(
+            "[chalk]\ncenter_m = [0.0, 0.0, 0.0319]\naxis = [0.7071067811865476, 0.0, -0.7071067811865476]\n\n[motion]\napplied_force = [[0.0, 0.0, 0.0, 0.0], [0.5, 0.0, 0.0, {:?}]]\n\n[fracture]\n{}{keys}\n[run]\ntimestep_s = 0.0005\nduration_s = 0.35\nreading = \"wear\"\n",
+            -force,
+            if keys.starts_with("held") { "" } else { "held_length_m = 0.03\n" }
+        );
+        let s = Scene::from_toml_str(&text).expect("a fracture stability scene is valid").into_scene();
+        out.push(FractureCase { name: name.to_string(), kind: FractureKind::Run(s) });
+    }
+    out
+}
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// `[fracture.stability]` run one fracture case and make its row.
+pub fn run_fracture_case(c: &FractureCase) -> FractureRow {
+    let mut row = FractureRow {
+        case: c.name.clone(),
+        kind: "network",
+        outcome: "refused",
+        residual: None,
+        condition: None,
+        neck: None,
+        broken: 0,
+        pieces: 1,
+        steps: None,
+        snapped_step: None,
+        error: None,
+        finite: true,
+    };
+    match &c.kind {
+        FractureKind::Network { shape, material, cut, loads } => {
+            let loaded = crate::model::Network::new(shape.clone(), *material).and_then(|mut net| {
+                for &b in cut {
+                    net.break_bond(b);
+                }
+                net.load(loads)
+            });
+            match loaded {
+                Ok(l) => {
+                    let s = &l.solution;
+                    row.outcome = "solved";
+                    row.residual = Some(s.residual);
+                    row.condition = Some(s.condition);
+                    row.neck = Some(format!("{}/{}", s.neck.sectors_left, s.neck.sectors));
+                    row.broken = l.broken.len();
+                    row.pieces = l.pieces.len();
+                    row.finite =
+                        all_finite(&[s.residual, s.condition]) && all_finite(&s.stress_pa) && s.displacement.iter().all(|d| all_finite(d));
+                }
+                Err(e) => {
+                    row.error = Some(e.to_string());
+                    row.finite = !matches!(e, crate::model::FractureError::IllConditioned { condition, residual, .. } if condition.is_nan() || residual.is_nan());
+                }
+            }
+        }
+        FractureKind::Run(scene) => {
+            row.kind = "run";
+            match scene.clone().validate().map_err(super::metrics::StudyError::from).and_then(|s| Ok(crate::sim::Simulation::new(&s)?)) {
+                Err(e) => row.error = Some(e.to_string().replace('\n', "; ")),
+                Ok(mut sim) => {
+                    while let Some(r) = sim.step() {
+                        let snapped = r.snapped.as_ref().map_or(0, Vec::len);
+                        if snapped > 0 && row.snapped_step.is_none() {
+                            row.snapped_step = Some(r.step);
+                        }
+                        row.broken += snapped;
+                        row.pieces = r.pieces.unwrap_or(1);
+                    }
+                    row.steps = Some((sim.stick().steps_taken(), sim.total_steps()));
+                    let error = sim.stick().fracture_error().map(ToString::to_string);
+                    row.outcome = match (&error, sim.summary().finite) {
+                        (Some(_), _) => "stopped",
+                        (None, true) => "finished",
+                        (None, false) => "non-finite",
+                    };
+                    row.finite = sim.summary().finite || error.is_some();
+                    row.error = error;
+                }
+            }
+        }
+    }
+    row
+}
+
+/// `[fracture.stability]` the one-line summary of the fracture cases.
+pub fn fracture_summary(rows: &[FractureRow]) -> String {
+    let count = |o: &str| rows.iter().filter(|r| r.outcome == o).count();
+    format!(
+        "{} fracture cases: {} solved, {} finished, {} refused with an error, {} stopped on a refused solve, {} with a NaN or an unreported non-finite value",
+        rows.len(),
+        count("solved"),
+        count("finished"),
+        count("refused"),
+        count("stopped"),
+        rows.iter().filter(|r| !r.finite).count()
+    )
+}
+
+/// `[fracture.stability]` the fracture cases' section of `stability.md` (empty without rows).
+pub fn render_fracture_md(rows: &[FractureRow]) -> String {
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut md = format!(
+        "\n## Fracture cases ([fracture.stability])\n\n{}\n\nEach case builds the elastic network of `spec/fracture.md` and loads it (a tip load across, {FRACTURE_PROBE_N:e} N unless named), or runs a snapping scene; a solve is refused above the condition limit {:e} or the residual limit {:e} ([fracture.conditioning]), never a NaN.\n\n| case | kind | outcome | relative residual | condition estimate | neck | bonds broken | pieces | steps | snapped at step | error | finite |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        fracture_summary(rows),
+        crate::model::FRACTURE_CONDITION_LIMIT,
+        crate::model::FRACTURE_RESIDUAL_LIMIT
+    );
+    let e = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2e}"));
+    for r in rows {
+        md += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            r.case,
+            r.kind,
+            r.outcome,
+            e(r.residual),
+            e(r.condition),
+            r.neck.as_deref().unwrap_or("-"),
+            r.broken,
+            r.pieces,
+            r.steps.map_or("-".to_string(), |(a, b)| format!("{a} of {b}")),
+            r.snapped_step.map_or("-".to_string(), |s| s.to_string()),
+            r.error.as_deref().unwrap_or("-").replace('|', "/"),
+            r.finite
+        );
+    }
+    md
 }
 
 #[cfg(test)]

@@ -473,3 +473,72 @@ fn a_fracture_run_is_deterministic() {
     assert_eq!(a, b);
     assert!(a.contains("\"pieces\":2"));
 }
+
+/// `[fracture.stability]` `[fracture.conditioning]` the stability study's fracture cases: every
+/// row solved or refused with an error, none with a NaN; a neck of fewer sectors is worse
+/// conditioned (the estimate grows as the 75-sector stick's neck goes from 75 to 1 sector) and
+/// past the limit is refused naming the neck; overflowing and non-finite loads are refused.
+#[test]
+fn the_stability_study_reports_its_fracture_cases() {
+    use chalk::study::stability::{fracture_cases, run_fracture_case};
+    let rows: Vec<_> = fracture_cases().iter().map(run_fracture_case).collect();
+    assert!(rows.len() >= 30, "{}", rows.len());
+    for r in &rows {
+        assert!(r.finite, "{r:?}");
+        assert!(matches!(r.outcome, "solved" | "finished" | "refused"), "{r:?}");
+        assert_eq!(r.outcome == "refused", r.error.is_some(), "{r:?}");
+        for v in [r.residual, r.condition].into_iter().flatten() {
+            assert!(v.is_finite() && v >= 0.0, "{r:?}");
+        }
+    }
+    let row = |name: &str| rows.iter().find(|r| r.case == name).unwrap_or_else(|| panic!("no case {name}"));
+    let cond = |name: &str| row(name).condition.unwrap_or_else(|| panic!("{name} did not solve: {:?}", row(name)));
+    let necks = ["neck 75 of 75 sectors", "neck 37 of 75 sectors", "neck 8 of 75 sectors", "neck 2 of 75 sectors", "neck 1 of 75 sectors"];
+    for w in necks.windows(2) {
+        assert!(cond(w[1]) > cond(w[0]), "{} {} then {} {}", w[0], cond(w[0]), w[1], cond(w[1]));
+    }
+    assert_eq!(row("neck 1 of 75 sectors").neck.as_deref(), Some("1/75"));
+    assert!(cond("neck 1 of 1000 sectors") < chalk::model::FRACTURE_CONDITION_LIMIT);
+    for name in ["neck 1 of 2000 sectors", "neck 1 of 4000 sectors"] {
+        let e = row(name).error.as_deref().unwrap_or_else(|| panic!("{name} was not refused"));
+        assert!(e.contains("ill-conditioned") && e.contains("with 1 of"), "{e}");
+    }
+    // a neck cut through is two pieces, the cut-off one out of the system
+    assert_eq!(row("neck 0 of 75 sectors").pieces, 2);
+    for name in ["1e200 N across", "1e308 N across"] {
+        assert!(row(name).error.as_deref().is_some_and(|e| e.contains("overflows")), "{:?}", row(name));
+    }
+    assert!(row("NaN N across").error.as_deref().is_some_and(|e| e.contains("not finite")));
+    // 1e6 N across breaks the stick in two; along the axis it only presses it
+    assert_eq!((row("1e6 N across").pieces, row("1e6 N along the axis").broken), (2, 0));
+}
+
+/// `[fracture.conditioning]` a load near `f64::MAX` is refused as an overflow, never a solution
+/// holding NaN stresses (the break rule, stopping at a NaN, returned one before the check).
+#[test]
+fn an_overflowing_load_is_refused_not_a_nan() {
+    let s = default_shape();
+    let n = s.stations_z_m.len();
+    let mut net = Network::new(s, Material::chalk()).unwrap();
+    let got = net.load(&tip_load(n, Vec3::new(1e308, 1e308, 0.0)));
+    assert!(matches!(got, Err(FractureError::Overflow { load_n, .. }) if load_n == 1e308), "{got:?}");
+    // the same network still solves an ordinary load afterwards
+    let sol = net.solve(&tip_load(n, Vec3::new(1.0, 0.0, 0.0))).unwrap();
+    assert!(sol.stress_pa.iter().all(|s| s.is_finite()));
+}
+
+/// `[fracture.stability]` `[fracture.cantilever]` the snapping run's Young's modulus does not
+/// move its break: the cantilever in front of the grip is statically determinate (its moment
+/// at the grip is `F L` whatever E is) and the rigid stick's contact forces do not know E, so
+/// E = 1e-300 Pa and 9e12 Pa snap in the step the default does.
+#[test]
+fn the_snap_step_does_not_depend_on_the_modulus() {
+    use chalk::study::stability::{fracture_cases, run_fracture_case};
+    let rows: Vec<_> = fracture_cases().iter().filter(|c| c.name.starts_with("run: ")).map(run_fracture_case).collect();
+    let step = |name: &str| rows.iter().find(|r| r.case == name).unwrap().snapped_step;
+    assert!(step("run: snap.toml's stick").is_some());
+    for name in ["run: E = 1 Pa", "run: E = 1e-300 Pa", "run: E = 9e12 Pa", "run: nu = 0.499"] {
+        assert_eq!(step(name), step("run: snap.toml's stick"), "{name}");
+    }
+    assert_eq!(step("run: sigma_t = 9e11 Pa"), None);
+}

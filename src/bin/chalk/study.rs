@@ -278,10 +278,12 @@ fn plot(rungs: &[Rung], quantities: &[&str]) -> String {
     svg
 }
 
-/// `chalk study stability`.
+/// `chalk study stability`: the matrix, then the fracture cases (`[fracture.stability]`; the
+/// grid `fracture`).
 pub fn cmd_stability(a: &StabilityArgs) -> Outcome {
     let cases = study::stability_cases();
-    let known = stability::grids(&cases);
+    let mut known = stability::grids(&cases);
+    known.push(stability::FRACTURE_GRID);
     if let Some(bad) = a.grid.iter().find(|g| !known.contains(&g.as_str())) {
         return Err(Failure::input(format!("--grid {bad:?}: no such grid; the grids are {}", known.join(", "))));
     }
@@ -290,7 +292,9 @@ pub fn cmd_stability(a: &StabilityArgs) -> Outcome {
         check_ours(&a.out, n)?;
     }
     let chosen: Vec<&study::Case> = cases.iter().filter(|c| a.grid.is_empty() || a.grid.iter().any(|g| g == c.grid)).collect();
-    let pb = progress_bar(chosen.len() as u64, "cases");
+    let fracture_cases =
+        if a.grid.is_empty() || a.grid.iter().any(|g| g == stability::FRACTURE_GRID) { stability::fracture_cases() } else { Vec::new() };
+    let pb = progress_bar((chosen.len() + fracture_cases.len()) as u64, "cases");
     let mut rows = Vec::new();
     for c in &chosen {
         let t0 = Instant::now();
@@ -299,19 +303,25 @@ pub fn cmd_stability(a: &StabilityArgs) -> Outcome {
         rows.push(row);
         pb.inc(1);
     }
+    let mut fracture_rows = Vec::new();
+    for c in &fracture_cases {
+        fracture_rows.push(stability::run_fracture_case(c));
+        pb.inc(1);
+    }
     finish_progress(pb);
     let summary = stability::summary(&rows);
     write_reports(
         &a.out,
         &[
             ("stability.csv", format!("# {MARK} stability\n{}", stability::render_csv(&rows))),
-            ("stability.json", serde_json::to_string_pretty(&stability::render_json(&rows)).expect("JSON") + "\n"),
-            ("stability.md", stability::render_md(&rows, &known)),
+            ("stability.json", serde_json::to_string_pretty(&stability::render_json(&rows, &fracture_rows)).expect("JSON") + "\n"),
+            ("stability.md", stability::render_md(&rows, &known) + &stability::render_fracture_md(&fracture_rows)),
         ],
     )?;
     println!("reports: {}", a.out.join("stability.{csv,json,md}").display());
     println!("{summary}");
-    if rows.iter().any(|r| !r.finite) { Err(Failure::verdict(Vec::new())) } else { Ok(()) }
+    println!("{}", stability::fracture_summary(&fracture_rows));
+    if rows.iter().any(|r| !r.finite) || fracture_rows.iter().any(|r| !r.finite) { Err(Failure::verdict(Vec::new())) } else { Ok(()) }
 }
 
 /// `chalk study wear`.
