@@ -6,11 +6,12 @@
   const RF = 19; // [view.data] floats per record: step, centre 3, normal 3, friction 3, applied 3, hand 3, contacts, crossing, corrections
   const COLORS = { // [view.states]
     plain: '#c9cfc6', receded: '#5fb8a8', touching: '#f0a030', pushed: '#4f7df5', broken: '#2fcf5f',
-    penetrating: '#ef4040', worn: '#59605b',
+    penetrating: '#ef4040', worn: '#59605b', cut: '#c46a9a',
     normal: '#5ad0f0', friction: '#f08a3a', applied: '#d070f0', hand: '#ffe14d', path: '#8c9690', other: '#d070f0', mark: '#f5f5ee', board: '#263a2d'
   };
   const STATE_NAMES = [['touching', 'touching the board'], ['pushed', 'pushed out (a penetration that did not break)'], ['broken', 'broken bond (recedes next step)'],
-    ['penetrating', 'through the board, not pushed out'], ['receded', 'receded at least once'], ['plain', 'other particles']];
+    ['penetrating', 'through the board, not pushed out'], ['receded', 'receded at least once'], ['plain', 'other particles'],
+    ['cut', 'cut off the stick: the piece is left where it broke']];
 
   function f32(b64) {
     const bin = atob(b64);
@@ -57,7 +58,8 @@
   function stateAt(tr, f) {
     let c = tr.cache;
     if (!c || c.f > f) {
-      c = { f: -1, recede: new Uint16Array(scene ? scene.particles : 0), marks: [], touch: [] };
+      // cutAt[i]: the frame in which particle i was cut off the stick, -1 while it is not ([fracture.pieces.shown])
+      c = { f: -1, recede: new Uint16Array(scene ? scene.particles : 0), cutAt: new Int32Array(scene ? scene.particles : 0).fill(-1), marks: [], touch: [] };
     }
     for (let g = c.f + 1; g <= f; g++) {
       const e = tr.byFrame.get(g);
@@ -65,11 +67,12 @@
       if (e.r) for (const id of e.r) c.recede[id]++;
       if (e.m) for (let k = 0; k + 2 < e.m.length; k += 3) c.marks.push([e.m[k], e.m[k + 1], e.m[k + 2]]);
       if (e.t) c.touch = e.t;
+      if (e.x) for (const id of e.x) c.cutAt[id] = g;
     }
     c.f = f;
     tr.cache = c;
     const e = tr.byFrame.get(f) || {};
-    return { recede: c.recede, marks: c.marks, touch: c.touch, broken: e.b || [], pen: e.p || [], receded: e.r || [] };
+    return { recede: c.recede, cutAt: c.cutAt, marks: c.marks, touch: c.touch, broken: e.b || [], pen: e.p || [], receded: e.r || [], cut: e.x || [] };
   }
 
   function frameOf(tr, step) {
@@ -263,23 +266,28 @@
   // [view.states] each particle's state at this frame, then discs farthest first; returns the tip
   function drawParticles(ctx, proj, tr, f, st, center, s) {
     const n = scene.particles, ax = scene.axis, dz = scene.recede_m;
-    const state = new Uint8Array(n); // 0 plain, 1 receded, 2 touching, 3 penetrating, 4 pushed, 5 broken
+    const state = new Uint8Array(n); // 0 plain, 1 receded, 2 touching, 3 penetrating, 4 pushed, 5 broken, 6 cut off
     for (let i = 0; i < n; i++) if (st.recede[i] > 0) state[i] = 1;
     for (const i of st.touch) state[i] = 2;
     const pushedOut = tr.col(f, 18) > 0;
     for (const i of st.pen) state[i] = pushedOut ? 4 : 3;
     for (const i of st.broken) state[i] = 5;
-    const names = ['plain', 'receded', 'touching', 'penetrating', 'pushed', 'broken'];
+    for (let i = 0; i < n; i++) if (st.cutAt[i] >= 0) state[i] = 6;
+    const names = ['plain', 'receded', 'touching', 'penetrating', 'pushed', 'broken', 'cut'];
     const xs = new Float32Array(n), ys = new Float32Array(n), ds = new Float32Array(n);
     let tipSum = [0, 0, 0], tipN = 0, low = null, lowH = Infinity;
     for (let i = 0; i < n; i++) {
       const k = st.recede[i] * dz;
-      const w = [center[0] + offsets[3 * i] - ax[0] * k, center[1] + offsets[3 * i + 1] - ax[1] * k, center[2] + offsets[3 * i + 2] - ax[2] * k];
+      // [fracture.pieces.shown] a cut-off particle stays where its piece broke off: drawn with
+      // the centre of the frame it was cut in
+      const g = st.cutAt[i];
+      const at = g >= 0 ? [tr.col(g, 1), tr.col(g, 2), tr.col(g, 3)] : center;
+      const w = [at[0] + offsets[3 * i] - ax[0] * k, at[1] + offsets[3 * i + 1] - ax[1] * k, at[2] + offsets[3 * i + 2] - ax[2] * k];
       const q = proj(w);
       xs[i] = q[0]; ys[i] = q[1]; ds[i] = q[2];
       if (state[i] === 2) { tipSum = add(tipSum, w); tipN++; }
       const h = dot(w, boardN);
-      if (active[i] && h < lowH) { lowH = h; low = w; }
+      if (active[i] && g < 0 && h < lowH) { lowH = h; low = w; }
     }
     const order = Array.from({ length: n }, (_, i) => i);
     order.sort((a, b) => (ds[b] - ds[a]) || (a - b));
@@ -338,7 +346,8 @@
       'centre ' + vec(1) + ' m',
       'f_normal ' + vec(4) + ' N   f_friction ' + vec(7) + ' N',
       'f_applied ' + vec(10) + ' N' + (Number.isFinite(c(13)) ? '   hand ' + vec(13) + ' m' : ''),
-      'contacts ' + c(16) + '   crossing ' + c(17) + '   corrections ' + c(18) + '   broken ' + st.broken.length + '   receded ' + st.receded.length + '   marks so far ' + st.marks.length
+      'contacts ' + c(16) + '   crossing ' + c(17) + '   corrections ' + c(18) + '   broken ' + st.broken.length + '   receded ' + st.receded.length + '   marks so far ' + st.marks.length +
+        (st.cutAt.some((g) => g >= 0) ? '   cut off ' + st.cutAt.filter((g) => g >= 0).length + ' particles (left where they broke)' : '')
     ];
     p.hud.textContent = lines.join('\n');
   }

@@ -130,6 +130,9 @@ pub struct Stick {
     /// `[fracture.run]` whether each particle left the run with a piece cut off (empty unless
     /// fracture is on).
     cut: Vec<bool>,
+    /// `[fracture.pieces.shown]` each cut-off particle's world position when its piece was cut
+    /// off (where the piece is left; zero for the others; empty unless fracture is on).
+    cut_world: Vec<Vec3>,
     /// `[fracture.conditioning]` why the network could not be solved: the run stops.
     pub(super) fracture_error: Option<FractureError>,
 }
@@ -332,6 +335,7 @@ impl Stick {
             floor: Vec::new(),
             snap: None,
             cut: Vec::new(),
+            cut_world: Vec::new(),
             fracture_error: None,
         };
         s.frame = [s.c.e1, s.c.e2, s.c.axis];
@@ -350,6 +354,7 @@ impl Stick {
             let shape = Shape::rings(c.radius_m, c.length_m, z_tip, s.c.z_back, c.ring_spacing_m, c.sides, f.held_length_m);
             s.snap = Some(Box::new(Network::new(shape, f.material()).expect("a valid scene's network")));
             s.cut = vec![false; s.body.len()];
+            s.cut_world = vec![Vec3::zeros(); s.body.len()];
         }
         s.derive_all();
         s.prev_collisions = s.touching(s.base());
@@ -872,12 +877,32 @@ impl Stick {
         self.cut.get(i).copied().unwrap_or(false)
     }
 
+    /// `[fracture.pieces.shown]` the pieces cut off so far, from the tip (the network's pieces
+    /// that are not held, `[fracture.pieces]`), each its particles' world positions, m, in id
+    /// order, where the piece was cut off: it is left there. Empty unless the stick snapped.
+    pub fn cut_off_pieces(&self) -> Vec<Vec<Vec3>> {
+        let Some(net) = &self.snap else { return Vec::new() };
+        let shape = net.shape();
+        net.pieces()
+            .iter()
+            .filter(|p| !p.held)
+            .map(|p| {
+                (0..self.body.len())
+                    .filter(|&i| self.is_cut(i) && (p.first_station..=p.last_station).contains(&shape.station_of(self.body[i].z)))
+                    .map(|i| self.cut_world[i])
+                    .collect::<Vec<Vec3>>()
+            })
+            .filter(|v| !v.is_empty())
+            .collect()
+    }
+
     /// `[fracture.run]` the particles of a cut-off piece leave the run: inactive (no contact,
     /// no marks), out of the flagged ids (they recede no more), and the caches derived again in
     /// the frame now; the tip's reference point becomes the lowest particles' centroid of what
     /// the hand holds (`[hand.coupling]`).
     pub(super) fn cut_off(&mut self, ids: &[u32]) {
         for &id in ids {
+            self.cut_world[id as usize] = self.world(id as usize);
             self.active[id as usize] = false;
             self.cut[id as usize] = true;
         }

@@ -33,7 +33,7 @@ pub mod view;
 
 pub use figures::{Figure, FigureError, HULL_ITERATIONS, NUMBERS as FIGURE_NUMBERS, SCENES as FIGURE_SCENES};
 pub use paint::Rgb;
-pub use stick::{MARK_RGB, RENDER_SIZE, stick_on_board};
+pub use stick::{CUT_RGB, MARK_RGB, RENDER_SIZE, stick_on_board};
 
 /// `[figures.scenes]` the paper's figure `n` (2 to 8, [`figures::NUMBERS`]) regenerated: the
 /// particle fields from `figures`, the collision, the displaced surface and the final rendering

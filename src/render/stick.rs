@@ -40,6 +40,11 @@ pub const MARK_RGB: Rgb = [245, 245, 238];
 /// The chalk's colour before shading.
 pub(super) const CHALK_RGB: Rgb = [238, 236, 226];
 
+/// `[fracture.pieces.shown]` a cut-off piece's colour before shading: a rose no part of the
+/// picture has otherwise (its red well above its green, unlike the chalk's near-grey, the board's
+/// green and the marks' white), so the pieces are told apart in any shade.
+pub const CUT_RGB: Rgb = [196, 106, 154];
+
 /// The labels' colour.
 pub(super) const LABEL_RGB: Rgb = [214, 222, 214];
 
@@ -71,18 +76,23 @@ fn board_region(image: &Raster, tip_uv: [f64; 2]) -> ([f64; 2], [f64; 2]) {
     ([u.0, v.0], [u.1, v.1])
 }
 
-/// `[render.output]` the picture of a simulation as it is now: the board's image on the board,
-/// the stick's exact hull over its particles' world positions, shaded, with its shadow; a label
-/// with the step, the time and the reading.
+/// `[render.output]` `[fracture.pieces.shown]` the picture of a simulation as it is now: the
+/// board's image on the board, the exact hull of the particles the hand holds (all of them unless
+/// the stick snapped), shaded, with its shadow, and each piece cut off where it broke, its own
+/// hull in [`CUT_RGB`] with its shadow; a label with the step, the time and the reading.
 pub fn stick_on_board(sim: &Simulation) -> Result<Raster, HullError> {
-    let world = sim.stick().world_positions();
-    let pts: Vec<Vec3> = world.to_vec();
-    let hull = convex_hull::<Exact>(&pts)?;
+    let world = sim.stick().held_world_positions();
+    let hull = convex_hull::<Exact>(&world)?;
+    let mut bodies = vec![(world, hull.faces.clone(), hull.vertices(), CHALK_RGB)];
+    for piece in sim.stick().cut_off_pieces() {
+        let h = convex_hull::<Exact>(&piece)?;
+        bodies.push((piece, h.faces.clone(), h.vertices(), CUT_RGB));
+    }
     let image = board_image(sim);
     let plane = board_plane(sim);
     let tip = sim.stick().tip();
     let (lo, hi) = board_region(&image, [tip[0], tip[1]]);
-    let mut frame: Vec<Vec3> = hull.vertices().iter().map(|&i| world[i as usize]).collect();
+    let mut frame: Vec<Vec3> = bodies.iter().flat_map(|(pts, _, verts, _)| verts.iter().map(|&i| pts[i as usize])).collect();
     frame.extend([plane.at(lo), plane.at(hi), plane.at([lo[0], hi[1]]), plane.at([hi[0], lo[1]])]);
     let forward = view_from(&plane.u, &plane.v, &plane.n, RENDER_VIEW_DEG.0, RENDER_VIEW_DEG.1);
     let (w, h) = RENDER_SIZE;
@@ -97,9 +107,22 @@ pub fn stick_on_board(sim: &Simulation) -> Result<Raster, HullError> {
         canvas.disc(camera.project(m).0, r_px, MARK_RGB, 1.0);
     }
     let l = draw::light(&camera);
-    draw::shadow(&mut canvas, &camera, &plane, &world, &l);
-    let style = MeshStyle { fill: CHALK_RGB, alpha: 1.0, edges: None };
-    draw::convex_mesh(&mut canvas, &camera, &world, &hull.faces, &style);
+    for (pts, _, _, _) in &bodies {
+        draw::shadow(&mut canvas, &camera, &plane, pts, &l);
+    }
+    // [render.visibility] bodies farthest first (the depth of their hull vertices' mean; ties in
+    // order): each convex body is exact by back-face culling, and separate pieces do not
+    // interpenetrate where they are left
+    let depth = |(pts, _, verts, _): &(Vec<Vec3>, Vec<[u32; 3]>, Vec<u32>, Rgb)| {
+        verts.iter().map(|&i| camera.project(&pts[i as usize]).1).sum::<f64>() / verts.len().max(1) as f64
+    };
+    let mut order: Vec<(f64, usize)> = bodies.iter().enumerate().map(|(k, b)| (depth(b), k)).collect();
+    order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    for (_, k) in order {
+        let (pts, faces, _, fill) = &bodies[k];
+        let style = MeshStyle { fill: *fill, alpha: 1.0, edges: None };
+        draw::convex_mesh(&mut canvas, &camera, pts, faces, &style);
+    }
     let scene = sim.scene();
     let label = format!(
         "step {}   t = {:.4} s   {} reading   {} marks",
@@ -108,6 +131,11 @@ pub fn stick_on_board(sim: &Simulation) -> Result<Raster, HullError> {
         scene.run.reading.as_str(),
         sim.summary().marks
     );
+    let label = match bodies.len() - 1 {
+        0 => label,
+        1 => format!("{label}   snapped: 1 piece cut off, left where it broke"),
+        n => format!("{label}   snapped: {n} pieces cut off, left where they broke"),
+    };
     text(&mut canvas, &label, [24.0, h as f64 - 22.0], 16.0, LABEL_RGB, Anchor::Left);
     let outside = |q: &Vec3| {
         let p = camera.project(q).0;

@@ -14,7 +14,7 @@ use serde_json::Value;
 
 use crate::model::Stick;
 use crate::model::ValidScene;
-use crate::model::{generate, past_the_back, z_back};
+use crate::model::{Network, Reading, Shape, generate, inset, past_the_back, z_back};
 use crate::num::vec::{Vec3, dot};
 use crate::trace::{Decoded, Header, TraceError, decode};
 
@@ -187,11 +187,15 @@ struct Events {
     /// `[view.states]` the penetrations phase 3 found (with a scene), when any.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     p: Vec<u32>,
+    /// `[fracture.pieces.shown]` the particles cut off the stick in this step (with the scene of
+    /// a fracture run), replayed from the record's `snapped`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    x: Vec<u32>,
 }
 
 impl Events {
     fn is_empty(&self) -> bool {
-        self.r.is_empty() && self.b.is_empty() && self.m.is_empty() && self.t.is_none() && self.p.is_empty()
+        self.r.is_empty() && self.b.is_empty() && self.m.is_empty() && self.t.is_none() && self.p.is_empty() && self.x.is_empty()
     }
 }
 
@@ -238,6 +242,9 @@ struct Heights {
     r: f64,
     z_back: f64,
     offsets: Vec<Vec3>,
+    /// `[fracture.pieces.shown]` a fracture run's network, its bonds broken as the trace records
+    /// them (no solve: the trace says what broke), and which particles are cut off.
+    network: Option<(Network, Vec<bool>)>,
 }
 
 impl Heights {
@@ -258,6 +265,7 @@ impl Heights {
             r: scene.chalk.particle_radius_m,
             z_back: z_back(&scene.chalk, scene.run.reading),
             offsets,
+            network: fracture_network(scene).map(|n| (n, vec![false; field.body.len()])),
         };
         h.sort();
         h
@@ -279,12 +287,52 @@ impl Heights {
         }
     }
 
+    /// `[fracture.run]` `[fracture.pieces.shown]` break the bonds a record says broke and cut off
+    /// what the grip no longer holds, as `Stick` does it: every particle not yet cut whose station
+    /// (of its body z now) lies outside the held piece. Returns the ids cut off, ascending.
+    fn snap(&mut self, bonds: &[u64]) -> Vec<u32> {
+        let Some((net, cut)) = self.network.as_mut() else { return Vec::new() };
+        if bonds.is_empty() {
+            return Vec::new();
+        }
+        for &b in bonds {
+            if (b as usize) < net.broken().len() {
+                net.break_bond(b as usize);
+            }
+        }
+        let held = *net.pieces().iter().find(|p| p.held).expect("the grip holds a piece");
+        let shape = net.shape();
+        let gone: Vec<u32> = (0..cut.len())
+            .filter(|&i| !cut[i] && !(held.first_station..=held.last_station).contains(&shape.station_of(self.body_z[i])))
+            .map(|i| i as u32)
+            .collect();
+        for &i in &gone {
+            cut[i as usize] = true;
+            self.active[i as usize] = false;
+        }
+        if !gone.is_empty() {
+            self.sort();
+        }
+        gone
+    }
+
     /// The `count` lowest active particles, in id order.
     fn lowest(&self, count: usize) -> Vec<u32> {
         let mut v = self.order[..count.min(self.order.len())].to_vec();
         v.sort_unstable();
         v
     }
+}
+
+/// `[fracture.run]` the network a fracture run builds when it places the stick (the wear
+/// reading with `[fracture]`), as `Stick` builds it; None otherwise (or when it cannot be built:
+/// such a scene does not validate).
+fn fracture_network(scene: &ValidScene) -> Option<Network> {
+    let f = scene.fracture.as_ref().filter(|_| scene.run.reading == Reading::Wear)?;
+    let c = &scene.chalk;
+    let z_tip = c.length_m / 2.0 - inset(c, Reading::Wear);
+    let shape = Shape::rings(c.radius_m, c.length_m, z_tip, z_back(c, Reading::Wear), c.ring_spacing_m, c.sides, f.held_length_m);
+    Network::new(shape, f.material()).ok()
 }
 
 /// The offsets the page starts from: the field placed, with the initial recessions undone.
@@ -454,6 +502,9 @@ impl TraceView {
             check_ids(&self.meta.name, s, &ev.r, self.n_field)?;
             check_ids(&self.meta.name, s, &ev.b, self.n_field)?;
             states(h, &mut ev, r, &mut self.last_touch);
+            // [fracture.run] the cut comes after phase 4: the step's touching set is the one
+            // before it, the next step's is without the piece
+            ev.x = h.snap(&ids(r, "snapped"));
         }
         self.push_event(&ev);
         Ok(())

@@ -452,7 +452,7 @@ pub enum FractureKind {
         loads: Vec<crate::model::StationLoad>,
     },
     /// Run a scene with `[fracture]` in the wear reading to its end (`[fracture.run]`).
-    Run(Scene),
+    Run(Box<Scene>),
 }
 
 /// One fracture case of the stability study.
@@ -589,7 +589,7 @@ pub fn fracture_cases() -> Vec<FractureCase> {
             if keys.starts_with("held") { "" } else { "held_length_m = 0.03\n" }
         );
         let s = Scene::from_toml_str(&text).expect("a fracture stability scene is valid").into_scene();
-        out.push(FractureCase { name: name.to_string(), kind: FractureKind::Run(s) });
+        out.push(FractureCase { name: name.to_string(), kind: FractureKind::Run(Box::new(s)) });
     }
     out
 }

@@ -349,3 +349,79 @@ fn the_marks_inset_only_when_a_mark_falls_outside() {
     assert_ne!(corner(&chalk::render::stick_on_board(&sim).unwrap()), [214, 222, 214], "no inset");
     assert_eq!(corner(&render_of(&render_scenes()[1].1)), [214, 222, 214], "the inset's border");
 }
+
+/// `scenes/snap.toml`, which snaps at step 625 (`tests/it/fracture.rs`).
+fn snap_scene() -> chalk::ValidScene {
+    common::scene(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/snap.toml")).unwrap())
+}
+
+/// Pixels of the rose of a cut-off piece: red more than 30 levels above green, blue more than
+/// 20 above it. `CUT_RGB` (196, 106, 154) shaded by `k` in [0.45, 1] (the ambient floor) keeps
+/// both: at 0.45 it is (88, 48, 69), 40 and 21 above green. Nothing else in the picture has
+/// them: the chalk's (238, 236, 226) shaded has red within 2 of green, the board is green, the
+/// marks and labels near white, the shadows dark.
+fn rose_pixels(r: &Raster) -> usize {
+    r.rgb.chunks(3).filter(|p| i32::from(p[0]) > i32::from(p[1]) + 30 && i32::from(p[2]) > i32::from(p[1]) + 20).count()
+}
+
+/// `[fracture.pieces.shown]` `[render.output]` render.png of a snapped stick shows the cut-off
+/// piece apart: no pixel of its rose before the break (step 600), many after it (steps 700 and
+/// 1000); the piece is left where it broke (its particles' positions the same at 700 and at
+/// 1000, not where the stick has carried its body positions since), and it is the particles the
+/// run cut off.
+#[test]
+fn a_snapped_stick_shows_its_cut_off_piece() {
+    assert_eq!(chalk::render::CUT_RGB, [196, 106, 154]);
+    let mut sim = chalk::Simulation::new(&snap_scene()).unwrap();
+    while sim.stick().steps_taken() < 600 {
+        sim.step().unwrap();
+    }
+    assert!(sim.stick().cut_off_pieces().is_empty());
+    assert_eq!(rose_pixels(&chalk::render::stick_on_board(&sim).unwrap()), 0, "no cut-off piece before the break");
+    while sim.stick().steps_taken() < 700 {
+        sim.step().unwrap();
+    }
+    let at_700 = sim.stick().cut_off_pieces();
+    let held_700 = sim.stick().held_world_positions();
+    assert_eq!(at_700.len(), 1, "one piece cut off");
+    let cut = (0..sim.stick().body().len()).filter(|&i| sim.stick().is_cut(i)).count();
+    assert_eq!(at_700[0].len(), cut);
+    assert_eq!(at_700[0].len() + held_700.len(), sim.stick().body().len());
+    let lit = rose_pixels(&chalk::render::stick_on_board(&sim).unwrap());
+    assert!(lit > 10_000, "{lit} rose pixels after the break");
+    sim.run_to_end();
+    assert_eq!(sim.stick().cut_off_pieces(), at_700, "the piece is left where it broke");
+    // where the piece would be had it ridden along with the stick since the break
+    let along: Vec<chalk::Vec3> =
+        sim.stick().world_positions().iter().enumerate().filter(|(i, _)| sim.stick().is_cut(*i)).map(|(_, p)| *p).collect();
+    assert_ne!(along, at_700[0], "the stick moved on after the break");
+    assert!(rose_pixels(&chalk::render::stick_on_board(&sim).unwrap()) > 10_000);
+}
+
+/// `[fracture.pieces.shown]` `[view.data]` the viewer's page of a snapped run says which
+/// particles were cut off and when: one event, in the record of the step that snapped, holding
+/// exactly the particles the run cut off (replayed from the trace's `snapped`, not read from the
+/// run); a run that does not snap has none.
+#[test]
+fn the_view_marks_the_cut_off_piece() {
+    let scene = snap_scene();
+    let mut sim = chalk::Simulation::new(&scene).unwrap();
+    let records = sim.run_to_end();
+    let snapped: Vec<usize> =
+        records.iter().enumerate().filter(|(_, r)| r.snapped.as_ref().is_some_and(|s| !s.is_empty())).map(|(i, _)| i).collect();
+    assert_eq!(snapped.len(), 1);
+    let cut: Vec<u64> = (0..sim.stick().body().len()).filter(|&i| sim.stick().is_cut(i)).map(|i| i as u64).collect();
+    let text = chalk::verify::conformance::trace_text(&scene).unwrap();
+    let html = view::html_from_text(("snap", &text), None, Some(&scene), None).unwrap();
+    let data = page_data(&html);
+    let events = data["traces"][0]["events"].as_array().unwrap();
+    let with_x: Vec<&serde_json::Value> = events.iter().filter(|e| e.get("x").is_some()).collect();
+    assert_eq!(with_x.len(), 1);
+    assert_eq!(with_x[0]["i"].as_u64(), Some(snapped[0] as u64));
+    let got: Vec<u64> = with_x[0]["x"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    assert_eq!(got, cut);
+    let plain = common::scene(HOVER);
+    let text = chalk::verify::conformance::trace_text(&plain).unwrap();
+    let html = view::html_from_text(("hover", &text), None, Some(&plain), None).unwrap();
+    assert!(page_data(&html)["traces"][0]["events"].as_array().unwrap().iter().all(|e| e.get("x").is_none()));
+}

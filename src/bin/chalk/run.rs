@@ -387,7 +387,8 @@ fn write_mesh(sim: &Simulation, set: &mut OutputSet) -> Result<serde_json::Value
     // [fracture.run] the piece in the hand; a cut-off piece left the run and is not written
     let pts = sim.stick().held_world_positions();
     set.write("chalk.ply", export::ply_points(&pts).as_bytes())?;
-    match sim.mesh() {
+    let cut_off = write_cut_off(sim, set)?;
+    let mut info = match sim.mesh() {
         Ok(m) => {
             let comments = vec![
                 format!("the worn chalk stick: convex hull of its {} particles, world frame, metres ([output.mesh])", m.points.len()),
@@ -395,13 +396,55 @@ fn write_mesh(sim: &Simulation, set: &mut OutputSet) -> Result<serde_json::Value
             ];
             let obj = chalk::geom::write_obj(&m.points, &m.hull.faces, chalk::geom::ObjVertices::Hull, &comments);
             set.write("chalk.obj", obj.as_bytes())?;
-            Ok(serde_json::json!({"kernel": m.kernel, "vertices": m.hull.vertices().len(), "faces": m.hull.faces.len()}))
+            serde_json::json!({"kernel": m.kernel, "vertices": m.hull.vertices().len(), "faces": m.hull.faces.len()})
         }
         Err(e) => {
             eprintln!("chalk: warning: no chalk.obj: the hull of the stick failed: {e}");
-            Ok(serde_json::json!({"error": e.to_string()}))
+            serde_json::json!({"error": e.to_string()})
         }
+    };
+    if let Some(c) = cut_off {
+        info["cut_off"] = c;
     }
+    Ok(info)
+}
+
+/// `[fracture.pieces.shown]` `cut-off.ply` and `cut-off.obj` when the stick snapped: the pieces
+/// cut off, where they broke (world frame, m): every particle in the PLY, and in the OBJ each
+/// piece's exact convex hull, one closed shell per piece, from the tip. None (and no files) when
+/// nothing was cut off.
+fn write_cut_off(sim: &Simulation, set: &mut OutputSet) -> Result<Option<serde_json::Value>, Failure> {
+    use chalk::geom::{Exact, convex_hull};
+    let pieces = sim.stick().cut_off_pieces();
+    if pieces.is_empty() {
+        return Ok(None);
+    }
+    let all: Vec<chalk::Vec3> = pieces.iter().flatten().copied().collect();
+    set.write("cut-off.ply", export::ply_points(&all).as_bytes())?;
+    let mut faces = Vec::new();
+    let mut base = 0u32;
+    let mut counts = Vec::new();
+    for p in &pieces {
+        match convex_hull::<Exact>(p) {
+            Ok(h) => {
+                counts.push(serde_json::json!({"particles": p.len(), "vertices": h.vertices().len(), "faces": h.faces.len()}));
+                faces.extend(h.faces.iter().map(|f| f.map(|v| v + base)));
+            }
+            Err(e) => {
+                eprintln!("chalk: warning: no cut-off.obj: the hull of a cut-off piece failed: {e}");
+                return Ok(Some(serde_json::json!({"pieces": pieces.len(), "particles": all.len(), "error": e.to_string()})));
+            }
+        }
+        base += p.len() as u32;
+    }
+    let comments = vec![format!(
+        "the pieces cut off the stick, where they broke ({} of them, {} particles): each its exact convex hull, a closed shell, world frame, metres ([fracture.pieces.shown])",
+        pieces.len(),
+        all.len()
+    )];
+    let obj = chalk::geom::write_obj(&all, &faces, chalk::geom::ObjVertices::Hull, &comments);
+    set.write("cut-off.obj", obj.as_bytes())?;
+    Ok(Some(serde_json::json!({"pieces": counts})))
 }
 
 /// `chalk run [SCENE] --out DIR`.
