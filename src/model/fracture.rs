@@ -420,6 +420,9 @@ pub struct Network {
     clamped: Vec<bool>,
     factor: Option<Factor>,
     factorizations: u32,
+    /// `[fracture.figure]` the first solve of the last [`Network::load`] (before any bond of it
+    /// broke): what a study reads after a run's step.
+    last_first: Option<Box<Solution>>,
 }
 
 impl Network {
@@ -444,7 +447,18 @@ impl Network {
         let sector_ends = (0..shape.sectors).map(|m| sector_ends(m, shape.sectors)).collect();
         let jump = JumpMap::new(shape.spacing_m);
         let broken = vec![false; shape.bonds()];
-        Ok(Network { shape, material, sector_moments, sector_ends, jump, broken, clamped, factor: None, factorizations: 0 })
+        Ok(Network {
+            shape,
+            material,
+            sector_moments,
+            sector_ends,
+            jump,
+            broken,
+            clamped,
+            factor: None,
+            factorizations: 0,
+            last_first: None,
+        })
     }
 
     /// The geometry.
@@ -465,6 +479,13 @@ impl Network {
     /// Whether each station is clamped by the grip.
     pub fn clamped(&self) -> &[bool] {
         &self.clamped
+    }
+
+    /// `[fracture.figure]` the first solve of the last [`Network::load`] whose first solve
+    /// succeeded, before any bond of that load broke (in a run: the step's stress along the stick
+    /// before its breaks); None before the first.
+    pub fn last_first_solve(&self) -> Option<&Solution> {
+        self.last_first.as_deref()
     }
 
     /// Factorisations done so far (`[fracture.system]`).
@@ -718,6 +739,7 @@ impl Network {
     pub fn load(&mut self, loads: &[StationLoad]) -> Result<Loaded, FractureError> {
         let before = self.factorizations;
         let first = self.solve(loads)?;
+        self.last_first = Some(Box::new(first.clone()));
         let mut solution = first.clone();
         let mut broken = Vec::new();
         while let Some((id, s)) = solution.largest() {

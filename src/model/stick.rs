@@ -877,6 +877,12 @@ impl Stick {
         self.cut.get(i).copied().unwrap_or(false)
     }
 
+    /// `[fracture.run]` the elastic network of a fracture run (its broken bonds, its last
+    /// solve); None in other runs.
+    pub fn network(&self) -> Option<&Network> {
+        self.snap.as_deref()
+    }
+
     /// `[fracture.pieces.shown]` the pieces cut off so far, from the tip (the network's pieces
     /// that are not held, `[fracture.pieces]`), each its particles' world positions, m, in id
     /// order, where the piece was cut off: it is left there. Empty unless the stick snapped.

@@ -281,3 +281,162 @@ pub fn render_md(chalk: &Chalk, material: Material, held_length_m: f64, rows: &[
     }
     md
 }
+
+/// `[fracture.figure]` the scene of the figure: `scenes/snap.toml`, built in.
+pub const SNAP_SCENE: &str = include_str!("../../scenes/snap.toml");
+
+/// `[fracture.figure]` the loads the figure draws the stress at, as fractions of the load of the
+/// step that snapped, besides the step just before it and the breaking step itself.
+pub const SNAP_FRACTIONS: [f64; 3] = [0.25, 0.5, 0.75];
+
+/// `[fracture.figure]` the stress along the stick in one step of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StressLine {
+    /// The step.
+    pub step: u64,
+    /// The contact's normal force that step, N (`|f_normal|`).
+    pub normal_n: f64,
+    /// Per interface from the tip: (distance from the tip's station, m; largest bond stress over
+    /// the strength).
+    pub stress: Vec<(f64, f64)>,
+}
+
+/// `[fracture.figure]` a run that snaps, as the figure draws it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SnapFigure {
+    /// The stick's length, m.
+    pub length_m: f64,
+    /// From the tip's station to the held end (body z `-L/2`), m.
+    pub span_m: f64,
+    /// From the tip's station to the grip's edge, m.
+    pub grip_edge_m: f64,
+    /// The strength, Pa.
+    pub strength_pa: f64,
+    /// The stress before the break: at [`SNAP_FRACTIONS`] of the breaking step's load (the first
+    /// step at or above each), the step before the break, and the breaking step's first solve.
+    pub lines: Vec<StressLine>,
+    /// The pieces after the break, from the tip: (from, to) distance from the tip's station, m,
+    /// and whether the hand holds it.
+    pub pieces: Vec<(f64, f64, bool)>,
+    /// The interfaces that broke through, distance from the tip's station, m.
+    pub cut_at_m: Vec<f64>,
+}
+
+/// Why the figure could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SnapFigureError {
+    /// The scene cannot be read or run.
+    #[error(transparent)]
+    Study(#[from] super::metrics::StudyError),
+    /// The run has no network (no `[fracture]`, or not the wear reading).
+    #[error("the figure's scene has no elastic network: it needs [fracture] in the wear reading")]
+    NoNetwork,
+    /// The run never snapped.
+    #[error("the figure's scene never snaps in its {0} steps")]
+    NoSnap(u64),
+    /// A solve was refused (`[fracture.conditioning]`).
+    #[error(transparent)]
+    Fracture(#[from] FractureError),
+}
+
+/// `[fracture.figure]` run `scene` (a fracture run) to its end, keeping the stress along the stick
+/// in the steps the figure draws (the network's first solve of each step,
+/// [`Network::last_first_solve`]) and the pieces after the first break.
+pub fn snap_figure(scene: &crate::ValidScene) -> Result<SnapFigure, SnapFigureError> {
+    use crate::num::vec::norm;
+    let line = |step: u64, normal_n: f64, net: &Network| -> Option<StressLine> {
+        let sol = net.last_first_solve()?;
+        let s = net.shape();
+        let z0 = s.stations_z_m[0];
+        let sigma = net.material().strength_pa;
+        let per = sol.interface_stress_pa(s.sectors);
+        let stress = per.iter().enumerate().map(|(k, st)| (z0 - (s.stations_z_m[k] + s.stations_z_m[k + 1]) / 2.0, st / sigma)).collect();
+        Some(StressLine { step, normal_n, stress })
+    };
+    // first pass: the breaking step and its load
+    let mut sim = crate::sim::Simulation::new(scene).map_err(super::metrics::StudyError::from)?;
+    if sim.stick().network().is_none() {
+        return Err(SnapFigureError::NoNetwork);
+    }
+    let mut history: Vec<(u64, f64)> = Vec::new();
+    let mut broke = None;
+    while let Some(r) = sim.step() {
+        history.push((r.step, norm(&crate::num::vec::Vec3::from(r.f_normal))));
+        if r.snapped.as_ref().is_some_and(|s| !s.is_empty()) {
+            broke = Some(r.step);
+            break;
+        }
+    }
+    if let Some(e) = sim.stick().fracture_error() {
+        return Err(e.clone().into());
+    }
+    let Some(break_step) = broke else { return Err(SnapFigureError::NoSnap(sim.total_steps())) };
+    let break_load = history.last().map_or(0.0, |h| h.1);
+    let mut wanted: Vec<u64> = SNAP_FRACTIONS
+        .iter()
+        .filter_map(|f| history.iter().find(|h| h.1 >= f * break_load).map(|h| h.0))
+        .chain([break_step - 1, break_step])
+        .collect();
+    wanted.sort_unstable();
+    wanted.dedup();
+    // second pass: the same run (deterministic), read at the wanted steps
+    let mut sim = crate::sim::Simulation::new(scene).map_err(super::metrics::StudyError::from)?;
+    let mut lines = Vec::new();
+    while let Some(r) = sim.step() {
+        if wanted.contains(&r.step) {
+            let net = sim.stick().network().ok_or(SnapFigureError::NoNetwork)?;
+            lines.extend(line(r.step, norm(&crate::num::vec::Vec3::from(r.f_normal)), net));
+        }
+        if r.step == break_step {
+            break;
+        }
+    }
+    let net = sim.stick().network().ok_or(SnapFigureError::NoNetwork)?;
+    let s = net.shape();
+    let z0 = s.stations_z_m[0];
+    let half = s.spacing_m / 2.0;
+    let end = z0 + scene.chalk.length_m / 2.0;
+    let pieces: Vec<(f64, f64, bool)> = net
+        .pieces()
+        .iter()
+        .map(|p| {
+            let from = if p.first_station == 0 { 0.0 } else { z0 - s.stations_z_m[p.first_station] - half };
+            let to = if p.last_station + 1 == s.stations_z_m.len() { end } else { z0 - s.stations_z_m[p.last_station] + half };
+            (from, to, p.held)
+        })
+        .collect();
+    let cut_at_m = pieces.iter().skip(1).map(|p| p.0).collect();
+    Ok(SnapFigure {
+        length_m: scene.chalk.length_m,
+        span_m: end,
+        grip_edge_m: z0 - s.grip_edge_z_m,
+        strength_pa: net.material().strength_pa,
+        lines,
+        pieces,
+        cut_at_m,
+    })
+}
+
+/// `[fracture.figure]` the run's section of `fracture.md`: each line's step, load, largest
+/// stress and where, then the pieces.
+pub fn render_snap_md(fig: &SnapFigure) -> String {
+    let mut md = String::from(
+        "\n## A stick that snaps in a run (`scenes/snap.toml`, `[fracture.figure]`)\n\n![stress along the stick before the break, and the pieces after](snap.svg)\n\n| step | normal force (N) | largest bond stress / strength | at (mm from the tip's station) |\n|---|---|---|---|\n",
+    );
+    for l in &fig.lines {
+        let (at, top) = l.stress.iter().fold((0.0, f64::NEG_INFINITY), |b, &(x, s)| if s > b.1 { (x, s) } else { b });
+        let _ = writeln!(md, "| {} | {:.4} | {:.4} | {:.2} |", l.step, l.normal_n, top, 1e3 * at);
+    }
+    let _ = writeln!(
+        md,
+        "\nThe grip's edge is {:.2} mm from the tip's station (the interfaces the grip clamps on both sides carry no stress: it takes the load); the stick broke through at {} mm. After the break:\n",
+        1e3 * fig.grip_edge_m,
+        fig.cut_at_m.iter().map(|c| format!("{:.2}", 1e3 * c)).collect::<Vec<_>>().join(", ")
+    );
+    md.push_str("| piece | from (mm) | to (mm) | |\n|---|---|---|---|\n");
+    for (k, (a, b, held)) in fig.pieces.iter().enumerate() {
+        let what = if *held { "in the hand" } else { "cut off, left where it broke ([fracture.pieces.shown])" };
+        let _ = writeln!(md, "| {k} | {:.2} | {:.2} | {what} |", 1e3 * a, 1e3 * b);
+    }
+    md
+}

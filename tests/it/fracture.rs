@@ -542,3 +542,46 @@ fn the_snap_step_does_not_depend_on_the_modulus() {
     }
     assert_eq!(step("run: sigma_t = 9e11 Pa"), None);
 }
+
+/// `[fracture.figure]` how close the figure's stress at the grip must come to beam theory's,
+/// relative: the rim point's lever is the particles' ring radius, the load shared over the patch
+/// (not one point), about 0.5 % at snap.toml's resolution.
+const FIGURE_TOLERANCE: f64 = 0.02;
+
+/// `[fracture.figure]` `[fracture.cantilever]` the figure of `scenes/snap.toml`: the stress along
+/// the stick in the steps before the break is largest in front of the grip and there follows beam
+/// theory's `N (32 (L sin t - R' cos t) / (pi d^3) - cos t / A)` (derived as in
+/// `the_pressed_stick_snaps_at_the_beam_theory_load`, here from snap.toml's own stick), below
+/// the strength in the step before the break and above it in the breaking step; after it, two
+/// pieces: the tip's, cut off, up to the interface in front of the grip, and the held one.
+#[test]
+fn the_snap_figure_follows_beam_theory() {
+    use chalk::study::fracture::{SNAP_SCENE, snap_figure};
+    let scene = chalk::Scene::from_toml_str(SNAP_SCENE).unwrap();
+    let fig = snap_figure(&scene).unwrap();
+    let c = &scene.chalk;
+    let f = scene.fracture.clone().unwrap();
+    let (r, s, rp) = (c.radius_m, c.ring_spacing_m, c.particle_radius_m);
+    let z_tip = c.length_m / 2.0 - rp;
+    let edge = -c.length_m / 2.0 + f.held_length_m;
+    // the interface in front of the first clamped station (z <= edge)
+    let first_clamped = ((z_tip - edge) / s - 1e-9).ceil() as usize;
+    let lever = (first_clamped as f64 - 0.5) * s;
+    let t = std::f64::consts::FRAC_PI_4;
+    let d = 2.0 * r;
+    let per_newton = 32.0 * (lever * t.sin() - (r - rp) * t.cos()) / (PI * d * d * d) - t.cos() / (PI * r * r);
+    assert!(fig.lines.len() >= 4, "{}", fig.lines.len());
+    for l in &fig.lines {
+        let (at, top) = l.stress.iter().fold((0.0, f64::NEG_INFINITY), |b, &(x, st)| if st > b.1 { (x, st) } else { b });
+        assert!((at - lever).abs() < 1e-9, "step {}: largest at {at} m, not at the grip's interface {lever} m", l.step);
+        let beam = l.normal_n * per_newton / f.strength_pa;
+        assert!(relative(top, beam) < FIGURE_TOLERANCE, "step {}: {top} against beam theory's {beam}", l.step);
+    }
+    let n = fig.lines.len();
+    assert_eq!(fig.lines[n - 1].step, fig.lines[n - 2].step + 1);
+    let top = |k: usize| fig.lines[k].stress.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    assert!(top(n - 2) <= 1.0 && top(n - 1) > 1.0, "{} then {}", top(n - 2), top(n - 1));
+    assert_eq!(fig.pieces.len(), 2);
+    assert!(!fig.pieces[0].2 && fig.pieces[1].2, "{:?}", fig.pieces);
+    assert!((fig.cut_at_m[0] - lever).abs() < 1e-9 && fig.pieces[0].1 == fig.cut_at_m[0]);
+}

@@ -482,7 +482,7 @@ pub fn cmd_fracture(a: &FractureArgs) -> Outcome {
     let (material, held) = (Material::chalk(), 0.03);
     let bad = |e: chalk::model::FractureError| Failure::input(format!("the fracture study: {e}"));
     files::create_dir(&a.out)?;
-    for n in ["fracture.csv", "fracture.md", "fracture.svg"] {
+    for n in ["fracture.csv", "fracture.md", "fracture.svg", "snap.csv", "snap.svg"] {
         check_ours(&a.out, n)?;
     }
     let rows: Vec<fs::BeamRow> =
@@ -490,15 +490,35 @@ pub fn cmd_fracture(a: &FractureArgs) -> Outcome {
     let necks = fs::neck_rows(&chalk, material, held).map_err(bad)?;
     let profile = fs::stress_profile(&chalk, material, held).map_err(bad)?;
     let costs: Vec<fs::CostRow> = fs::SPACING_LADDER_M.iter().map(|&h| solve_cost(&chalk, material, held, h)).collect::<Result<_, _>>()?;
-    let md = fs::render_md(&chalk, material, held, &rows, &necks, &costs);
+    let snap_scene = chalk::Scene::from_toml_str(fs::SNAP_SCENE).map_err(|e| Failure::input(format!("scenes/snap.toml: {e}")))?;
+    let snap = fs::snap_figure(&snap_scene).map_err(|e| Failure::input(format!("the fracture study's snap figure: {e}")))?;
+    let md = fs::render_md(&chalk, material, held, &rows, &necks, &costs) + &fs::render_snap_md(&snap);
     let mut csv =
         format!("# {MARK} fracture: stress at 99 % of the breaking load, over the strength\ninterface_z_m,stress_over_strength\n");
     for (z, st) in &profile {
         csv.push_str(&format!("{z:e},{st:e}\n"));
     }
-    write_reports(&a.out, &[("fracture.csv", csv), ("fracture.md", md.clone()), ("fracture.svg", fracture_plot(&profile))])?;
+    let mut snap_csv = format!(
+        "# {MARK} fracture: scenes/snap.toml, the stress along the stick in the steps before the break, over the strength\nstep,normal_n,distance_from_tip_m,stress_over_strength\n"
+    );
+    for l in &snap.lines {
+        for (x, st) in &l.stress {
+            snap_csv.push_str(&format!("{},{:e},{x:e},{st:e}\n", l.step, l.normal_n));
+        }
+    }
+    write_reports(
+        &a.out,
+        &[
+            ("fracture.csv", csv),
+            ("fracture.md", md.clone()),
+            ("fracture.svg", fracture_plot(&profile)),
+            ("snap.csv", snap_csv),
+            ("snap.svg", snap_plot(&snap)),
+        ],
+    )?;
     print!("{md}");
     println!("reports: {}", a.out.join("fracture.{csv,md,svg}").display());
+    println!("         {}", a.out.join("snap.{csv,svg}").display());
     Ok(())
 }
 
@@ -605,6 +625,84 @@ fn fracture_plot(profile: &[(f64, f64)]) -> String {
                 let _ = chart.draw_series(LineSeries::new(profile.to_vec(), BLUE.stroke_width(2)));
                 let _ = chart.draw_series(LineSeries::new(vec![(x0, 1.0), (x1, 1.0)], RED));
             }
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
+/// `[fracture.figure]` the stress along the snapping stick of `scenes/snap.toml` in the steps
+/// before it broke (over the strength; the grip shaded), and below it the pieces after: the
+/// cut-off one in the rose of `render.png` (`[fracture.pieces.shown]`), the held one in chalk
+/// grey, the grip hatched. Distances from the tip's station, mm.
+fn snap_plot(fig: &chalk::study::fracture::SnapFigure) -> String {
+    use plotters::prelude::*;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (860, 560)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let (top, bottom) = root.split_vertically(400);
+        let x1 = 1e3 * fig.span_m;
+        let grip = 1e3 * fig.grip_edge_m;
+        let y1 = fig.lines.iter().flat_map(|l| l.stress.iter().map(|p| p.1)).fold(1.0f64, f64::max) * 1.1;
+        let chart = ChartBuilder::on(&top)
+            .caption(format!("{MARK} fracture: scenes/snap.toml, stress along the stick before it snaps"), ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..x1, 0.0..y1);
+        if let Ok(mut chart) = chart {
+            let _ = chart
+                .configure_mesh()
+                .x_desc("distance from the tip's station (mm): tip left, held end right")
+                .y_desc("largest bond stress / strength")
+                .draw();
+            let _ = chart.draw_series(std::iter::once(Rectangle::new([(grip, 0.0), (x1, y1)], RGBColor(225, 225, 225).filled())));
+            let _ = chart
+                .draw_series(LineSeries::new(vec![(0.0, 1.0), (x1, 1.0)], RED))
+                .map(|s| s.label("strength").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED)));
+            let n = fig.lines.len().max(1);
+            for (k, l) in fig.lines.iter().enumerate() {
+                let last = k + 1 == fig.lines.len();
+                let shade = (200.0 * (1.0 - (k as f64 + 1.0) / n as f64)) as u8;
+                let color = if last { RGBColor(196, 106, 154) } else { RGBColor(shade, shade, 255) };
+                let pts: Vec<(f64, f64)> = l.stress.iter().map(|&(x, s)| (1e3 * x, s)).collect();
+                let what = if last { " (breaks)" } else { "" };
+                let _ = chart.draw_series(LineSeries::new(pts, color.stroke_width(2))).map(|s| {
+                    s.label(format!("step {}, normal force {:.2} N{what}", l.step, l.normal_n))
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)))
+                });
+            }
+            let _ = chart.draw_series(std::iter::once(Text::new("held", (grip + 1.0, y1 * 0.95), ("sans-serif", 13))));
+            let _ = chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw();
+        }
+        let chart = ChartBuilder::on(&bottom)
+            .caption("after the break: the pieces", ("sans-serif", 14))
+            .margin(12)
+            .x_label_area_size(30)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..x1, 0.0..1.0);
+        if let Ok(mut chart) = chart {
+            let _ = chart.configure_mesh().disable_y_mesh().disable_y_axis().disable_x_mesh().draw();
+            for &(a, b, held) in &fig.pieces {
+                let (fill, label) =
+                    if held { (RGBColor(238, 236, 226), "in the hand") } else { (RGBColor(196, 106, 154), "cut off, left where it broke") };
+                let _ = chart.draw_series(std::iter::once(Rectangle::new([(1e3 * a, 0.3), (1e3 * b, 0.7)], fill.filled())));
+                let _ = chart.draw_series(std::iter::once(Rectangle::new([(1e3 * a, 0.3), (1e3 * b, 0.7)], BLACK)));
+                let _ = chart.draw_series(std::iter::once(Text::new(label, (1e3 * a + 1.0, 0.9), ("sans-serif", 13))));
+            }
+            let hatch: Vec<PathElement<(f64, f64)>> = (0..)
+                .map(|k| grip + 2.0 * k as f64)
+                .take_while(|&x| x + 2.0 <= x1)
+                .map(|x| PathElement::new(vec![(x, 0.3), (x + 2.0, 0.7)], BLACK.mix(0.4)))
+                .collect();
+            let _ = chart.draw_series(hatch);
+            let _ = chart.draw_series(std::iter::once(Text::new("grip", (grip + 1.0, 0.15), ("sans-serif", 13))));
         }
         let _ = root.present();
     }
