@@ -342,7 +342,7 @@ pub enum SnapFigureError {
 /// `[fracture.figure]` run `scene` (a fracture run) to its end, keeping the stress along the stick
 /// in the steps the figure draws (the network's first solve of each step,
 /// [`Network::last_first_solve`]) and the pieces after the first break.
-pub fn snap_figure(scene: &crate::ValidScene) -> Result<SnapFigure, SnapFigureError> {
+pub fn snap_figure(scene: &crate::model::ValidScene) -> Result<SnapFigure, SnapFigureError> {
     use crate::num::vec::norm;
     let line = |step: u64, normal_n: f64, net: &Network| -> Option<StressLine> {
         let sol = net.last_first_solve()?;

@@ -18,7 +18,8 @@ pub enum StudyCommand {
     /// errors against the finest rung, fitted orders; convergence.{csv,json,md,svg} in DIR.
     Convergence(ConvergenceArgs),
     /// Stability matrix: at least 200 stiff and extreme cases from named grids, each in every
-    /// reading, classified; stability.{csv,json,md} in DIR.
+    /// reading, classified, then the fracture cases (grid "fracture": necks, extreme materials,
+    /// spacings and loads, snapping runs); stability.{csv,json,md} in DIR.
     Stability(StabilityArgs),
     /// Wear study: worn volume against load, sliding distance, particle radius and tilt
     /// azimuth in each reading, with fitted exponents; wear.{csv,json,md,svg} in DIR.
@@ -29,7 +30,8 @@ pub enum StudyCommand {
     Line(LineArgs),
     /// Fracture study: the stick's elastic network against beam theory over a spacing ladder,
     /// the observed orders, a nearly cut stick, the stress along the stick before the break and
-    /// the solve's cost against a dense solve; fracture.{csv,md,svg} in DIR.
+    /// the solve's cost against a dense solve; and scenes/snap.toml's stress before it snaps and
+    /// its pieces after; fracture.{csv,md,svg} and snap.{csv,svg} in DIR.
     Fracture(FractureArgs),
 }
 
@@ -319,8 +321,10 @@ pub fn cmd_stability(a: &StabilityArgs) -> Outcome {
         ],
     )?;
     println!("reports: {}", a.out.join("stability.{csv,json,md}").display());
+    if !fracture_rows.is_empty() {
+        println!("{}", stability::fracture_summary(&fracture_rows));
+    }
     println!("{summary}");
-    println!("{}", stability::fracture_summary(&fracture_rows));
     if rows.iter().any(|r| !r.finite) || fracture_rows.iter().any(|r| !r.finite) { Err(Failure::verdict(Vec::new())) } else { Ok(()) }
 }
 
