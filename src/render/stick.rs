@@ -79,14 +79,21 @@ fn board_region(image: &Raster, tip_uv: [f64; 2]) -> ([f64; 2], [f64; 2]) {
 /// `[render.output]` `[fracture.pieces.shown]` the picture of a simulation as it is now: the
 /// board's image on the board, the exact hull of the particles the hand holds (all of them unless
 /// the stick snapped), shaded, with its shadow, and each piece cut off where it broke, its own
-/// hull in [`CUT_RGB`] with its shadow; a label with the step, the time and the reading.
+/// hull in [`CUT_RGB`] with its shadow (a piece too flat for a hull: its particles' discs); a
+/// label with the step, the time and the reading.
 pub fn stick_on_board(sim: &Simulation) -> Result<Raster, HullError> {
     let world = sim.stick().held_world_positions();
     let hull = convex_hull::<Exact>(&world)?;
     let mut bodies = vec![(world, hull.faces.clone(), hull.vertices(), CHALK_RGB)];
     for piece in sim.stick().cut_off_pieces() {
-        let h = convex_hull::<Exact>(&piece)?;
-        bodies.push((piece, h.faces.clone(), h.vertices(), CUT_RGB));
+        // a piece too thin for a hull (one flat ring of particles) is drawn as its particles
+        match convex_hull::<Exact>(&piece) {
+            Ok(h) => bodies.push((piece, h.faces.clone(), h.vertices(), CUT_RGB)),
+            Err(_) => {
+                let all = (0..piece.len() as u32).collect();
+                bodies.push((piece, Vec::new(), all, CUT_RGB));
+            }
+        }
     }
     let image = board_image(sim);
     let plane = board_plane(sim);
@@ -120,8 +127,14 @@ pub fn stick_on_board(sim: &Simulation) -> Result<Raster, HullError> {
     order.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
     for (_, k) in order {
         let (pts, faces, _, fill) = &bodies[k];
-        let style = MeshStyle { fill: *fill, alpha: 1.0, edges: None };
-        draw::convex_mesh(&mut canvas, &camera, pts, faces, &style);
+        if faces.is_empty() {
+            let r_px = (sim.scene().chalk.particle_radius_m * camera.px_per_m).max(MARK_MIN_PX);
+            let dots: Vec<draw::Dot> = pts.iter().map(|&at| draw::Dot { at, color: *fill, r_px }).collect();
+            draw::particles(&mut canvas, &camera, &dots);
+        } else {
+            let style = MeshStyle { fill: *fill, alpha: 1.0, edges: None };
+            draw::convex_mesh(&mut canvas, &camera, pts, faces, &style);
+        }
     }
     let scene = sim.scene();
     let label = format!(
