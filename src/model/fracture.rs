@@ -208,6 +208,20 @@ pub enum FractureError {
         /// The thinnest neck.
         neck: Neck,
     },
+    /// `[fracture.conditioning]` the solve went through, but a displacement or a bond's stress
+    /// overflowed (a load near `f64::MAX`): not a number the break rule can compare.
+    #[error(
+        "fracture: the load overflows: a displacement or a stress is not a finite number (largest load component {load_n:e}); thinnest neck: interface {} with {} of {} sectors",
+        neck.interface,
+        neck.sectors_left,
+        neck.sectors
+    )]
+    Overflow {
+        /// The largest absolute load component, N or N m.
+        load_n: f64,
+        /// The thinnest neck.
+        neck: Neck,
+    },
 }
 
 /// `[fracture.pieces]` one run of connected stations.
@@ -406,6 +420,9 @@ pub struct Network {
     clamped: Vec<bool>,
     factor: Option<Factor>,
     factorizations: u32,
+    /// `[fracture.figure]` the first solve of the last [`Network::load`] (before any bond of it
+    /// broke): what a study reads after a run's step.
+    last_first: Option<Box<Solution>>,
 }
 
 impl Network {
@@ -430,7 +447,18 @@ impl Network {
         let sector_ends = (0..shape.sectors).map(|m| sector_ends(m, shape.sectors)).collect();
         let jump = JumpMap::new(shape.spacing_m);
         let broken = vec![false; shape.bonds()];
-        Ok(Network { shape, material, sector_moments, sector_ends, jump, broken, clamped, factor: None, factorizations: 0 })
+        Ok(Network {
+            shape,
+            material,
+            sector_moments,
+            sector_ends,
+            jump,
+            broken,
+            clamped,
+            factor: None,
+            factorizations: 0,
+            last_first: None,
+        })
     }
 
     /// The geometry.
@@ -451,6 +479,13 @@ impl Network {
     /// Whether each station is clamped by the grip.
     pub fn clamped(&self) -> &[bool] {
         &self.clamped
+    }
+
+    /// `[fracture.figure]` the first solve of the last [`Network::load`] whose first solve
+    /// succeeded, before any bond of that load broke (in a run: the step's stress along the stick
+    /// before its breaks); None before the first.
+    pub fn last_first_solve(&self) -> Option<&Solution> {
+        self.last_first.as_deref()
     }
 
     /// Factorisations done so far (`[fracture.system]`).
@@ -663,6 +698,15 @@ impl Network {
             }
         }
         let stress_pa = self.stresses(&displacement, &f.dof_of);
+        // [fracture.conditioning] a residual within its limit does not rule out an overflow: a
+        // load near f64::MAX gives infinite displacements or stresses (and inf - inf a NaN)
+        if displacement.iter().flatten().chain(&stress_pa).any(|v| !v.is_finite()) {
+            let load_n = loads
+                .iter()
+                .flat_map(|l| [l.force_n.x, l.force_n.y, l.force_n.z, l.moment_n_m.x, l.moment_n_m.y, l.moment_n_m.z])
+                .fold(0.0f64, |a, v| a.max(v.abs()));
+            return Err(FractureError::Overflow { load_n, neck });
+        }
         Ok(Solution { displacement, stress_pa, residual, condition: f.condition, neck })
     }
 
@@ -695,6 +739,7 @@ impl Network {
     pub fn load(&mut self, loads: &[StationLoad]) -> Result<Loaded, FractureError> {
         let before = self.factorizations;
         let first = self.solve(loads)?;
+        self.last_first = Some(Box::new(first.clone()));
         let mut solution = first.clone();
         let mut broken = Vec::new();
         while let Some((id, s)) = solution.largest() {

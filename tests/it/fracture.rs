@@ -473,3 +473,115 @@ fn a_fracture_run_is_deterministic() {
     assert_eq!(a, b);
     assert!(a.contains("\"pieces\":2"));
 }
+
+/// `[fracture.stability]` `[fracture.conditioning]` the stability study's fracture cases: every
+/// row solved or refused with an error, none with a NaN; a neck of fewer sectors is worse
+/// conditioned (the estimate grows as the 75-sector stick's neck goes from 75 to 1 sector) and
+/// past the limit is refused naming the neck; overflowing and non-finite loads are refused.
+#[test]
+fn the_stability_study_reports_its_fracture_cases() {
+    use chalk::study::stability::{fracture_cases, run_fracture_case};
+    let rows: Vec<_> = fracture_cases().iter().map(run_fracture_case).collect();
+    assert!(rows.len() >= 30, "{}", rows.len());
+    for r in &rows {
+        assert!(r.finite, "{r:?}");
+        assert!(matches!(r.outcome, "solved" | "finished" | "refused"), "{r:?}");
+        assert_eq!(r.outcome == "refused", r.error.is_some(), "{r:?}");
+        for v in [r.residual, r.condition].into_iter().flatten() {
+            assert!(v.is_finite() && v >= 0.0, "{r:?}");
+        }
+    }
+    let row = |name: &str| rows.iter().find(|r| r.case == name).unwrap_or_else(|| panic!("no case {name}"));
+    let cond = |name: &str| row(name).condition.unwrap_or_else(|| panic!("{name} did not solve: {:?}", row(name)));
+    let necks = ["neck 75 of 75 sectors", "neck 37 of 75 sectors", "neck 8 of 75 sectors", "neck 2 of 75 sectors", "neck 1 of 75 sectors"];
+    for w in necks.windows(2) {
+        assert!(cond(w[1]) > cond(w[0]), "{} {} then {} {}", w[0], cond(w[0]), w[1], cond(w[1]));
+    }
+    assert_eq!(row("neck 1 of 75 sectors").neck.as_deref(), Some("1/75"));
+    assert!(cond("neck 1 of 1000 sectors") < chalk::model::FRACTURE_CONDITION_LIMIT);
+    for name in ["neck 1 of 2000 sectors", "neck 1 of 4000 sectors"] {
+        let e = row(name).error.as_deref().unwrap_or_else(|| panic!("{name} was not refused"));
+        assert!(e.contains("ill-conditioned") && e.contains("with 1 of"), "{e}");
+    }
+    // a neck cut through is two pieces, the cut-off one out of the system
+    assert_eq!(row("neck 0 of 75 sectors").pieces, 2);
+    for name in ["1e200 N across", "1e308 N across"] {
+        assert!(row(name).error.as_deref().is_some_and(|e| e.contains("overflows")), "{:?}", row(name));
+    }
+    assert!(row("NaN N across").error.as_deref().is_some_and(|e| e.contains("not finite")));
+    // 1e6 N across breaks the stick in two; along the axis it only presses it
+    assert_eq!((row("1e6 N across").pieces, row("1e6 N along the axis").broken), (2, 0));
+}
+
+/// `[fracture.conditioning]` a load near `f64::MAX` is refused as an overflow, never a solution
+/// holding NaN stresses (the break rule, stopping at a NaN, returned one before the check).
+#[test]
+fn an_overflowing_load_is_refused_not_a_nan() {
+    let s = default_shape();
+    let n = s.stations_z_m.len();
+    let mut net = Network::new(s, Material::chalk()).unwrap();
+    let got = net.load(&tip_load(n, Vec3::new(1e308, 1e308, 0.0)));
+    assert!(matches!(got, Err(FractureError::Overflow { load_n, .. }) if load_n == 1e308), "{got:?}");
+    // the same network still solves an ordinary load afterwards
+    let sol = net.solve(&tip_load(n, Vec3::new(1.0, 0.0, 0.0))).unwrap();
+    assert!(sol.stress_pa.iter().all(|s| s.is_finite()));
+}
+
+/// `[fracture.stability]` `[fracture.cantilever]` the snapping run's Young's modulus does not
+/// move its break: the cantilever in front of the grip is statically determinate (its moment
+/// at the grip is `F L` whatever E is) and the rigid stick's contact forces do not know E, so
+/// E = 1e-300 Pa and 9e12 Pa snap in the step the default does.
+#[test]
+fn the_snap_step_does_not_depend_on_the_modulus() {
+    use chalk::study::stability::{fracture_cases, run_fracture_case};
+    let rows: Vec<_> = fracture_cases().iter().filter(|c| c.name.starts_with("run: ")).map(run_fracture_case).collect();
+    let step = |name: &str| rows.iter().find(|r| r.case == name).unwrap().snapped_step;
+    assert!(step("run: snap.toml's stick").is_some());
+    for name in ["run: E = 1 Pa", "run: E = 1e-300 Pa", "run: E = 9e12 Pa", "run: nu = 0.499"] {
+        assert_eq!(step(name), step("run: snap.toml's stick"), "{name}");
+    }
+    assert_eq!(step("run: sigma_t = 9e11 Pa"), None);
+}
+
+/// `[fracture.figure]` how close the figure's stress at the grip must come to beam theory's,
+/// relative: the rim point's lever is the particles' ring radius, the load shared over the patch
+/// (not one point), about 0.5 % at snap.toml's resolution.
+const FIGURE_TOLERANCE: f64 = 0.02;
+
+/// `[fracture.figure]` `[fracture.cantilever]` the figure of `scenes/snap.toml`: the stress along
+/// the stick in the steps before the break is largest in front of the grip and there follows beam
+/// theory's `N (32 (L sin t - R' cos t) / (pi d^3) - cos t / A)` (derived as in
+/// `the_pressed_stick_snaps_at_the_beam_theory_load`, here from snap.toml's own stick), below
+/// the strength in the step before the break and above it in the breaking step; after it, two
+/// pieces: the tip's, cut off, up to the interface in front of the grip, and the held one.
+#[test]
+fn the_snap_figure_follows_beam_theory() {
+    use chalk::study::fracture::{SNAP_SCENE, snap_figure};
+    let scene = chalk::Scene::from_toml_str(SNAP_SCENE).unwrap();
+    let fig = snap_figure(&scene).unwrap();
+    let c = &scene.chalk;
+    let f = scene.fracture.clone().unwrap();
+    let (r, s, rp) = (c.radius_m, c.ring_spacing_m, c.particle_radius_m);
+    let z_tip = c.length_m / 2.0 - rp;
+    let edge = -c.length_m / 2.0 + f.held_length_m;
+    // the interface in front of the first clamped station (z <= edge)
+    let first_clamped = ((z_tip - edge) / s - 1e-9).ceil() as usize;
+    let lever = (first_clamped as f64 - 0.5) * s;
+    let t = std::f64::consts::FRAC_PI_4;
+    let d = 2.0 * r;
+    let per_newton = 32.0 * (lever * t.sin() - (r - rp) * t.cos()) / (PI * d * d * d) - t.cos() / (PI * r * r);
+    assert!(fig.lines.len() >= 4, "{}", fig.lines.len());
+    for l in &fig.lines {
+        let (at, top) = l.stress.iter().fold((0.0, f64::NEG_INFINITY), |b, &(x, st)| if st > b.1 { (x, st) } else { b });
+        assert!((at - lever).abs() < 1e-9, "step {}: largest at {at} m, not at the grip's interface {lever} m", l.step);
+        let beam = l.normal_n * per_newton / f.strength_pa;
+        assert!(relative(top, beam) < FIGURE_TOLERANCE, "step {}: {top} against beam theory's {beam}", l.step);
+    }
+    let n = fig.lines.len();
+    assert_eq!(fig.lines[n - 1].step, fig.lines[n - 2].step + 1);
+    let top = |k: usize| fig.lines[k].stress.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    assert!(top(n - 2) <= 1.0 && top(n - 1) > 1.0, "{} then {}", top(n - 2), top(n - 1));
+    assert_eq!(fig.pieces.len(), 2);
+    assert!(!fig.pieces[0].2 && fig.pieces[1].2, "{:?}", fig.pieces);
+    assert!((fig.cut_at_m[0] - lever).abs() < 1e-9 && fig.pieces[0].1 == fig.cut_at_m[0]);
+}
