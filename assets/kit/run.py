@@ -194,8 +194,9 @@ def read_trace(text):
                 v = _json(line, _pairs)
             except ValueError as e:
                 raise NotATrace(f"line {n}: not a trace header: {e}")
-            if isinstance(v, dict) and _repeated_field(v):
-                raise NotATrace(f"line {n}: not a trace header: duplicate field {_repeated_field(v)}")
+            repeated = _repeated_field(v) if isinstance(v, dict) else None
+            if repeated:
+                raise NotATrace(f"line {n}: not a trace header: duplicate field {repeated}")
             header = _header(v, n)
             last = header["initial"]["step"]
             continue

@@ -567,8 +567,12 @@ impl Stick {
         (0..TILT_LEVELS).find(|&j| self.drift <= tilt_level(j)).unwrap_or(TILT_LEVELS - 1)
     }
 
-    /// Lower the rest's floor bounds to take particle `i` (cached height `h`).
-    fn lower_rest_floor(&mut self, i: usize, h: f64) {
+    /// Put particle `i` in the rest, lowering the rest's bounds to take its cached height.
+    fn put_in_rest(&mut self, i: usize) {
+        let h = self.height[i];
+        self.in_rest[i] = true;
+        self.rest.push(i as u32);
+        self.rest_height = self.rest_height.min(h);
         for (j, r) in self.rest_floor.iter_mut().enumerate() {
             *r = r.min(h - tilt_level(j) * self.lever[i]);
         }
@@ -749,10 +753,7 @@ impl Stick {
                 self.by_height.insert(pos, id);
             } else {
                 // the rest's bounds stay lower bounds: one that left it only raises its least
-                self.in_rest[i] = true;
-                self.rest.push(id);
-                self.rest_height = self.rest_height.min(h);
-                self.lower_rest_floor(i, h);
+                self.put_in_rest(i);
             }
         }
         if self.by_height.is_empty() && !self.rest.is_empty() {
@@ -769,8 +770,7 @@ impl Stick {
         let low = (0..self.body.len()).filter(|&i| self.active[i]).map(|i| self.height[i]).fold(f64::INFINITY, f64::min);
         self.sorted_to = low + self.window;
         let mut ids = Vec::with_capacity(self.by_height.len() + 64);
-        let mut rest = std::mem::take(&mut self.rest);
-        rest.clear();
+        self.rest.clear();
         self.rest_height = f64::INFINITY;
         self.rest_floor = [f64::INFINITY; TILT_LEVELS];
         for i in 0..self.body.len() {
@@ -782,13 +782,9 @@ impl Stick {
             if h <= self.sorted_to {
                 ids.push(i as u32);
             } else {
-                self.in_rest[i] = true;
-                rest.push(i as u32);
-                self.rest_height = self.rest_height.min(h);
-                self.lower_rest_floor(i, h);
+                self.put_in_rest(i);
             }
         }
-        self.rest = rest;
         // the order of (height, id), in linear time (crate::num::order)
         self.by_height = crate::num::order::by_key(ids, |i| self.height[i as usize]);
         self.refresh_floor();
@@ -863,10 +859,6 @@ impl Stick {
 
     /// The ids of the active particles touching at `base`, in id order.
     pub(super) fn touching_ids(&self, base: f64) -> Vec<u32> {
-        if self.drift == 0.0 {
-            let lim = self.c.level + self.c.slack;
-            return self.near(base, lim, false);
-        }
         self.near(base, self.c.level + self.c.slack, false)
     }
 
